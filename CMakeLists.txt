@@ -1,0 +1,37 @@
+# slabfarm — distributed slab renderer implementing the EIAS Multi-Layers API.
+# One target per folder, PRIVATE links, added in dependency order (DESIGN.md §2).
+cmake_minimum_required(VERSION 3.25)
+project(slabfarm VERSION 0.1.0 LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_C_STANDARD 99)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE RelWithDebInfo)
+endif()
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+set(CMAKE_LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
+
+option(SLABFARM_WERROR "Treat compiler warnings as errors (on in CI)" OFF)
+
+find_program(CCACHE_PROGRAM ccache)
+if(CCACHE_PROGRAM)
+  set(CMAKE_C_COMPILER_LAUNCHER ${CCACHE_PROGRAM})
+  set(CMAKE_CXX_COMPILER_LAUNCHER ${CCACHE_PROGRAM})
+endif()
+
+list(APPEND CMAKE_MODULE_PATH ${CMAKE_SOURCE_DIR}/cmake)
+include(SlabfarmWarnings)
+include(SlabfarmDependencies)
+
+enable_testing()
+add_subdirectory(core)
+add_subdirectory(proto)
+add_subdirectory(shaders)
+add_subdirectory(master)
+add_subdirectory(worker)
+add_subdirectory(cli)
+add_subdirectory(tests)
+add_subdirectory(bench)

@@ -1,0 +1,25 @@
+// The subcommands of the `slabfarm` front end. Each add*Command registers its options on the
+// app; when the user picks it, CLI11 runs its callback, which stores the work in `run`.
+// main() then calls run() and exits with its code (0 ok, 1 failure; 2 is bad usage).
+// Single-threaded: options are parsed once, on the main thread.
+#pragma once
+
+#include <functional>
+#include <string>
+
+#include <CLI/CLI.hpp>
+
+#include "slabfarm/status.h"
+
+namespace slabfarm::cli {
+
+using CommandRun = std::function<int()>;
+
+void addInspectCommand(CLI::App& app, CommandRun& run);
+void addSampleCommand(CLI::App& app, CommandRun& run);
+
+// Prints "slabfarm: error: <message>" on stderr and returns exit code 1.
+int reportError(const Status& status);
+int reportError(const std::string& message);
+
+}  // namespace slabfarm::cli

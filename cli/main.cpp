@@ -1,0 +1,35 @@
+// slabfarm: one binary, subcommands (DESIGN.md §1). main only wires the commands together.
+#include <cstdio>
+#include <iostream>
+
+#include "commands.h"
+
+namespace slabfarm::cli {
+
+int reportError(const std::string& message) {
+  std::fprintf(stderr, "slabfarm: error: %s\n", message.c_str());
+  return 1;
+}
+int reportError(const Status& status) { return reportError(status.message()); }
+
+}  // namespace slabfarm::cli
+
+int main(int argc, char** argv) {
+  using namespace slabfarm::cli;
+  CLI::App app{"slabfarm: distributed slab renderer implementing the EIAS Multi-Layers API"};
+  app.require_subcommand(1);
+  CommandRun run;
+  addInspectCommand(app, run);
+  addSampleCommand(app, run);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    std::fprintf(stderr, "slabfarm: error: %s (see --help)\n", e.what());
+    return 2;
+  }
+  return run ? run() : 2;
+}

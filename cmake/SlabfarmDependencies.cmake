@@ -1,0 +1,22 @@
+# Every third-party package the build uses, found once here (installed by scripts/setup).
+find_package(Threads REQUIRED)
+find_package(ZLIB REQUIRED)
+find_package(CLI11 CONFIG REQUIRED)
+find_package(nlohmann_json CONFIG REQUIRED)
+find_package(GTest CONFIG REQUIRED)
+
+# Debian 12's OpenImageIO 2.4 exports /usr/include/opencv4 as an include directory of
+# OpenImageIO::OpenImageIO although libopencv-dev is not a dependency, so CMake's generate
+# step fails on a machine without OpenCV. Drop that one path instead of installing OpenCV.
+find_package(OpenImageIO CONFIG REQUIRED)
+foreach(prop INTERFACE_INCLUDE_DIRECTORIES INTERFACE_SYSTEM_INCLUDE_DIRECTORIES)
+  get_target_property(dirs OpenImageIO::OpenImageIO ${prop})
+  if(dirs)
+    list(FILTER dirs EXCLUDE REGEX "opencv")
+    set_target_properties(OpenImageIO::OpenImageIO PROPERTIES ${prop} "${dirs}")
+  endif()
+endforeach()
+
+# Test-only readers (psd-tools, OpenImageIO's Python binding) live in the venv made by
+# scripts/setup; ImageMagick's real convert is /usr/bin/convert.
+set(SLABFARM_VENV_PYTHON ${CMAKE_SOURCE_DIR}/.venv/bin/python CACHE FILEPATH "Python of the test venv")

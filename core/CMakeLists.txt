@@ -1,0 +1,8 @@
+# libslabfarm_core: scene, render, layers host, image (AA, PSD/PSB). No network (DESIGN.md §2).
+file(GLOB CORE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
+add_library(slabfarm_core STATIC ${CORE_SOURCES})
+target_include_directories(slabfarm_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
+                                         PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_link_libraries(slabfarm_core PRIVATE ZLIB::ZLIB OpenImageIO::OpenImageIO Threads::Threads)
+set_target_properties(slabfarm_core PROPERTIES POSITION_INDEPENDENT_CODE ON)
+slabfarm_warnings(slabfarm_core)

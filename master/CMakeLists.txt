@@ -1,0 +1,1 @@
+# master: lands with its issue (see docs/architecture.md); holds nothing yet.

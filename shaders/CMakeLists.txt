@@ -1,0 +1,1 @@
+# shaders: lands with its issue (see docs/architecture.md); holds nothing yet.

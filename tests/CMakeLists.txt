@@ -1,0 +1,21 @@
+# Unit tests (one gtest binary), test tools, and the conformance suite (external readers).
+include(GoogleTest)
+
+file(GLOB UNIT_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/unit/*.cpp)
+add_executable(slabfarm_unit_tests ${UNIT_SOURCES})
+target_link_libraries(slabfarm_unit_tests PRIVATE slabfarm_core GTest::gtest_main GTest::gmock)
+target_include_directories(slabfarm_unit_tests PRIVATE ${CMAKE_SOURCE_DIR}/core/src)
+slabfarm_warnings(slabfarm_unit_tests)
+gtest_discover_tests(slabfarm_unit_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+
+# psdgen: writes a PSD from a JSON description (tests/tools/psdgen.cpp), for the Python tests.
+add_executable(psdgen ${CMAKE_CURRENT_SOURCE_DIR}/tools/psdgen.cpp)
+target_link_libraries(psdgen PRIVATE slabfarm_core nlohmann_json::nlohmann_json)
+slabfarm_warnings(psdgen)
+
+add_test(NAME conformance
+         COMMAND ${SLABFARM_VENV_PYTHON} -m pytest -q -p no:cacheprovider
+                 ${CMAKE_CURRENT_SOURCE_DIR}/conformance)
+set_tests_properties(conformance PROPERTIES
+  TIMEOUT 900
+  ENVIRONMENT "SLABFARM_BIN=$<TARGET_FILE:slabfarm>;PSDGEN_BIN=$<TARGET_FILE:psdgen>;CONVERT_BIN=/usr/bin/convert")

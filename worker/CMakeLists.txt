@@ -1,0 +1,1 @@
+# worker: lands with its issue (see docs/architecture.md); holds nothing yet.
