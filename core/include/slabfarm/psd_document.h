@@ -79,12 +79,12 @@ struct PsdLayer {
   bool hidden = false;
   bool clipped = false;             // clipped to the layer below
   uint32_t id = 0;                  // 'lyid'; 0 = the writer assigns a unique one
-  PixelRect rect;                   // may be empty: a layer without pixels
-  RgbaChannels channels;            // straight (not premultiplied) colour over rect
+  PixelRect rect{};                 // may be empty: a layer without pixels
+  RgbaChannels channels{};          // straight (not premultiplied) colour over rect
 
   bool isGroup = false;             // a group folder: rect and channels are ignored
   bool groupClosed = false;         // shown collapsed in Photoshop's layer panel
-  std::vector<PsdLayer> children;   // bottom-most first
+  std::vector<PsdLayer> children{}; // bottom-most first
 
   static PsdLayer group(std::string name, std::vector<PsdLayer> children,
                         uint32_t blendKey = kBlendPassThrough);

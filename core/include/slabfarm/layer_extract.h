@@ -1,0 +1,35 @@
+// Layer extraction: finds a layer of a PSD/PSB by name or group path and writes its pixels
+// (or the composite) as an RGBA image with straight alpha through OpenImageIO.
+//
+// Names: a record matches by its "group/child" path (psdLayerPath) or, failing that, by its
+// bare name; "#N" selects record N; "composite" selects the merged image. A missing or
+// ambiguous name is an error listing what exists. The composite is un-matted from white
+// (research/psd.md §5); layer pixels are written as stored (no mask, no opacity).
+// Output: 8-bit files as 8-bit, 16-bit as 16-bit, 32-bit as float (the format chosen from
+// the extension may narrow it, e.g. PNG to 16 bits). The image is written beside the target
+// and renamed into place, so a failure leaves no partial file. Reentrant.
+#pragma once
+
+#include <cstddef>
+#include <filesystem>
+#include <string>
+#include <string_view>
+
+#include "slabfarm/psd_reader.h"
+#include "slabfarm/status.h"
+
+namespace slabfarm {
+
+constexpr std::string_view kCompositeLayerName = "composite";
+
+// "outer/inner/name": the names of the enclosing groups and the record's own, joined by '/'.
+std::string psdLayerPath(const PsdLayerInfo& layer);
+
+// The record index `selector` names (group-end dividers never match).
+Result<size_t> findPsdLayer(const PsdInfo& info, std::string_view selector);
+
+// Writes the selected layer, or the composite for kCompositeLayerName, to `output`.
+Status extractPsdLayer(const PsdFile& file, std::string_view selector,
+                       const std::filesystem::path& output);
+
+}  // namespace slabfarm

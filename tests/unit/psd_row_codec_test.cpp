@@ -1,0 +1,108 @@
+// PackBits and row encoding: round trips, worst cases, compression choice, matting.
+#include "slabfarm/psd_row_codec.h"
+
+#include <gtest/gtest.h>
+
+#include <random>
+
+namespace slabfarm {
+namespace {
+
+std::vector<uint8_t> roundTrip(const std::vector<uint8_t>& in) {
+  std::vector<uint8_t> packed;
+  const size_t appended = packBits(in.data(), in.size(), packed);
+  EXPECT_EQ(appended, packed.size());
+  EXPECT_LE(packed.size(), packBitsWorstCase(in.size()));
+  std::vector<uint8_t> out(in.size());
+  EXPECT_TRUE(unpackBits(packed.data(), packed.size(), out.data(), out.size()));
+  return out;
+}
+
+TEST(PackBits, RoundTripsPatterns) {
+  std::mt19937 rng(7);
+  for (size_t n : {0, 1, 2, 3, 127, 128, 129, 130, 255, 256, 1000, 65536}) {
+    std::vector<uint8_t> noise(n), runs(n), mixed(n);
+    for (size_t i = 0; i < n; ++i) {
+      noise[i] = uint8_t(rng());
+      runs[i] = uint8_t(i / 300);
+      mixed[i] = (i / 5) % 2 ? uint8_t(rng() % 3) : uint8_t(9);
+    }
+    EXPECT_EQ(roundTrip(noise), noise) << n;
+    EXPECT_EQ(roundTrip(runs), runs) << n;
+    EXPECT_EQ(roundTrip(mixed), mixed) << n;
+  }
+}
+
+TEST(PackBits, KnownEncoding) {
+  // Apple's Technical Note TN1023 example.
+  const std::vector<uint8_t> in = {0xAA, 0xAA, 0xAA, 0x80, 0x00, 0x2A, 0xAA, 0xAA, 0xAA, 0xAA,
+                                   0x80, 0x00, 0x2A, 0x22, 0xAA, 0xAA, 0xAA, 0xAA, 0xAA, 0xAA,
+                                   0xAA, 0xAA, 0xAA, 0xAA};
+  std::vector<uint8_t> packed;
+  packBits(in.data(), in.size(), packed);
+  const std::vector<uint8_t> want = {0xFE, 0xAA, 0x02, 0x80, 0x00, 0x2A, 0xFD, 0xAA, 0x03,
+                                     0x80, 0x00, 0x2A, 0x22, 0xF7, 0xAA};
+  EXPECT_EQ(packed, want);
+  EXPECT_EQ(roundTrip(in), in);
+}
+
+TEST(PackBits, LongRunsSplitAt128) {
+  std::vector<uint8_t> in(300, 5), packed;
+  packBits(in.data(), in.size(), packed);
+  EXPECT_EQ(packed, (std::vector<uint8_t>{0x81, 5, 0x81, 5, 0xD5, 5}));
+}
+
+TEST(PackBits, RejectsShortOrOverrunningInput) {
+  std::vector<uint8_t> out(10);
+  const uint8_t shortLiteral[] = {0x05, 1, 2};
+  EXPECT_FALSE(unpackBits(shortLiteral, sizeof shortLiteral, out.data(), out.size()));
+  const uint8_t overrun[] = {0x80 + 0x70, 1};  // a run of 145 copies into 10 bytes
+  EXPECT_FALSE(unpackBits(overrun, sizeof overrun, out.data(), out.size()));
+  EXPECT_FALSE(unpackBits(nullptr, 0, out.data(), out.size()));
+}
+
+TEST(RowCompression, FallsBackToRawForLongRows) {
+  EXPECT_EQ(psdRowCompression(4096, 8, false, true), PsdCompression::kRle);
+  // 8-bit PSD: the packed worst case of n bytes is n + ceil(n / 128), which must fit a u16.
+  EXPECT_EQ(psdRowCompression(65000, 8, false, true), PsdCompression::kRle);
+  EXPECT_EQ(psdRowCompression(65100, 8, false, true), PsdCompression::kRaw);
+  EXPECT_EQ(psdRowCompression(65535, 8, true, true), PsdCompression::kRle);
+  EXPECT_EQ(psdRowCompression(65536, 8, true, true), PsdCompression::kRaw);
+  EXPECT_EQ(psdRowCompression(65536, 8, true, false), PsdCompression::kRle);
+  // 32-bit: 16383 px = 65532 bytes fits OIIO 2.4; the packed worst case overflows u16 in PSD.
+  EXPECT_EQ(psdRowCompression(16383, 32, true, true), PsdCompression::kRle);
+  EXPECT_EQ(psdRowCompression(16383, 32, false, false), PsdCompression::kRaw);
+  EXPECT_EQ(psdRowCompression(16384, 32, true, true), PsdCompression::kRaw);
+  EXPECT_EQ(psdRowCompression(16384, 32, true, false), PsdCompression::kRle);
+  EXPECT_EQ(psdRowCompression(20000, 32, false, false), PsdCompression::kRaw);
+}
+
+TEST(EncodeRow, BigEndianSamples) {
+  const uint16_t s16[2] = {0x0102, 0xA0B0};
+  EncodedRows raw{PsdCompression::kRaw, {}, {}};
+  encodePsdRow(s16, 2, 16, PsdCompression::kRaw, raw);
+  EXPECT_EQ(raw.bytes, (std::vector<uint8_t>{1, 2, 0xA0, 0xB0}));
+  const float f = 1.0f;  // 0x3F800000
+  EncodedRows rle{PsdCompression::kRle, {}, {}};
+  encodePsdRow(&f, 1, 32, PsdCompression::kRle, rle);
+  std::vector<uint8_t> out(4);
+  ASSERT_EQ(rle.rowLengths.size(), 1u);
+  ASSERT_TRUE(unpackBits(rle.bytes.data(), rle.bytes.size(), out.data(), 4));
+  EXPECT_EQ(out, (std::vector<uint8_t>{0x3F, 0x80, 0, 0}));
+}
+
+TEST(Matte, OverWhite) {
+  uint8_t c8[3] = {100, 0, 255};
+  const uint8_t a8[3] = {255, 128, 0};
+  matteRowOverWhite(c8, a8, 3, 8);
+  EXPECT_EQ(c8[0], 100);
+  EXPECT_EQ(c8[1], 127);  // 0 * 128/255 + 127/255 * 255
+  EXPECT_EQ(c8[2], 255);
+  float cf[1] = {0.2f};
+  const float af[1] = {0.5f};
+  matteRowOverWhite(cf, af, 1, 32);
+  EXPECT_FLOAT_EQ(cf[0], 0.6f);
+}
+
+}  // namespace
+}  // namespace slabfarm
