@@ -14,6 +14,10 @@ endif()
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 set(CMAKE_LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
 
+# Determinism: the same job gives the same bytes on every worker, so no fused multiply-add
+# contraction whatever the target ISA (no -march=native either).
+add_compile_options(-ffp-contract=off)
+
 option(SLABFARM_WERROR "Treat compiler warnings as errors (on in CI)" OFF)
 
 find_program(CCACHE_PROGRAM ccache)

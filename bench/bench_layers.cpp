@@ -69,6 +69,7 @@ void renderLayer(RgbaPlanes& out, uint32_t size, int index, uint64_t seed) {
   const double rx = uniform(params, 0.55, 0.75) * size, ry = uniform(params, 0.55, 0.75) * size;
   const double edge = std::max(1.0, size / 64.0) / std::min(rx, ry);  // in ellipse radii
   const double inner = std::max(0.0, 1.0 - edge);
+  const double invRx = 1.0 / rx, invRy = 1.0 / ry;
 
   const size_t n = size_t(size) * size;
   out.size = size;
@@ -76,14 +77,14 @@ void renderLayer(RgbaPlanes& out, uint32_t size, int index, uint64_t seed) {
 
   for (uint32_t y = 0; y < size; ++y) {
     uint64_t grain = splitmix64(seed ^ (uint64_t(index) << 40) ^ (uint64_t(y) << 8) ^ 0x5EED);
-    const double fy = (y + 0.5 - cy) / ry;
+    const double fy = (y + 0.5 - cy) * invRy;
     int64_t rowStart[3];
     for (int c = 0; c < 3; ++c) rowStart[c] = gradient[c].base + gradient[c].dy * y;
     const size_t row = size_t(y) * size;
     for (uint32_t x = 0; x < size; ++x) {
       uint8_t a = 255;
       if (!background) {
-        const double fx = (x + 0.5 - cx) / rx;
+        const double fx = (x + 0.5 - cx) * invRx;
         const double d2 = fx * fx + fy * fy;
         if (d2 >= 1.0) {
           a = 0;

@@ -1,6 +1,7 @@
-// `slabfarm inspect FILE [--json] [--extract NAME -o OUT]`: lists what a PSD/PSB holds
-// (format, size, depth, composite, where the layers are, the layer tree) or writes one
-// layer's pixels as an image. Thin: the reading is psd_reader.h, the writing layer_extract.h.
+// `slabfarm inspect FILE [--json] [--verify] [--extract NAME -o OUT]`: lists what a PSD/PSB
+// holds (format, size, depth, composite, where the layers are, the layer tree) or writes one
+// layer's pixels as an image (docs/inspect.md). Thin: the reading is psd_reader.h, the
+// writing layer_extract.h.
 #include <cstdio>
 #include <iostream>
 #include <memory>
@@ -27,6 +28,7 @@ nlohmann::ordered_json layerJson(const PsdLayerInfo& layer) {
   for (const PsdChannelInfo& ch : layer.channels) channels.push_back(channelJson(ch));
   nlohmann::ordered_json j = {
       {"index", layer.index},
+      {"offset", layer.recordOffset},
       {"name", layer.name},
       {"path", psdLayerPath(layer)},
       {"kind", psdLayerKindName(layer.kind)},
@@ -56,6 +58,7 @@ nlohmann::ordered_json documentJson(const PsdInfo& info) {
   nlohmann::ordered_json layers = nlohmann::ordered_json::array();
   for (const PsdLayerInfo& layer : info.layers) layers.push_back(layerJson(layer));
   return {{"file", info.source},
+          {"fileSize", info.fileSize},
           {"format", info.psb() ? "PSB" : "PSD"},
           {"version", info.version},
           {"width", info.width},
@@ -93,21 +96,39 @@ void printTable(const PsdInfo& info) {
   }
 }
 
+// Decodes every layer channel and the composite: finds damage inside pixel data (a PackBits
+// row that does not unpack, a ZIP stream that fails its checksum) which the walk, checking
+// sizes only, cannot see. One channel at a time, so memory stays at one plane.
+Status verifyPixels(const PsdFile& file) {
+  const PsdInfo& info = file.info();
+  for (size_t i = 0; i < info.layers.size(); ++i) {
+    for (size_t j = 0; j < info.layers[i].channels.size(); ++j) {
+      Result<PsdPlane> plane = decodePsdLayerChannel(file, i, j);
+      if (!plane.ok()) return plane.status();
+    }
+  }
+  return decodePsdComposite(file).status();
+}
+
 }  // namespace
 
 void addInspectCommand(CLI::App& app, CommandRun& run) {
   struct Options {
     std::string input;
     bool json = false;
+    bool verify = false;
     std::string extract;
     std::string output;
   };
   auto o = std::make_shared<Options>();
   CLI::App* cmd = app.add_subcommand("inspect", "list the layers, groups and modes of a PSD/PSB");
   cmd->add_option("file", o->input, "the .psd/.psb to read")->required();
-  cmd->add_flag("--json", o->json, "print JSON instead of a table");
+  CLI::Option* json = cmd->add_flag("--json", o->json, "print JSON instead of a table");
+  cmd->add_flag("--verify", o->verify,
+                "also decode every channel and the composite (finds damaged pixel data)");
   CLI::Option* extract = cmd->add_option(
       "--extract", o->extract, "write this layer (name, group/child path, #index or 'composite')");
+  extract->excludes(json);
   cmd->add_option("-o,--output", o->output, "image file for --extract (format by extension)")
       ->needs(extract);
   extract->needs(cmd->get_option("--output"));
@@ -115,6 +136,10 @@ void addInspectCommand(CLI::App& app, CommandRun& run) {
     run = [o] {
       Result<PsdFile> file = PsdFile::open(o->input);
       if (!file.ok()) return reportError(file.status());
+      if (o->verify) {
+        Status s = verifyPixels(file.value());
+        if (!s.isOk()) return reportError(s);
+      }
       if (!o->extract.empty()) {
         Status s = extractPsdLayer(file.value(), o->extract, o->output);
         return s.isOk() ? 0 : reportError(s);

@@ -4,5 +4,10 @@ add_library(slabfarm_core STATIC ${CORE_SOURCES})
 target_include_directories(slabfarm_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
                                          PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(slabfarm_core PRIVATE ZLIB::ZLIB OpenImageIO::OpenImageIO Threads::Threads)
+# Scene import: Assimp for every format but glTF, tinygltf (header, compiled in) for glTF.
+target_link_libraries(slabfarm_core PRIVATE assimp::assimp nlohmann_json::nlohmann_json)
+target_include_directories(slabfarm_core SYSTEM PRIVATE ${SLABFARM_TINYGLTF_INCLUDE_DIR})
 set_target_properties(slabfarm_core PROPERTIES POSITION_INDEPENDENT_CODE ON)
 slabfarm_warnings(slabfarm_core)
+# Ray casting: Embree 3 stays out of the public headers (docs/ray-tracing.md).
+target_link_libraries(slabfarm_core PRIVATE embree)

@@ -11,6 +11,7 @@
 namespace slabfarm {
 namespace {
 constexpr size_t kBufferBytes = 4 << 20;
+constexpr uint64_t kWritebackBytes = 32 << 20;  // how often write-back is started early
 }
 
 Result<std::unique_ptr<AtomicFile>> AtomicFile::create(const std::filesystem::path& target) {
@@ -44,10 +45,10 @@ void AtomicFile::fail(Status error) {
   if (error_.isOk()) error_ = std::move(error);
 }
 
-void AtomicFile::flush() {
+void AtomicFile::writeAll(const uint8_t* data, size_t size) {
   size_t done = 0;
-  while (error_.isOk() && done < buffer_.size()) {
-    ssize_t n = ::write(fd_, buffer_.data() + done, buffer_.size() - done);
+  while (error_.isOk() && done < size) {
+    ssize_t n = ::write(fd_, data + done, size - done);
     if (n < 0 && errno == EINTR) continue;
     if (n <= 0) {
       if (n == 0) errno = ENOSPC;
@@ -56,13 +57,31 @@ void AtomicFile::flush() {
     }
     done += size_t(n);
   }
-  flushed_ += buffer_.size();
+  flushed_ += size;
+#ifdef __linux__
+  // Start write-back of what is out so far, so commit's fsync waits for the tail only.
+  // Only a hint: errors surface in fsync.
+  if (error_.isOk() && flushed_ - writebackStarted_ >= kWritebackBytes) {
+    ::sync_file_range(fd_, off_t(writebackStarted_), off_t(flushed_ - writebackStarted_),
+                      SYNC_FILE_RANGE_WRITE);
+    writebackStarted_ = flushed_;
+  }
+#endif
+}
+
+void AtomicFile::flush() {
+  writeAll(buffer_.data(), buffer_.size());
   buffer_.clear();
 }
 
 void AtomicFile::write(const void* data, size_t size) {
   if (failed()) return;
   const uint8_t* p = static_cast<const uint8_t*>(data);
+  if (size >= kBufferBytes) {  // big blocks (encoded channels) skip the copy into the buffer
+    flush();
+    writeAll(p, size);
+    return;
+  }
   while (size > 0) {
     size_t room = kBufferBytes - buffer_.size();
     size_t take = size < room ? size : room;

@@ -7,6 +7,7 @@
 #include <charconv>
 #include <cmath>
 #include <limits>
+#include <memory>
 #include <new>
 #include <system_error>
 #include <type_traits>
@@ -19,6 +20,14 @@ constexpr size_t kListedNames = 20;  // enough to spot the right one, short enou
 
 std::string quoted(const std::string& s) { return "'" + s + "'"; }
 
+// OIIO messages may span lines; ours are one line.
+std::string oneLine(std::string s) {
+  while (!s.empty() && (s.back() == '\n' || s.back() == ' ')) s.pop_back();
+  for (char& ch : s)
+    if (ch == '\n' || ch == '\r') ch = ' ';
+  return s;
+}
+
 std::string listOf(const PsdInfo& info, const std::vector<size_t>& indices) {
   std::string out;
   for (size_t k = 0; k < indices.size() && k < kListedNames; ++k) {
@@ -30,10 +39,16 @@ std::string listOf(const PsdInfo& info, const std::vector<size_t>& indices) {
   return out;
 }
 
+// How samples turn into output pixels.
+struct PixelRules {
+  bool unmatte = false;      // the composite: colour was stored blended over white
+  bool premultiply = false;  // the output format holds associated alpha only (OpenEXR)
+};
+
 // Interleaved RGBA of one depth; T is uint8_t, uint16_t or float.
 template <class T>
 std::vector<T> interleave(const PsdPlane* colour[3], const PsdPlane* alpha, size_t count,
-                          bool unmatte) {
+                          PixelRules rules) {
   const float maxValue = std::is_same_v<T, float> ? 1.0f : float(std::numeric_limits<T>::max());
   auto sample = [](const PsdPlane* p, size_t i) -> float {
     if constexpr (std::is_same_v<T, uint8_t>) return p->u8[i];
@@ -43,12 +58,13 @@ std::vector<T> interleave(const PsdPlane* colour[3], const PsdPlane* alpha, size
   std::vector<T> out(count * 4);
   for (size_t i = 0; i < count; ++i) {
     float a = alpha ? sample(alpha, i) : maxValue;
+    float an = a / maxValue;
     for (int c = 0; c < 3; ++c) {
       float v = colour[c] ? sample(colour[c], i) : 0.0f;
-      if (unmatte) {  // stored = c * a + (1 - a) * max, in units of max
-        float an = a / maxValue;
+      if (rules.unmatte) {  // stored = c * a + (1 - a) * max, in units of max
         v = an > 0 ? (v - (1.0f - an) * maxValue) / an : 0.0f;
       }
+      if (rules.premultiply) v *= an;
       if constexpr (!std::is_same_v<T, float>) v = std::clamp(std::round(v), 0.0f, maxValue);
       out[i * 4 + size_t(c)] = T(v);
     }
@@ -57,25 +73,49 @@ std::vector<T> interleave(const PsdPlane* colour[3], const PsdPlane* alpha, size
   return out;
 }
 
-Status writeImage(const std::filesystem::path& output, uint32_t width, uint32_t height,
-                  int depth, const void* pixels) {
+// An image file being written: OIIO's writer for the name, and the pixel type it gets.
+struct ImageTarget {
+  std::unique_ptr<OIIO::ImageOutput> out;
+  OIIO::TypeDesc fileType;  // what the file stores
+  bool associatedAlpha = false;
+};
+
+Result<ImageTarget> openTarget(const std::filesystem::path& output, int depth) {
   using namespace OIIO;
   const std::string name = output.string();
-  TypeDesc type = depth == 8 ? TypeDesc::UINT8 : depth == 16 ? TypeDesc::UINT16 : TypeDesc::FLOAT;
+  ImageTarget t;
+  t.out = ImageOutput::create(name);
+  if (!t.out) {
+    std::string why = oneLine(OIIO::geterror());
+    return Status::invalidArgument(name + ": no image format for this file name" +
+                                   (why.empty() ? "" : " (" + why + ")"));
+  }
+  const std::string format = t.out->format_name();
+  t.fileType = depth == 8 ? TypeDesc::UINT8 : depth == 16 ? TypeDesc::UINT16 : TypeDesc::FLOAT;
+  // OIIO's PNG writer would narrow float to 8 bits; 16 keeps what PNG can hold.
+  if (t.fileType == TypeDesc::FLOAT && format == "png") t.fileType = TypeDesc::UINT16;
+  t.associatedAlpha = format == "openexr";  // EXR readers all assume premultiplied colour
+  return t;
+}
+
+Status writeImage(ImageTarget& t, const std::filesystem::path& output, uint32_t width,
+                  uint32_t height, OIIO::TypeDesc given, const void* pixels) {
+  using namespace OIIO;
+  const std::string name = output.string();
   // Same folder and extension (OIIO picks the format by it), hidden while incomplete.
   std::filesystem::path temp = output.parent_path() /
                                ("." + output.filename().string() + ".part" +
                                 output.extension().string());
-  auto out = ImageOutput::create(name);
-  if (!out) return Status::invalidArgument(name + ": no image format for this file name");
-  ImageSpec spec(int(width), int(height), 4, type);
+  ImageSpec spec(int(width), int(height), 4, t.fileType);
   spec.channelnames = {"R", "G", "B", "A"};
   spec.alpha_channel = 3;
-  spec.attribute("oiio:UnassociatedAlpha", 1);  // our samples are straight, keep them so
-  bool ok = out->open(temp.string(), spec) && out->write_image(type, pixels) && out->close();
+  // Our samples are straight: tell writers that can store that (PNG, TIFF) to keep them so.
+  if (!t.associatedAlpha) spec.attribute("oiio:UnassociatedAlpha", 1);
+  bool ok = t.out->open(temp.string(), spec) && t.out->write_image(given, pixels) &&
+            t.out->close();
   std::error_code ec;
   if (!ok) {
-    std::string error = out->geterror();
+    std::string error = oneLine(t.out->geterror());
     std::filesystem::remove(temp, ec);
     return Status::ioError(name + ": " + (error.empty() ? "cannot write" : error));
   }
@@ -110,18 +150,21 @@ Status writePlanes(const PsdInfo& info, const std::vector<PsdPlane>& planes,
   const PsdPlane* colour[3];
   Status s = colourPlanes(info, planes, colour);
   if (!s.isOk()) return s;
-  size_t count = size_t(width) * height;
   int depth = info.depth == 1 ? 8 : info.depth;
+  Result<ImageTarget> target = openTarget(output, depth);
+  if (!target.ok()) return target.status();
+  PixelRules rules{.unmatte = unmatte, .premultiply = target.value().associatedAlpha};
+  size_t count = size_t(width) * height;
   if (depth == 8) {
-    auto rgba = interleave<uint8_t>(colour, alpha, count, unmatte);
-    return writeImage(output, width, height, 8, rgba.data());
+    auto rgba = interleave<uint8_t>(colour, alpha, count, rules);
+    return writeImage(target.value(), output, width, height, OIIO::TypeDesc::UINT8, rgba.data());
   }
   if (depth == 16) {
-    auto rgba = interleave<uint16_t>(colour, alpha, count, unmatte);
-    return writeImage(output, width, height, 16, rgba.data());
+    auto rgba = interleave<uint16_t>(colour, alpha, count, rules);
+    return writeImage(target.value(), output, width, height, OIIO::TypeDesc::UINT16, rgba.data());
   }
-  auto rgba = interleave<float>(colour, alpha, count, unmatte);
-  return writeImage(output, width, height, 32, rgba.data());
+  auto rgba = interleave<float>(colour, alpha, count, rules);
+  return writeImage(target.value(), output, width, height, OIIO::TypeDesc::FLOAT, rgba.data());
 }
 
 Status extractComposite(const PsdFile& file, const std::filesystem::path& output) {

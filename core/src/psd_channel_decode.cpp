@@ -4,6 +4,7 @@
 
 #include <zlib.h>
 
+#include <algorithm>
 #include <bit>
 #include <cstring>
 #include <limits>
@@ -24,40 +25,50 @@ bool planeBytes(uint64_t width, uint64_t rows, int depth, uint64_t* total) {
   return true;
 }
 
-// Inflates the whole window into out[0..size); the stream must yield at least size bytes.
+// Inflates the whole window into out[0..size). The stream must yield at least size bytes
+// and then end: a stream cut short after its last pixel byte (only the Adler-32 missing) is
+// still a truncated file. Bytes past size are inflated into a small scratch and dropped, so
+// work stays bounded by the input (deflate expands at most ~1032:1).
 bool inflateInto(PsdByteCursor& data, uint8_t* out, uint64_t size) {
   uint64_t start = data.offset();
   std::span<const uint8_t> in = data.bytes(data.remaining(), "ZIP data");
   if (!data.ok()) return false;
   z_stream zs{};
   if (inflateInit(&zs) != Z_OK) return data.failAt(start, "zlib initialisation failed");
-  uint64_t inUsed = 0, outUsed = 0;
-  int rc = Z_OK;
   constexpr uint64_t kChunk = uint64_t(1) << 30;  // avail_in/avail_out are 32-bit
-  while (outUsed < size && rc == Z_OK) {
+  uint8_t discard[256];
+  uint64_t inUsed = 0, outUsed = 0, extra = 0;
+  int rc = Z_OK;
+  while (rc == Z_OK) {
     if (zs.avail_in == 0 && inUsed < in.size()) {
       uint64_t n = std::min<uint64_t>(kChunk, in.size() - inUsed);
       zs.next_in = const_cast<Bytef*>(in.data() + inUsed);
       zs.avail_in = uInt(n);
       inUsed += n;
     }
-    uint64_t n = std::min<uint64_t>(kChunk, size - outUsed);
-    zs.next_out = out + outUsed;
+    bool spill = outUsed == size;
+    uint64_t n = spill ? sizeof(discard) : std::min<uint64_t>(kChunk, size - outUsed);
+    zs.next_out = spill ? discard : out + outUsed;
     zs.avail_out = uInt(n);
     rc = inflate(&zs, Z_NO_FLUSH);
-    outUsed += n - zs.avail_out;
+    (spill ? extra : outUsed) += n - zs.avail_out;
     if (rc == Z_BUF_ERROR && zs.avail_in == 0 && inUsed == in.size()) break;  // input ran out
     if (rc == Z_BUF_ERROR) rc = Z_OK;
   }
   uint64_t consumed = uint64_t(zs.total_in);
   std::string message = zs.msg ? zs.msg : "";
   inflateEnd(&zs);
-  if (outUsed == size) return true;
+  if (rc == Z_STREAM_END && outUsed == size) return true;
   if (rc == Z_DATA_ERROR || rc == Z_NEED_DICT || rc == Z_MEM_ERROR || rc == Z_STREAM_ERROR) {
     return data.failAt(start + consumed, "ZIP data is corrupt (" + message + ")");
   }
-  return data.failAt(start + consumed, "ZIP data ends after " + std::to_string(outUsed) +
-                                           " of " + std::to_string(size) + " bytes");
+  if (rc == Z_STREAM_END) {
+    return data.failAt(start + consumed, "ZIP stream ends after " + std::to_string(outUsed) +
+                                             " of " + std::to_string(size) + " bytes");
+  }
+  return data.failAt(start + consumed, "ZIP data is cut off after " +
+                                           std::to_string(outUsed + extra) + " of " +
+                                           std::to_string(size) + " bytes");
 }
 
 // Undoes the per-row delta coding of ZIP-with-prediction (psd.md §4), in place.

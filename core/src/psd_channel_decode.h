@@ -4,7 +4,8 @@
 // one channel's share of the merged image). check* functions validate sizes without
 // decoding (used while walking, so inspect catches a broken file); decode* functions produce
 // a native-order PsdPlane. Allocations are bounded by the payload size times the codec's
-// largest expansion, checked first. Errors go to the cursor's shared PsdParseState.
+// largest expansion, checked first. A ZIP stream must end (Adler-32 included) after at least
+// the plane's bytes; extra output is dropped. Errors go to the cursor's shared PsdParseState.
 #pragma once
 
 #include <cstdint>

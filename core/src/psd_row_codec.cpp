@@ -1,7 +1,12 @@
 // PackBits and per-row sample encoding for PSD channels (research/psd.md §4).
 #include "slabfarm/psd_row_codec.h"
 
+#include <algorithm>
 #include <cstring>
+
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 
 namespace slabfarm {
 namespace {
@@ -23,6 +28,28 @@ void toBigEndian(const void* samples, size_t count, int bytesPerSample, uint8_t*
   }
 }
 
+// Bytes from i (at most 128) before the first run of three equal bytes starts at j > i;
+// a run of 2 at the very end stays literal. Rendered content is mostly literal, so the
+// scan looks at 16 positions per step where SSE2 is there (always on x86-64).
+size_t literalLength(const uint8_t* in, size_t i, size_t n) {
+  const size_t end = std::min(n, i + 128);
+  size_t j = i + 1;
+#if defined(__SSE2__)
+  // in[j + 2 + 15] must exist for the loads: j + 17 < n.
+  while (j + 16 <= end && j + 17 < n) {
+    const __m128i a = _mm_loadu_si128(reinterpret_cast<const __m128i*>(in + j));
+    const __m128i b = _mm_loadu_si128(reinterpret_cast<const __m128i*>(in + j + 1));
+    const __m128i c = _mm_loadu_si128(reinterpret_cast<const __m128i*>(in + j + 2));
+    const int mask = _mm_movemask_epi8(_mm_and_si128(_mm_cmpeq_epi8(a, b), _mm_cmpeq_epi8(a, c)));
+    if (mask != 0) return j + size_t(__builtin_ctz(unsigned(mask))) - i;
+    j += 16;
+  }
+#endif
+  for (; j < end; ++j)
+    if (j + 2 < n && in[j] == in[j + 1] && in[j] == in[j + 2]) break;
+  return j - i;
+}
+
 }  // namespace
 
 size_t packBits(const uint8_t* in, size_t n, std::vector<uint8_t>& out) {
@@ -42,12 +69,7 @@ size_t packBits(const uint8_t* in, size_t n, std::vector<uint8_t>& out) {
     }
     // Literals up to 128 bytes, ending where a run of 3 starts: a run of 2 inside literals
     // costs as much as breaking for it, so it stays literal.
-    size_t lit = 1;
-    while (i + lit < n && lit < 128) {
-      size_t j = i + lit;
-      if (j + 2 < n && in[j] == in[j + 1] && in[j] == in[j + 2]) break;
-      ++lit;
-    }
+    const size_t lit = literalLength(in, i, n);
     *o++ = uint8_t(lit - 1);
     std::memcpy(o, in + i, lit);
     o += lit;
@@ -82,7 +104,7 @@ int psdBytesPerSample(int depth) { return depth == 32 ? 4 : depth == 16 ? 2 : 1;
 
 PsdCompression psdRowCompression(int64_t rowSamples, int depth, bool psb, bool oiio24Safe) {
   const uint64_t rowBytes = uint64_t(rowSamples) * uint64_t(psdBytesPerSample(depth));
-  if (oiio24Safe && rowBytes > 65535) return PsdCompression::kRaw;
+  if (oiio24Safe && packBitsWorstCase(rowBytes) > 65535) return PsdCompression::kRaw;
   if (!psb && packBitsWorstCase(rowBytes) > 65535) return PsdCompression::kRaw;
   return PsdCompression::kRle;
 }

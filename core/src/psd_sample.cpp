@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <string>
 #include <vector>
 
 namespace slabfarm {
@@ -60,6 +61,12 @@ struct RgbPlanes {
 
 Status writeSamplePsd(const std::filesystem::path& path, uint32_t size, int depth,
                       const PsdWriteOptions& options) {
+  // Refuse what the writer would refuse before allocating size^2 planes for it.
+  if (Result<bool> psb = psdUsesPsb(size, size, options.format); !psb.ok())
+    return psb.status().withContext(path.string());
+  if (depth != 8 && depth != 16 && depth != 32)
+    return Status::invalidArgument(path.string() + ": depth " + std::to_string(depth) +
+                                   " is not 8, 16 or 32 bits");
   const size_t n = size, spot = n / 2;
   RgbPlanes diffuse(n, n, depth), lights(n, n, depth), specular(spot, spot, depth),
       notes(spot, spot / 4, depth), final(n, n, depth);

@@ -1,17 +1,21 @@
 // writePsd: the layered PSD/PSB writer (research/psd.md §7 profile; see psd_writer.h).
 //
 // The file is streamed: records are written with placeholder lengths that are patched once
-// the channel data behind them is out, so the writer holds one encoded row at a time.
+// the channel data behind them is out. Plane channels are encoded ahead on worker threads
+// (psd_channel_encoder.h) and written in file order; other channels stream row by row.
 #include "slabfarm/psd_writer.h"
 
 #include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <optional>
+#include <memory>
 #include <set>
 #include <string>
+#include <thread>
 #include <vector>
 
+#include "psd_channel_encoder.h"
 #include "slabfarm/atomic_file.h"
 #include "slabfarm/psd_row_codec.h"
 #include "slabfarm/utf8.h"
@@ -30,41 +34,6 @@ struct Record {
   std::u16string unicodeName;
 };
 
-// One row of `width` samples at `depth`, all equal to `value`, native byte order.
-std::vector<uint8_t> constantRow(float value, size_t width, int depth) {
-  const int bps = psdBytesPerSample(depth);
-  std::vector<uint8_t> row(width * size_t(bps));
-  if (depth == 8) {
-    std::fill(row.begin(), row.end(), uint8_t(std::lround(std::clamp(value, 0.f, 1.f) * 255)));
-  } else if (depth == 16) {
-    uint16_t v = uint16_t(std::lround(std::clamp(value, 0.f, 1.f) * 65535));
-    for (size_t i = 0; i < width; ++i) std::memcpy(row.data() + 2 * i, &v, 2);
-  } else {
-    for (size_t i = 0; i < width; ++i) std::memcpy(row.data() + 4 * i, &value, 4);
-  }
-  return row;
-}
-
-// Yields the native samples of one channel row by row (plane or constant input).
-class RowReader {
- public:
-  RowReader(const ChannelData& data, size_t width, int depth)
-      : data_(data), width_(width), bps_(size_t(psdBytesPerSample(depth))) {
-    if (data.kind() == ChannelData::Kind::kConstant)
-      constant_ = constantRow(data.constantValue(), width, depth);
-  }
-  const uint8_t* row(size_t y) const {
-    if (!constant_.empty() || width_ == 0) return constant_.data();
-    size_t stride = data_.planeStride() ? data_.planeStride() : width_;
-    return static_cast<const uint8_t*>(data_.planeSamples()) + y * stride * bps_;
-  }
-
- private:
-  const ChannelData& data_;
-  size_t width_, bps_;
-  std::vector<uint8_t> constant_;
-};
-
 class PsdFileWriter {
  public:
   PsdFileWriter(const PsdDocument& doc, const PsdWriteOptions& options, bool psb, AtomicFile& out)
@@ -72,6 +41,7 @@ class PsdFileWriter {
 
   Status write() {
     if (Status s = collectRecords(); !s.isOk()) return s;
+    queue_ = std::make_unique<ChannelEncodeQueue>(planeJobs(), encodeThreads());
     writeHeader();
     out_.u32(0);  // colour-mode data: none for RGB (the 32-bit HDR block is not written)
     writeResources();
@@ -92,6 +62,46 @@ class PsdFileWriter {
   PsdCompression compressionFor(int64_t width) const {
     if (!options_.rle) return PsdCompression::kRaw;
     return psdRowCompression(width, doc_.depth, psb_, options_.oiio24Safe);
+  }
+
+  unsigned encodeThreads() const {
+    return options_.threads ? options_.threads : std::max(1u, std::thread::hardware_concurrency());
+  }
+
+  // Every plane channel in the order the file holds them: layer channels record by record,
+  // then the composite's. writeChannel and writeComposite take them back in this order.
+  std::vector<ChannelEncodeJob> planeJobs() const {
+    std::vector<ChannelEncodeJob> jobs;
+    auto add = [&](const ChannelData& c, const ChannelData* matte, size_t w, size_t h) {
+      if (c.kind() == ChannelData::Kind::kPlane && c.planeSamples())
+        jobs.push_back({&c, matte, w, h, doc_.depth, compressionFor(int64_t(w))});
+    };
+    for (const Record& r : records_) {
+      const PsdLayer& l = *r.layer;
+      if (r.kind != RecordKind::kPixels || l.rect.empty()) continue;
+      const size_t w = size_t(l.rect.width()), h = size_t(l.rect.height());
+      for (const ChannelData* c : {&l.channels.alpha, &l.channels.red, &l.channels.green,
+                                   &l.channels.blue})
+        add(*c, nullptr, w, h);
+    }
+    const RgbaChannels& c = doc_.composite;
+    const bool matte = doc_.compositeHasAlpha;
+    // Matting needs the alpha as samples; writeComposite refuses an encoded one.
+    if (matte && c.alpha.kind() == ChannelData::Kind::kEncoded) return jobs;
+    for (const ChannelData* colour : {&c.red, &c.green, &c.blue})
+      add(*colour, matte ? &c.alpha : nullptr, doc_.width, doc_.height);
+    if (matte) add(c.alpha, nullptr, doc_.width, doc_.height);
+    return jobs;
+  }
+
+  // The encoded rows of the next queued plane, which must be `data`'s.
+  std::optional<EncodedRows> takeQueued(const ChannelData& data) {
+    const ChannelEncodeJob* job = queue_->peek();
+    if (!job || job->channel != &data) {
+      fail("internal error: plane channels taken out of order");
+      return std::nullopt;
+    }
+    return queue_->take();
   }
 
   // Flattens the tree into file order (bottom first), assigning 'lyid's.
@@ -317,6 +327,14 @@ class PsdFileWriter {
     }
     if (data.kind() == ChannelData::Kind::kPlane && !data.planeSamples())
       return fail(what + ": no samples");
+    if (data.kind() == ChannelData::Kind::kPlane) {
+      std::optional<EncodedRows> rows = takeQueued(data);
+      if (!rows) return;
+      if (compression == PsdCompression::kRle)
+        for (uint32_t n : rows->rowLengths) psb_ ? out_.u32(n) : out_.u16(uint16_t(n));
+      out_.write(rows->bytes.data(), rows->bytes.size());
+      return;
+    }
     RowReader reader(data, width, doc_.depth);
     const uint64_t countsAt = out_.tell();
     const size_t countBytes = psb_ ? 4 : 2;
@@ -404,6 +422,13 @@ class PsdFileWriter {
         writeEncodedCompositeChannel(*planes[i], w, h, compression, allCounts);
         continue;
       }
+      if (planes[i]->kind() == ChannelData::Kind::kPlane) {
+        std::optional<EncodedRows> rows = takeQueued(*planes[i]);
+        if (!rows) return;
+        allCounts.insert(allCounts.end(), rows->rowLengths.begin(), rows->rowLengths.end());
+        out_.write(rows->bytes.data(), rows->bytes.size());
+        continue;
+      }
       RowReader colour(*planes[i], w, doc_.depth);
       RowReader alpha(c.alpha, w, doc_.depth);
       const bool matte = doc_.compositeHasAlpha && i < 3;
@@ -453,6 +478,7 @@ class PsdFileWriter {
   const int bps_;
   std::vector<Record> records_;
   std::vector<uint32_t> rowCounts_;
+  std::unique_ptr<ChannelEncodeQueue> queue_;
 };
 
 }  // namespace

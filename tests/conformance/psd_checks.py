@@ -1,5 +1,10 @@
-"""Check 1 of psd.md §8 in one function: walk a written file with psd_walk and compare every
-structural field with the Doc it was written from (the writer profile of psd.md §7)."""
+"""Shared assertions of the conformance suite.
+
+check_file (check 1 of psd.md §8): walk a written file with psd_walk and compare every
+structural field and stored sample with the Doc it was written from (the writer profile of
+psd.md §7). check_psd_tools_layers / check_oiio_file / check_oiio_composite: what psd-tools
+1.26 and OIIO 2.4 read back, against the same Doc (checks 2-9 use them).
+"""
 
 from __future__ import annotations
 
@@ -8,8 +13,10 @@ import struct
 import numpy as np
 
 import psd_walk
-from psd_doc import (DTYPES, Doc, ascii_name_ok, blend_key, composite_tolerance,
-                     file_records, records_source, unmatte, uses_psb)
+from psd_doc import (DTYPES, OIIO_FORMAT, Doc, ascii_name_ok, blend_key,
+                     composite_tolerance, expected_tree, file_records, oiio_subimages,
+                     pascal_name, psd_tools_tree, records_source, strict_numpy, to_unit,
+                     unmatte, uses_psb, walk_layers)
 
 
 def check_resources(wk: psd_walk.Walk):
@@ -85,15 +92,8 @@ def check_structure(wk: psd_walk.Walk, doc: Doc, rle_expected: bool | None = Non
             assert rec.pascal_name == b"</Layer group>", f"{where}: {rec.pascal_name!r}"
         else:
             assert rec.unicode_name == src.name, f"{where}: luni {rec.unicode_name!r}"
-            if len(src.name.encode("utf-8")) <= 255 and src.name.isascii():
-                assert rec.pascal_name == src.name.encode("ascii"), \
-                    f"{where}: Pascal name {rec.pascal_name!r}"
-            elif src.name.isascii():
-                assert rec.pascal_name == src.name.encode()[:len(rec.pascal_name)] and \
-                    len(rec.pascal_name) >= 200, f"{where}: truncated to {rec.pascal_name!r}"
-            else:
-                assert ascii_name_ok(rec.pascal_name, src.name), \
-                    f"{where}: Pascal name {rec.pascal_name!r} not an ASCII form of the name"
+            assert rec.pascal_name.isascii() and ascii_name_ok(rec.pascal_name, src.name), \
+                f"{where}: Pascal name {rec.pascal_name!r}, expected {pascal_name(src.name)!r}"
             if src.id:
                 assert rec.layer_id == src.id, f"{where}: lyid {rec.layer_id} != {src.id}"
             assert rec.opacity == src.opacity, f"{where}: opacity {rec.opacity}"
@@ -167,3 +167,89 @@ def check_file(path, doc: Doc, rle_expected: bool | None = None) -> psd_walk.Wal
     check_structure(wk, doc, rle_expected)
     check_samples(wk, doc)
     return wk
+
+
+# --- reader checks (psd-tools, OIIO) shared by the test files ------------------------------
+
+def pixel_layers(doc: Doc):
+    """The Doc's non-group layers in psd-tools' descendants() order (depth-first, bottom
+    first, a group before its children)."""
+    return [l for _d, l in walk_layers(doc.layers) if not l.is_group]
+
+
+def assert_unit_close(got: np.ndarray, want_samples: np.ndarray, depth: int, what: str):
+    """psd-tools float 0..1 (h, w, 4) against native samples (4, h, w): 8-bit exact after
+    rounding, 16-bit within 1/65535 (psd-tools divides in float32), 32-bit exact float."""
+    want = np.ascontiguousarray(want_samples).transpose(1, 2, 0)
+    assert got.shape == want.shape, f"{what}: shape {got.shape}, expected {want.shape}"
+    if depth == 32:
+        bad = ~((got == want) | (np.isnan(got) & np.isnan(want)))
+    elif depth == 16:
+        bad = np.abs(got.astype(np.float64) * 65535.0 - want) > 1.0
+    else:
+        bad = np.rint(got.astype(np.float64) * 255.0) != want
+    assert not bad.any(), (f"{what}: {bad.sum()} samples differ, first at (y, x, c) "
+                           f"{tuple(np.argwhere(bad)[0])}: got {got[bad][0]}, "
+                           f"source {want[bad][0]}")
+
+
+def check_psd_tools_layers(psd, doc: Doc):
+    """Tree, names, and every pixel layer's numpy() against its source planes."""
+    assert psd_tools_tree(psd) == expected_tree(doc.layers), "psd-tools tree differs"
+    got = [l for l in psd.descendants() if not l.is_group()]
+    srcs = pixel_layers(doc)
+    assert [l.name for l in got] == [s.name for s in srcs]
+    for layer, src in zip(got, srcs):
+        if src.empty:
+            assert not layer.has_pixels(), f"{src.name!r}: empty layer has pixels"
+            continue
+        assert layer.has_pixels(), f"{src.name!r}: no pixels"
+        l, t, r, b = src.rect
+        assert layer.bbox == (l, t, r, b), f"{src.name!r}: bbox {layer.bbox}"
+        assert_unit_close(strict_numpy(layer), src.planes(doc.depth), doc.depth,
+                          f"psd-tools layer {src.name!r}")
+
+
+def check_oiio_composite(sub: dict, doc: Doc):
+    """OIIO subimage 0 (read with UnassociatedAlpha) against the Doc's straight composite."""
+    d = doc.depth
+    want = doc.composite_planes()
+    assert sub["format"] == OIIO_FORMAT[d]
+    assert (sub["x"], sub["y"], sub["w"], sub["h"]) == (0, 0, doc.width, doc.height)
+    assert sub["nch"] == (4 if doc.has_alpha else 3), f"composite channels {sub['nch']}"
+    got = to_unit(sub["pixels"], d)
+    src = to_unit(want, d).transpose(1, 2, 0)
+    if not doc.has_alpha:
+        assert np.array_equal(sub["pixels"], want[:3].transpose(1, 2, 0)), "opaque composite"
+        return
+    assert np.array_equal(sub["pixels"][..., 3], want[3]), "OIIO composite alpha"
+    a = src[..., 3]
+    diff = np.abs(got[..., :3] - src[..., :3]).max(axis=-1)
+    bad = (a > 0) & (diff > composite_tolerance(d, a))
+    assert not bad.any(), (f"OIIO composite colour (un-matted) off at {np.argwhere(bad)[:3]}"
+                           f", max {diff[a > 0].max():.6f}")
+
+
+def check_oiio_file(path, doc: Doc):
+    """psd.md §8.6 for a layout OIIO 2.4 reads (8-bit, or 16/32-bit in-section): one
+    subimage per record in file order, group markers included, with name, origin, size,
+    format and (unassociated) pixels equal to the source; subimage 0 the composite."""
+    subs = oiio_subimages(path)
+    recs = file_records(doc.layers)
+    assert len(subs) == 1 + len(recs), f"{len(subs)} subimages for {len(recs)} records"
+    check_oiio_composite(subs[0], doc)
+    for sub, (kind, src) in zip(subs[1:], recs):
+        name = "</Layer group>" if kind == "divider" else pascal_name(src.name).decode()
+        assert (sub["name"] or "") == name, f"OIIO name {sub['name']!r}, expected {name!r}"
+        assert sub["format"] == OIIO_FORMAT[doc.depth] and sub["nch"] == 4, sub
+        assert sub["channelnames"] == ["R", "G", "B", "A"], sub["channelnames"]
+        if kind != "layer" or src.empty:
+            assert sub["w"] * sub["h"] == 0, f"{kind} {src.name!r}: {sub['w']}x{sub['h']}"
+            continue
+        l, t, r, b = src.rect
+        assert (sub["x"], sub["y"], sub["w"], sub["h"]) == (l, t, r - l, b - t), \
+            f"OIIO {src.name!r}: origin/size {(sub['x'], sub['y'], sub['w'], sub['h'])}"
+        want = np.ascontiguousarray(src.planes(doc.depth)).transpose(1, 2, 0)
+        assert np.array_equal(sub["pixels"].view(np.uint8), np.ascontiguousarray(want).view(
+            np.uint8)), f"OIIO layer {src.name!r}: pixels differ from the source"
+    return subs

@@ -15,7 +15,6 @@ it).
 from __future__ import annotations
 
 import json
-import os
 import subprocess
 import warnings
 from dataclasses import dataclass, field
@@ -82,7 +81,7 @@ class Layer:
         c = self.constant if self.constant is not None else (0.0, 0.0, 0.0, 1.0)
         out = np.empty((4, self.height, self.width), DTYPES[depth])
         for i, v in enumerate(c):
-            out[i] = to_samples(np.float64(v), depth)
+            out[i] = constant_sample(v, depth)
         return out
 
     def spec(self, folder: Path, depth: int, tag: str) -> dict:
@@ -140,6 +139,8 @@ class Doc:
     layout: str | None = None        # photoshop / in-section
     rle: bool | None = None
     oiio24_safe: bool | None = None
+    composite_input: str = "plane"     # "encoded": psdgen mattes and pre-encodes the rows
+    composite_block_rows: int | None = None
 
     def spec(self, folder: Path) -> dict:
         d: dict = {"width": self.width, "height": self.height, "depth": self.depth}
@@ -147,7 +148,9 @@ class Doc:
                      ("oiio24_safe", self.oiio24_safe)):
             if v is not None:
                 d[k] = v
-        comp: dict = {"has_alpha": self.has_alpha}
+        comp: dict = {"has_alpha": self.has_alpha, "input": self.composite_input}
+        if self.composite_block_rows is not None:
+            comp["block_rows"] = self.composite_block_rows
         if self.composite is not None:
             assert self.composite.shape == (4, self.height, self.width)
             assert self.composite.dtype == DTYPES[self.depth]
@@ -167,7 +170,7 @@ class Doc:
         c = self.composite_constant or (0.0, 0.0, 0.0, 1.0)
         out = np.empty((4, self.height, self.width), DTYPES[self.depth])
         for i, v in enumerate(c):
-            out[i] = to_samples(np.float64(v), self.depth)
+            out[i] = constant_sample(v, self.depth)
         return out
 
 
@@ -179,6 +182,17 @@ def to_samples(values, depth: int) -> np.ndarray:
     if depth == 32:
         return v.astype(np.float32)
     return np.clip(np.rint(v * MAXV[depth]), 0, MAXV[depth]).astype(DTYPES[depth])
+
+
+def constant_sample(value: float, depth: int):
+    """The sample a constant channel value becomes: psdgen reads it as a float32 and the
+    writer rounds float32(v) * max half away from zero (std::lround), so 0.3 at 8 bits is 77
+    where float64 half-to-even rounding would give 76."""
+    v = np.float32(value)
+    if depth == 32:
+        return v
+    x = np.float32(np.clip(v, np.float32(0), np.float32(1)) * np.float32(MAXV[depth]))
+    return DTYPES[depth](np.floor(np.float64(x) + 0.5))
 
 
 def to_unit(samples, depth: int) -> np.ndarray:
@@ -229,16 +243,18 @@ def file_records(layers):
     return out
 
 
+def pascal_name(name: str) -> bytes:
+    """The Pascal name psd.md §3.4 asks for, as the writer forms it: printable ASCII kept,
+    every other code point (non-ASCII, and control characters such as tab) one '_', cut at
+    255 bytes. (docs/psd-output.md says "non-ASCII"; the writer also replaces controls.)"""
+    out = "".join(ch if 0x20 <= ord(ch) < 0x7F else "_" for ch in name)
+    return out.encode("ascii")[:255]
+
+
 def ascii_name_ok(stored: bytes, name: str) -> bool:
-    """The Pascal name psd.md §3.4 asks for: ASCII only, ASCII characters of the real name
-    kept in place, each other character replaced by one or more '_'."""
-    try:
-        s = stored.decode("ascii")
-    except UnicodeDecodeError:
-        return False
-    import re
-    pattern = "".join(re.escape(ch) if ord(ch) < 128 else "_+" for ch in name)
-    return re.fullmatch(pattern, s) is not None and len(stored) <= 255
+    """stored is exactly pascal_name(name). (An earlier regex form of this check backtracked
+    exponentially on long non-ASCII names and hung the suite.)"""
+    return stored == pascal_name(name)
 
 
 def over(dst: np.ndarray, src: np.ndarray, opacity: float = 1.0) -> np.ndarray:

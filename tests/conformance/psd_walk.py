@@ -524,7 +524,7 @@ def decode_composite(wk: Walk) -> np.ndarray:
     csz = 4 if wk.psb else 2
     pos = off + wk.channels * h * csz
     rows = []
-    for c in wk.row_counts:
+    for c in wk.composite_row_counts:
         rows.append(unpack_bits(wk.buf[pos:pos + c], w * bps))
         pos += c
     return np.frombuffer(b"".join(rows), DEPTH_DTYPE[wk.depth]).reshape(

@@ -1,14 +1,29 @@
-// psdgen: writes a PSD/PSB from a JSON description, for the conformance tests in Python.
+// psdgen: writes a PSD/PSB from a JSON description, for the conformance tests in Python
+// (tests/conformance/psd_doc.py builds the JSON; see Doc.spec there).
 //
 //   psdgen SPEC.json OUT.psd
 //
-// The format of SPEC.json is documented in tests/conformance/README.md. Pixel files hold four
-// planes R, G, B, A of native-endian samples at the document depth. "input": "encoded" makes
-// psdgen pre-encode a layer's rows in blocks (the worker path) instead of handing planes over.
+// SPEC.json keys (file names are relative to the folder of SPEC.json):
+//   width, height (required), depth 8|16|32 (8),
+//   format "auto"|"psd"|"psb" ("auto"), layout "photoshop"|"in-section" ("photoshop"),
+//   rle (true), oiio24_safe (true)                       -> PsdWriteOptions
+//   composite: {has_alpha (true), pixels FILE | constant [r,g,b,a], input, block_rows}
+//   layers: bottom-most first, each a layer or a group:
+//     layer: {name, rect [left, top, right, bottom], pixels FILE | constant [r,g,b,a],
+//             blend (a name or key, "norm"), opacity 0..255 (255), hidden, clipped, id (0),
+//             input "plane"|"encoded" ("plane"), block_rows (7)}
+//     group: {group: true, name, children [...], blend ("pass"), opacity, hidden, closed, id}
+// A pixel FILE holds four planes R, G, B, A of native-endian samples at the document depth,
+// each the rectangle's (the composite: the canvas') width x height. "input": "encoded" makes
+// psdgen pre-encode the rows in blocks of block_rows (the worker path: psd_row_codec.h)
+// instead of handing the planes over; composite colour rows are matted over white first, as
+// the writer requires of encoded composite rows. Errors: one line on stderr, exit status 1.
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <iterator>
 #include <list>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -55,7 +70,9 @@ ChannelData encodeChannel(const Context& ctx, const uint8_t* plane, size_t w, si
   return ChannelData::encoded(std::move(blocks));
 }
 
-RgbaChannels channels(Context& ctx, const json& j, size_t w, size_t h) {
+// composite: colour rows are matted over white before encoding (psd_row_codec.h), when the
+// document has alpha.
+RgbaChannels channels(Context& ctx, const json& j, size_t w, size_t h, bool composite = false) {
   RgbaChannels ch;
   ChannelData* order[4] = {&ch.red, &ch.green, &ch.blue, &ch.alpha};
   if (j.contains("pixels")) {
@@ -63,6 +80,15 @@ RgbaChannels channels(Context& ctx, const json& j, size_t w, size_t h) {
     std::vector<uint8_t>& all = readFile(ctx, j["pixels"].get<std::string>(), 4 * planeBytes);
     const bool encoded = j.value("input", std::string("plane")) == "encoded";
     const size_t blockRows = j.value("block_rows", size_t(7));
+    if (blockRows == 0) die("\"block_rows\" must be at least 1");
+    if (encoded && composite && j.value("has_alpha", true)) {
+      const size_t rowBytes = w * size_t(psdBytesPerSample(ctx.depth));
+      const uint8_t* alpha = all.data() + 3 * planeBytes;
+      for (int i = 0; i < 3; ++i)
+        for (size_t y = 0; y < h; ++y)
+          matteRowOverWhite(all.data() + size_t(i) * planeBytes + y * rowBytes, alpha + y * rowBytes,
+                            w, ctx.depth);
+    }
     for (int i = 0; i < 4; ++i) {
       const uint8_t* plane = all.data() + size_t(i) * planeBytes;
       *order[i] = encoded ? encodeChannel(ctx, plane, w, h, blockRows) : ChannelData::plane(plane);
@@ -130,7 +156,7 @@ int main(int argc, char** argv) {
     ctx.psb = psb.ok() && psb.value();
     json comp = spec.value("composite", json::object());
     doc.compositeHasAlpha = comp.value("has_alpha", true);
-    doc.composite = channels(ctx, comp, doc.width, doc.height);
+    doc.composite = channels(ctx, comp, doc.width, doc.height, true);
     for (const json& l : spec.value("layers", json::array())) doc.layers.push_back(layer(ctx, l));
     Status s = writePsd(doc, argv[2], ctx.options);
     if (!s.isOk()) die(s.message());

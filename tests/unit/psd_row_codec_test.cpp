@@ -46,6 +46,48 @@ TEST(PackBits, KnownEncoding) {
   EXPECT_EQ(roundTrip(in), in);
 }
 
+// The packet rules written out byte by byte: the fast encoder must make the same packets.
+std::vector<uint8_t> referencePackBits(const std::vector<uint8_t>& in) {
+  std::vector<uint8_t> out;
+  const size_t n = in.size();
+  size_t i = 0;
+  while (i < n) {
+    size_t run = 1;
+    while (i + run < n && run < 128 && in[i + run] == in[i]) ++run;
+    if (run >= 2) {
+      out.push_back(uint8_t(257 - run));
+      out.push_back(in[i]);
+      i += run;
+      continue;
+    }
+    size_t lit = 1;
+    while (i + lit < n && lit < 128) {
+      const size_t j = i + lit;
+      if (j + 2 < n && in[j] == in[j + 1] && in[j] == in[j + 2]) break;
+      ++lit;
+    }
+    out.push_back(uint8_t(lit - 1));
+    out.insert(out.end(), in.begin() + long(i), in.begin() + long(i + lit));
+    i += lit;
+  }
+  return out;
+}
+
+TEST(PackBits, SameOutputAsTheBytewiseRules) {
+  std::mt19937 rng(7);
+  for (int trial = 0; trial < 3000; ++trial) {
+    const size_t n = rng() % 700;
+    const unsigned alphabet = 2 + rng() % 40;  // small alphabets make runs of 2 and 3 often
+    std::vector<uint8_t> in(n);
+    for (auto& b : in) b = uint8_t(rng() % alphabet);
+    // Plant runs near the 16-byte block edges and the 128-byte literal limit.
+    if (n > 140) std::fill_n(in.begin() + long(rng() % (n - 20)), 3 + rng() % 4, uint8_t(99));
+    std::vector<uint8_t> got;
+    packBits(in.data(), in.size(), got);
+    ASSERT_EQ(got, referencePackBits(in)) << "trial " << trial << " n " << n;
+  }
+}
+
 TEST(PackBits, LongRunsSplitAt128) {
   std::vector<uint8_t> in(300, 5), packed;
   packBits(in.data(), in.size(), packed);
@@ -66,11 +108,15 @@ TEST(RowCompression, FallsBackToRawForLongRows) {
   // 8-bit PSD: the packed worst case of n bytes is n + ceil(n / 128), which must fit a u16.
   EXPECT_EQ(psdRowCompression(65000, 8, false, true), PsdCompression::kRle);
   EXPECT_EQ(psdRowCompression(65100, 8, false, true), PsdCompression::kRaw);
-  EXPECT_EQ(psdRowCompression(65535, 8, true, true), PsdCompression::kRle);
-  EXPECT_EQ(psdRowCompression(65536, 8, true, true), PsdCompression::kRaw);
+  // PSB with oiio24Safe: the same worst-case rule (OIIO 2.4 fails on longer packed rows).
+  EXPECT_EQ(psdRowCompression(65026, 8, true, true), PsdCompression::kRle);
+  EXPECT_EQ(psdRowCompression(65027, 8, true, true), PsdCompression::kRaw);
+  EXPECT_EQ(psdRowCompression(32513, 16, true, true), PsdCompression::kRle);
+  EXPECT_EQ(psdRowCompression(32514, 16, true, true), PsdCompression::kRaw);
   EXPECT_EQ(psdRowCompression(65536, 8, true, false), PsdCompression::kRle);
-  // 32-bit: 16383 px = 65532 bytes fits OIIO 2.4; the packed worst case overflows u16 in PSD.
-  EXPECT_EQ(psdRowCompression(16383, 32, true, true), PsdCompression::kRle);
+  // 32-bit: 16256 px = 65024 bytes is the last row whose packed worst case fits a u16.
+  EXPECT_EQ(psdRowCompression(16256, 32, true, true), PsdCompression::kRle);
+  EXPECT_EQ(psdRowCompression(16257, 32, true, true), PsdCompression::kRaw);
   EXPECT_EQ(psdRowCompression(16383, 32, false, false), PsdCompression::kRaw);
   EXPECT_EQ(psdRowCompression(16384, 32, true, true), PsdCompression::kRaw);
   EXPECT_EQ(psdRowCompression(16384, 32, true, false), PsdCompression::kRle);

@@ -99,6 +99,29 @@ TEST_F(PsdWriterTest, EncodedRowsGiveTheSameBytesAsPlanes) {
   }
 }
 
+TEST_F(PsdWriterTest, ThreadCountDoesNotChangeTheBytes) {
+  for (int depth : {8, 16, 32}) {
+    NoisyDoc n(61, 19, depth);
+    // Plane, constant and encoded channels mixed over several records and a matted composite.
+    PsdLayer second = n.doc.layers[0];
+    second.name = "second";
+    second.channels.green = ChannelData::constant(0.25f);
+    second.channels.blue = encodedFrom(n.planes[2], 61, 19, depth,
+                                       psdChannelCompression(61, depth, false, {}), 4);
+    PsdLayer group = PsdLayer::group("g", {second, n.doc.layers[0]});
+    n.doc.layers.push_back(group);
+    n.doc.composite.green = ChannelData::constant(0.5f);
+    n.doc.compositeHasAlpha = true;
+    std::vector<uint8_t> first;
+    for (unsigned threads : {1u, 2u, 8u}) {
+      const fs::path out = dir_ / ("t" + std::to_string(threads) + ".psd");
+      ASSERT_TRUE(writePsd(n.doc, out, {.threads = threads}).isOk());
+      if (first.empty()) first = read(out);
+      else EXPECT_EQ(read(out), first) << "depth " << depth << ", " << threads << " threads";
+    }
+  }
+}
+
 TEST_F(PsdWriterTest, ConstantEqualsAPlaneOfTheSameValue) {
   PsdDocument doc;
   doc.width = 300;

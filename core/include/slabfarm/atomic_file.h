@@ -52,11 +52,13 @@ class AtomicFile {
  private:
   AtomicFile(std::filesystem::path target, std::filesystem::path temp, int fd);
   void flush();
+  void writeAll(const uint8_t* data, size_t size);
   void failErrno(const char* what);
 
   std::filesystem::path target_, temp_;
   int fd_ = -1;
   uint64_t flushed_ = 0;
+  uint64_t writebackStarted_ = 0;  // bytes already handed to sync_file_range
   std::vector<uint8_t> buffer_;
   Status error_;
   bool committed_ = false;

@@ -1,13 +1,16 @@
 // Layer extraction: finds a layer of a PSD/PSB by name or group path and writes its pixels
-// (or the composite) as an RGBA image with straight alpha through OpenImageIO.
+// (or the composite) as an RGBA image through OpenImageIO (docs/inspect.md).
 //
-// Names: a record matches by its "group/child" path (psdLayerPath) or, failing that, by its
-// bare name; "#N" selects record N; "composite" selects the merged image. A missing or
-// ambiguous name is an error listing what exists. The composite is un-matted from white
-// (research/psd.md §5); layer pixels are written as stored (no mask, no opacity).
-// Output: 8-bit files as 8-bit, 16-bit as 16-bit, 32-bit as float (the format chosen from
-// the extension may narrow it, e.g. PNG to 16 bits). The image is written beside the target
-// and renamed into place, so a failure leaves no partial file. Reentrant.
+// Names: "composite" selects the merged image; "#N" selects record N; otherwise a record
+// matches by its "group/child" path (psdLayerPath) or, when no path matches, by its bare name.
+// Several matches, or none, is an error listing what exists. The composite is un-matted from
+// white (research/psd.md §5); layer pixels are written as stored: straight alpha, no mask,
+// no opacity, over the record's own rectangle; a record without channel -1 is opaque.
+// Output: 8-bit files as 8-bit, 16-bit as 16-bit, 32-bit as float, except PNG, which gets
+// 16 bits for 32-bit files. Alpha stays straight where the format says so (PNG, TIFF);
+// OpenEXR, premultiplied by convention, gets premultiplied colour. The image is written
+// beside the target and renamed into place, so a failure leaves no partial file.
+// Reentrant; the PsdFile may be shared by concurrent calls.
 #pragma once
 
 #include <cstddef>

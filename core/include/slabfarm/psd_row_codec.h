@@ -23,8 +23,9 @@ constexpr size_t packBitsWorstCase(size_t n) { return n + (n + 127) / 128; }
 int psdBytesPerSample(int depth);  // 8 -> 1, 16 -> 2, 32 -> 4
 
 // The compression every row of a channel with rowSamples samples gets: RLE unless a packed
-// row could overflow the PSD's 16-bit row count (PSD only), or, with oiio24Safe, the row is
-// longer than 65535 unpacked bytes (OpenImageIO 2.4 corrupts those, OIIO #3806). A function
+// row could overflow the PSD's 16-bit row count (PSD only, and with oiio24Safe in PSB too:
+// OpenImageIO 2.4 corrupts rows over 65535 unpacked bytes, OIIO #3806, and fails on packed
+// rows over 65535 bytes, measured by tests/conformance/test_limits.py). A function
 // of the width alone, so every slab of a channel agrees without looking at the others.
 PsdCompression psdRowCompression(int64_t rowSamples, int depth, bool psb, bool oiio24Safe);
 

@@ -26,8 +26,11 @@ enum class PsdLayerLayout {
 struct PsdWriteOptions {
   PsdFormat format = PsdFormat::kAutomatic;  // automatic: PSB when a side exceeds 30000 px
   PsdLayerLayout layout = PsdLayerLayout::kPhotoshop;
-  bool oiio24Safe = true;  // write rows over 65535 unpacked bytes raw (OIIO #3806)
+  bool oiio24Safe = true;  // PSB too: raw where a packed row could pass 65535 B (OIIO 2.4)
   bool rle = true;         // false: raw channels everywhere
+  // Threads encoding plane channels ahead of the file (0 = one per core). The bytes written
+  // do not depend on it; memory grows by about one encoded channel per thread.
+  unsigned threads = 0;
 };
 
 constexpr uint32_t kPsdMaxSide = 30000;
