@@ -6,17 +6,12 @@
 #include <cstring>
 
 #include "camera_rays.h"
+#include "vec3_expect.h"
 
 namespace slabfarm {
 namespace {
 
 constexpr float kHalfPi = 1.5707963f;
-
-void expectVec(Vec3 a, Vec3 b, float tol = 1e-5f) {
-  EXPECT_NEAR(a.x, b.x, tol);
-  EXPECT_NEAR(a.y, b.y, tol);
-  EXPECT_NEAR(a.z, b.z, tol);
-}
 
 TEST(CameraRays, PerspectiveThroughCentreAndCorner) {
   Camera cam;
@@ -25,18 +20,18 @@ TEST(CameraRays, PerspectiveThroughCentreAndCorner) {
   Result<CameraRays> r = CameraRays::make(cam, Mat4{}, 200, 100);
   ASSERT_TRUE(r.ok()) << r.status().message();
   const Ray c = r.value().at(100, 50, 0.25f);
-  expectVec(c.origin, {0, 0, 0});
-  expectVec(c.direction, {0, 0, -1});
+  expectNear(c.origin, {0, 0, 0});
+  expectNear(c.direction, {0, 0, -1});
   EXPECT_NEAR(c.tnear, 0.5f, 1e-6f);
   EXPECT_TRUE(std::isinf(c.tfar));
   EXPECT_EQ(c.time, 0.25f);
   // Top-left corner: x = -aspect, y = +1 at depth 1.
   const Ray tl = r.value().at(0, 0);
-  expectVec(tl.direction, normalize(Vec3{-2, 1, -1}));
+  expectNear(tl.direction, normalize(Vec3{-2, 1, -1}));
   EXPECT_NEAR(tl.tnear, 0.5f * std::sqrt(6.0f), 1e-5f);  // on the near plane z = -0.5
-  expectVec(tl.origin + tl.direction * tl.tnear, {-1, 0.5f, -0.5f});
+  expectNear(tl.origin + tl.direction * tl.tnear, {-1, 0.5f, -0.5f});
   const Ray br = r.value().at(200, 100);
-  expectVec(br.direction, normalize(Vec3{2, -1, -1}));
+  expectNear(br.direction, normalize(Vec3{2, -1, -1}));
 }
 
 TEST(CameraRays, HorizontalFovFromTheSource) {
@@ -44,8 +39,8 @@ TEST(CameraRays, HorizontalFovFromTheSource) {
   cam.xfov = kHalfPi;  // the source fixed the horizontal angle
   Result<CameraRays> r = CameraRays::make(cam, Mat4{}, 200, 100);
   ASSERT_TRUE(r.ok());
-  expectVec(r.value().at(200, 50).direction, normalize(Vec3{1, 0, -1}));
-  expectVec(r.value().at(100, 0).direction, normalize(Vec3{0, 0.5f, -1}));
+  expectNear(r.value().at(200, 50).direction, normalize(Vec3{1, 0, -1}));
+  expectNear(r.value().at(100, 0).direction, normalize(Vec3{0, 0.5f, -1}));
 }
 
 TEST(CameraRays, OrthographicUsesYmagAndImageAspect) {
@@ -57,11 +52,11 @@ TEST(CameraRays, OrthographicUsesYmagAndImageAspect) {
   Result<CameraRays> r = CameraRays::make(cam, Mat4{}, 200, 100);
   ASSERT_TRUE(r.ok());
   const Ray tl = r.value().at(0, 0);
-  expectVec(tl.origin, {-4, 2, 0});
-  expectVec(tl.direction, {0, 0, -1});
+  expectNear(tl.origin, {-4, 2, 0});
+  expectNear(tl.direction, {0, 0, -1});
   EXPECT_NEAR(tl.tnear, 1, 1e-6f);
   EXPECT_NEAR(tl.tfar, 11, 1e-6f);
-  expectVec(r.value().at(150, 75).origin, {2, -1, 0});
+  expectNear(r.value().at(150, 75).origin, {2, -1, 0});
 }
 
 TEST(CameraRays, WorldTransformPlacesAndTurnsTheCamera) {
@@ -71,15 +66,15 @@ TEST(CameraRays, WorldTransformPlacesAndTurnsTheCamera) {
   Result<CameraRays> r = CameraRays::make(cam, world, 64, 64);
   ASSERT_TRUE(r.ok());
   const Ray c = r.value().at(32, 32);
-  expectVec(c.origin, {1, 2, 3});
-  expectVec(c.direction, {-1, 0, 0});
+  expectNear(c.origin, {1, 2, 3});
+  expectNear(c.direction, {-1, 0, 0});
   EXPECT_NEAR(c.tnear, cam.znear * 2, 1e-6f);  // the node's scale scales the clip distances
   const Ray top = r.value().at(32, 0);
   EXPECT_GT(top.direction.y, 0);  // +Y stays up
   // lookAlong gives the same convention.
   Result<CameraRays> l = CameraRays::make(cam, lookAlong({0, 0, 5}, {0, 0, -1}, {0, 1, 0}), 64, 64);
   ASSERT_TRUE(l.ok());
-  expectVec(l.value().at(32, 32).direction, {0, 0, -1});
+  expectNear(l.value().at(32, 32).direction, {0, 0, -1});
 }
 
 TEST(CameraRays, Deterministic) {

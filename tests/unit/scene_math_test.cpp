@@ -6,15 +6,10 @@
 
 #include "slabfarm/math.h"
 #include "slabfarm/scene.h"
+#include "vec3_expect.h"
 
 namespace slabfarm {
 namespace {
-
-void expectNear(Vec3 a, Vec3 b, float eps = 1e-5f) {
-  EXPECT_NEAR(a.x, b.x, eps);
-  EXPECT_NEAR(a.y, b.y, eps);
-  EXPECT_NEAR(a.z, b.z, eps);
-}
 
 TEST(SceneMathTest, TrsRoundTripAndInverse) {
   const Quat q = quatFromAxisAngle({1, 2, 3}, 0.7f);
