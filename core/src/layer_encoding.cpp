@@ -84,20 +84,6 @@ float srgbDecode(float encoded) {
   return std::pow((encoded + 0.055f) / 1.055f, 2.4f);
 }
 
-uint8_t quantize8(float value) {
-  if (!(value > 0.0f)) return 0;  // negative and NaN
-  if (value >= 1.0f) return 255;
-  return uint8_t(value * 255.0f + 0.5f);
-}
-
-uint16_t quantize16(float value) {
-  if (!(value > 0.0f)) return 0;
-  if (value >= 1.0f) return 65535;
-  return uint16_t(value * 65535.0f + 0.5f);
-}
-
-float quantize32(float value) { return std::isnan(value) ? 0.0f : value; }
-
 uint16_t colourSample(float linear, int depth, LayerTransfer transfer) {
   const float v = transfer == LayerTransfer::kSrgb ? srgbEncode(linear) : linear;
   return depth == 8 ? quantize8(v) : quantize16(v);

@@ -2,7 +2,6 @@
 #include "psd_channel_encoder.h"
 
 #include <algorithm>
-#include <cmath>
 #include <cstring>
 #include <optional>
 #include <system_error>
@@ -17,12 +16,13 @@ std::vector<uint8_t> constantRow(float value, size_t width, int depth) {
   const int bps = psdBytesPerSample(depth);
   std::vector<uint8_t> row(width * size_t(bps));
   if (depth == 8) {
-    std::fill(row.begin(), row.end(), uint8_t(std::lround(std::clamp(value, 0.f, 1.f) * 255)));
+    std::fill(row.begin(), row.end(), quantize8(value));
   } else if (depth == 16) {
-    uint16_t v = uint16_t(std::lround(std::clamp(value, 0.f, 1.f) * 65535));
+    const uint16_t v = quantize16(value);
     for (size_t i = 0; i < width; ++i) std::memcpy(row.data() + 2 * i, &v, 2);
   } else {
-    for (size_t i = 0; i < width; ++i) std::memcpy(row.data() + 4 * i, &value, 4);
+    const float v = quantize32(value);
+    for (size_t i = 0; i < width; ++i) std::memcpy(row.data() + 4 * i, &v, 4);
   }
   return row;
 }

@@ -2,6 +2,7 @@
 #include "slabfarm/psd_row_codec.h"
 
 #include <algorithm>
+#include <cmath>
 #include <cstring>
 
 #if defined(__SSE2__)
@@ -101,6 +102,20 @@ bool unpackBits(const uint8_t* in, size_t inSize, uint8_t* out, size_t outSize) 
 }
 
 int psdBytesPerSample(int depth) { return depth == 32 ? 4 : depth == 16 ? 2 : 1; }
+
+uint8_t quantize8(float value) {
+  if (!(value > 0.0f)) return 0;  // negative and NaN
+  if (value >= 1.0f) return 255;
+  return uint8_t(value * 255.0f + 0.5f);
+}
+
+uint16_t quantize16(float value) {
+  if (!(value > 0.0f)) return 0;
+  if (value >= 1.0f) return 65535;
+  return uint16_t(value * 65535.0f + 0.5f);
+}
+
+float quantize32(float value) { return std::isnan(value) ? 0.0f : value; }
 
 PsdCompression psdRowCompression(int64_t rowSamples, int depth, bool psb, bool oiio24Safe) {
   const uint64_t rowBytes = uint64_t(rowSamples) * uint64_t(psdBytesPerSample(depth));

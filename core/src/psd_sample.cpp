@@ -8,6 +8,8 @@
 #include <string>
 #include <vector>
 
+#include "slabfarm/psd_row_codec.h"
+
 namespace slabfarm {
 namespace {
 
@@ -17,9 +19,9 @@ class Plane {
   Plane(size_t w, size_t h, int depth) : w_(w), depth_(depth), bytes_(w * h * bytesPer(depth)) {}
   void set(size_t x, size_t y, float v) {
     const size_t i = y * w_ + x;
-    if (depth_ == 8) bytes_[i] = uint8_t(std::lround(std::clamp(v, 0.f, 1.f) * 255));
-    else if (depth_ == 16) store(i, uint16_t(std::lround(std::clamp(v, 0.f, 1.f) * 65535)));
-    else store(i, v);
+    if (depth_ == 8) bytes_[i] = quantize8(v);
+    else if (depth_ == 16) store(i, quantize16(v));
+    else store(i, quantize32(v));
   }
   float get(size_t x, size_t y) const {
     const size_t i = y * w_ + x;

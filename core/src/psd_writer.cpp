@@ -369,34 +369,56 @@ class PsdFileWriter {
     rowCounts_.clear();
   }
 
-  void writeEncoded(const ChannelData& data, size_t width, size_t height,
+  // Whether pre-encoded rows fit the channel: compression, raw row size, row lengths and
+  // count. On a mismatch the writer fails with a message naming `what`.
+  bool checkEncoded(const ChannelData& data, size_t width, size_t height,
                     PsdCompression compression, const std::string& what) {
     size_t rows = 0;
     for (const EncodedRows& b : data.encodedBlocks()) {
-      if (b.compression != compression)
-        return fail(what + ": encoded rows use compression " + std::to_string(int(b.compression)) +
-                    ", the document needs " + std::to_string(int(compression)));
+      if (b.compression != compression) {
+        fail(what + ": encoded rows use compression " + std::to_string(int(b.compression)) +
+             ", the document needs " + std::to_string(int(compression)));
+        return false;
+      }
       uint64_t sum = 0;
       for (uint32_t n : b.rowLengths) {
-        if (compression == PsdCompression::kRaw && n != width * size_t(bps_))
-          return fail(what + ": a raw row is " + std::to_string(n) + " bytes, not " +
-                      std::to_string(width * size_t(bps_)));
-        if (!psb_ && n > 65535) return fail(what + ": an encoded row exceeds 65535 bytes");
+        if (compression == PsdCompression::kRaw && n != width * size_t(bps_)) {
+          fail(what + ": a raw row is " + std::to_string(n) + " bytes, not " +
+               std::to_string(width * size_t(bps_)));
+          return false;
+        }
+        if (!psb_ && n > 65535) {
+          fail(what + ": an encoded row exceeds 65535 bytes");
+          return false;
+        }
         sum += n;
       }
-      if (sum != b.bytes.size()) return fail(what + ": encoded row lengths do not add up");
+      if (sum != b.bytes.size()) {
+        fail(what + ": encoded row lengths do not add up");
+        return false;
+      }
       rows += b.rowLengths.size();
     }
-    if (rows != height)
-      return fail(what + ": " + std::to_string(rows) + " encoded rows for a height of " +
-                  std::to_string(height));
+    if (rows != height) {
+      fail(what + ": " + std::to_string(rows) + " encoded rows for a height of " +
+           std::to_string(height));
+      return false;
+    }
+    return true;
+  }
+
+  void writeEncoded(const ChannelData& data, size_t width, size_t height,
+                    PsdCompression compression, const std::string& what) {
+    if (!checkEncoded(data, width, height, compression, what)) return;
     if (compression == PsdCompression::kRle)
       for (const EncodedRows& b : data.encodedBlocks())
         for (uint32_t n : b.rowLengths) psb_ ? out_.u32(n) : out_.u16(uint16_t(n));
     for (const EncodedRows& b : data.encodedBlocks()) out_.write(b.bytes.data(), b.bytes.size());
   }
 
-  // The merged image: planar R, G, B (, A), matted over white when it has alpha.
+  // The merged image: planar R, G, B (, A), matted over white when it has alpha. Its row
+  // counts for all channels come first, so each channel's rows are held encoded (queued
+  // planes, constants encoded here, or given) and written after their counts are noted.
   void writeComposite() {
     const size_t w = doc_.width, h = doc_.height;
     const PsdCompression compression = compressionFor(int64_t(w));
@@ -416,59 +438,30 @@ class PsdFileWriter {
     const size_t countBytes = psb_ ? 4 : 2;
     if (compression == PsdCompression::kRle) out_.zeros(size_t(count) * h * countBytes);
     std::vector<uint32_t> allCounts;
+    auto put = [&](const EncodedRows& rows) {
+      allCounts.insert(allCounts.end(), rows.rowLengths.begin(), rows.rowLengths.end());
+      out_.write(rows.bytes.data(), rows.bytes.size());
+    };
     for (int i = 0; i < count && !out_.failed(); ++i) {
-      if (planes[i]->kind() == ChannelData::Kind::kEncoded) {
+      const ChannelData& channel = *planes[i];
+      if (channel.kind() == ChannelData::Kind::kEncoded) {
         // Encoded composite rows come matted already (psd_row_codec.h).
-        writeEncodedCompositeChannel(*planes[i], w, h, compression, allCounts);
-        continue;
-      }
-      if (planes[i]->kind() == ChannelData::Kind::kPlane) {
-        std::optional<EncodedRows> rows = takeQueued(*planes[i]);
+        if (!checkEncoded(channel, w, h, compression, "composite channel " + std::to_string(i)))
+          return;
+        for (const EncodedRows& b : channel.encodedBlocks()) put(b);
+      } else if (channel.kind() == ChannelData::Kind::kPlane) {
+        std::optional<EncodedRows> rows = takeQueued(channel);
         if (!rows) return;
-        allCounts.insert(allCounts.end(), rows->rowLengths.begin(), rows->rowLengths.end());
-        out_.write(rows->bytes.data(), rows->bytes.size());
-        continue;
-      }
-      RowReader colour(*planes[i], w, doc_.depth);
-      RowReader alpha(c.alpha, w, doc_.depth);
-      const bool matte = doc_.compositeHasAlpha && i < 3;
-      std::vector<uint8_t> scratch(w * size_t(bps_));
-      EncodedRows row;
-      for (size_t y = 0; y < h && !out_.failed(); ++y) {
-        const uint8_t* samples = colour.row(y);
-        if (matte) {
-          std::memcpy(scratch.data(), samples, scratch.size());
-          matteRowOverWhite(scratch.data(), alpha.row(y), w, doc_.depth);
-          samples = scratch.data();
-        }
-        row.bytes.clear();
-        row.rowLengths.clear();
-        encodePsdRow(samples, w, doc_.depth, compression, row);
-        out_.write(row.bytes.data(), row.bytes.size());
-        allCounts.push_back(row.rowLengths[0]);
+        put(*rows);
+      } else {
+        const bool matte = doc_.compositeHasAlpha && i < 3;
+        put(encodeChannel({&channel, matte ? &c.alpha : nullptr, w, h, doc_.depth, compression}));
       }
     }
     if (compression == PsdCompression::kRle) {
       rowCounts_ = std::move(allCounts);
       patchRowCounts(countsAt);
     }
-  }
-
-  void writeEncodedCompositeChannel(const ChannelData& data, size_t width, size_t height,
-                                    PsdCompression compression, std::vector<uint32_t>& counts) {
-    size_t rows = 0;
-    for (const EncodedRows& b : data.encodedBlocks()) {
-      if (b.compression != compression) return fail("composite: encoded rows use the wrong compression");
-      for (uint32_t n : b.rowLengths) {
-        if (compression == PsdCompression::kRaw && n != width * size_t(bps_))
-          return fail("composite: a raw row has the wrong length");
-        if (!psb_ && n > 65535) return fail("composite: an encoded row exceeds 65535 bytes");
-        counts.push_back(n);
-      }
-      rows += b.rowLengths.size();
-      out_.write(b.bytes.data(), b.bytes.size());
-    }
-    if (rows != height) fail("composite: encoded rows do not cover the canvas height");
   }
 
   const PsdDocument& doc_;

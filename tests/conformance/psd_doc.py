@@ -186,7 +186,7 @@ def to_samples(values, depth: int) -> np.ndarray:
 
 def constant_sample(value: float, depth: int):
     """The sample a constant channel value becomes: psdgen reads it as a float32 and the
-    writer rounds float32(v) * max half away from zero (std::lround), so 0.3 at 8 bits is 77
+    writer rounds float32(v) * max half up (quantize8/16 of psd_row_codec.h), so 0.3 at 8 bits is 77
     where float64 half-to-even rounding would give 76."""
     v = np.float32(value)
     if depth == 32:

@@ -185,6 +185,25 @@ TEST_F(PsdWriterTest, BadInputIsAnErrorNamingTheLayer) {
   EXPECT_EQ(filesIn(dir_), 0u);
 }
 
+TEST_F(PsdWriterTest, EncodedCompositeRowsAreCheckedLikeLayerRows) {
+  NoisyDoc n(16, 8, 8);
+  n.doc.compositeHasAlpha = false;
+  ChannelData red = encodedFrom(n.planes[0], 16, 8, 8, PsdCompression::kRle, 3);
+  std::vector<EncodedRows> blocks = red.encodedBlocks();
+  blocks[1].rowLengths[0] += 1;  // lengths no longer add up to the bytes
+  n.doc.composite.red = ChannelData::encoded(std::move(blocks));
+  Status s = writePsd(n.doc, dir_ / "bad.psd");
+  ASSERT_FALSE(s.isOk());
+  EXPECT_NE(s.message().find("composite channel 0: encoded row lengths do not add up"),
+            std::string::npos) << s.message();
+  n.doc.composite.red = encodedFrom(n.planes[0], 16, 7, 8, PsdCompression::kRle, 3);
+  s = writePsd(n.doc, dir_ / "bad.psd");
+  ASSERT_FALSE(s.isOk());
+  EXPECT_NE(s.message().find("composite channel 0: 7 encoded rows for a height of 8"),
+            std::string::npos) << s.message();
+  EXPECT_EQ(filesIn(dir_), 0u);
+}
+
 TEST_F(PsdWriterTest, AFailureMidWriteKeepsThePreviousFile) {
   {
     std::ofstream(dir_ / "out.psd") << "previous";

@@ -22,6 +22,7 @@
 
 #include "slabfarm/layer_registry.h"
 #include "slabfarm/psd_document.h"
+#include "slabfarm/psd_row_codec.h"
 #include "slabfarm/status.h"
 
 namespace slabfarm {
@@ -35,11 +36,7 @@ float srgbEncode(float linear);
 // Its inverse: x / 12.92 up to 0.04045, else ((x + 0.055) / 1.055)^2.4.
 float srgbDecode(float encoded);
 
-// A [0, 1] value as an 8/16-bit sample: round to nearest, clamp, NaN → 0.
-uint8_t quantize8(float value);
-uint16_t quantize16(float value);
-// A value as a 32-bit sample: unchanged, except NaN → 0.
-float quantize32(float value);
+// Samples are quantised with quantize8/16/32 of psd_row_codec.h.
 
 // One linear colour value as the sample of a `depth`-bit document with `transfer`
 // (sRGB-encode for kSrgb at 8/16 bits, then quantise). Alpha uses kLinear.

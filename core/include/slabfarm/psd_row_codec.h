@@ -22,6 +22,13 @@ constexpr size_t packBitsWorstCase(size_t n) { return n + (n + 127) / 128; }
 
 int psdBytesPerSample(int depth);  // 8 -> 1, 16 -> 2, 32 -> 4
 
+// The one rule turning a value into a stored sample, for every writer of samples (constant
+// channels, layer encoding, the sample document): [0, 1] to 8/16 bits rounds to nearest and
+// clamps, NaN -> 0; 32-bit keeps the value except NaN -> 0 (a NaN breaks Photoshop's compositing).
+uint8_t quantize8(float value);
+uint16_t quantize16(float value);
+float quantize32(float value);
+
 // The compression every row of a channel with rowSamples samples gets: RLE unless a packed
 // row could overflow the PSD's 16-bit row count (PSD only, and with oiio24Safe in PSB too:
 // OpenImageIO 2.4 corrupts rows over 65535 unpacked bytes, OIIO #3806, and fails on packed
