@@ -18,11 +18,12 @@ test: build
 	ctest --test-dir $(BUILD) --output-on-failure -j2 --timeout 900
 
 demo: build
-	$(BUILD)/bin/slabfarm sample demo.psd
+	$(BUILD)/bin/slabfarm render --demo -o demo.psd
 	$(BUILD)/bin/slabfarm inspect demo.psd
 
 bench: build
 	$(BUILD)/bin/bench_psd_write
+	$(BUILD)/bin/bench_render
 
 clean:
 	rm -rf $(BUILD)

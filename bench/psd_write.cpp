@@ -23,8 +23,10 @@
 #include <CLI/CLI.hpp>
 
 #include "bench_layers.h"
+#include "bench_report.h"
 #include "imagemagick_psd.h"
 #include "peak_memory.h"
+#include "scratch_dir.h"
 #include "slabfarm/psd_writer.h"
 
 namespace fs = std::filesystem;
@@ -43,30 +45,6 @@ struct Options {
   bool keepDir = false;
 };
 
-// The benchmark's private temp folder, removed on every way out unless --keep-dir.
-class ScratchDir {
- public:
-  explicit ScratchDir(bool keep) : keep_(keep) {
-    std::string pattern = (fs::temp_directory_path() / "slabfarm-psd-bench-XXXXXX").string();
-    if (mkdtemp(pattern.data()) != nullptr) path_ = pattern;
-  }
-  ~ScratchDir() {
-    if (path_.empty()) return;
-    std::error_code ec;
-    if (keep_) {
-      std::printf("kept %s\n", path_.c_str());
-    } else {
-      fs::remove_all(path_, ec);
-    }
-  }
-  ScratchDir(const ScratchDir&) = delete;
-  ScratchDir& operator=(const ScratchDir&) = delete;
-  const fs::path& path() const { return path_; }
-
- private:
-  bool keep_;
-  fs::path path_;
-};
 
 double secondsSince(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
@@ -77,19 +55,6 @@ double cpuSecondsOfSelf() {
   getrusage(RUSAGE_SELF, &u);
   return double(u.ru_utime.tv_sec + u.ru_stime.tv_sec) +
          double(u.ru_utime.tv_usec + u.ru_stime.tv_usec) * 1e-6;
-}
-
-double median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  const size_t n = v.size();
-  return n == 0 ? 0 : n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
-
-std::string loadAverage() {
-  std::ifstream in("/proc/loadavg");
-  std::string one, five, fifteen;
-  in >> one >> five >> fifteen;
-  return one + " " + five + " " + fifteen;
 }
 
 int fail(const std::string& message) {
@@ -140,7 +105,7 @@ int runBenchmark(const Options& opt) {
                 " MiB; lower --size or --layers");
   }
 
-  ScratchDir scratch(opt.keepDir);
+  ScratchDir scratch("slabfarm-psd-bench", opt.keepDir);
   if (scratch.path().empty()) return fail("cannot create a folder in " + fs::temp_directory_path().string());
 
   std::printf("bench_psd_write: slabfarm writePsd vs ImageMagick %s, RLE PSD\n", "/usr/bin/convert");

@@ -21,6 +21,7 @@ int main(int argc, char** argv) {
   CommandRun run;
   addInspectCommand(app, run);
   addSampleCommand(app, run);
+  addRenderCommand(app, run);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

@@ -31,3 +31,9 @@ find_path(SLABFARM_TINYGLTF_INCLUDE_DIR tiny_gltf.h REQUIRED)
 # Ray casting (core/src/embree_device.cpp, ray_scene.cpp): Debian 12's libembree-dev 3.13.5
 # installs the CMake config "embree" (version 3.13.5) exporting the imported target `embree`.
 find_package(embree 3 CONFIG REQUIRED)
+
+# Job files (core/src/render_job.cpp): Debian 12's libtomlplusplus-dev 3.3 installs the CMake
+# config "tomlplusplus" with the imported target tomlplusplus::tomlplusplus, which links the
+# compiled libtomlplusplus.so (TOML_HEADER_ONLY=0) instead of instantiating the parser in every
+# object that includes it. Built with exceptions: render_job.cpp catches toml::parse_error.
+find_package(tomlplusplus 3 CONFIG REQUIRED)

@@ -11,3 +11,5 @@ set_target_properties(slabfarm_core PROPERTIES POSITION_INDEPENDENT_CODE ON)
 slabfarm_warnings(slabfarm_core)
 # Ray casting: Embree 3 stays out of the public headers (docs/ray-tracing.md).
 target_link_libraries(slabfarm_core PRIVATE embree)
+# Job files: toml++ stays out of the public headers (render_job.h takes and returns plain types).
+target_link_libraries(slabfarm_core PRIVATE tomlplusplus::tomlplusplus)

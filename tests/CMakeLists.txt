@@ -3,7 +3,7 @@ include(GoogleTest)
 
 file(GLOB UNIT_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/unit/*.cpp)
 add_executable(slabfarm_unit_tests ${UNIT_SOURCES})
-target_link_libraries(slabfarm_unit_tests PRIVATE slabfarm_core GTest::gtest_main GTest::gmock)
+target_link_libraries(slabfarm_unit_tests PRIVATE slabfarm_core GTest::gtest_main GTest::gmock OpenImageIO::OpenImageIO)
 target_include_directories(slabfarm_unit_tests PRIVATE ${CMAKE_SOURCE_DIR}/core/src)
 slabfarm_warnings(slabfarm_unit_tests)
 gtest_discover_tests(slabfarm_unit_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
@@ -19,3 +19,12 @@ add_test(NAME conformance
 set_tests_properties(conformance PROPERTIES
   TIMEOUT 900
   ENVIRONMENT "SLABFARM_BIN=$<TARGET_FILE:slabfarm>;PSDGEN_BIN=$<TARGET_FILE:psdgen>;CONVERT_BIN=/usr/bin/convert")
+
+# End-to-end render suite (tests/render, docs/testing-render.md): ground truths, the layer
+# identity, slab/thread determinism, the Assimp sample models, the demo's PSD.
+add_test(NAME render_e2e
+         COMMAND ${SLABFARM_VENV_PYTHON} -m pytest -q -p no:cacheprovider
+                 ${CMAKE_CURRENT_SOURCE_DIR}/render)
+set_tests_properties(render_e2e PROPERTIES
+  TIMEOUT 600
+  ENVIRONMENT "SLABFARM_BIN=$<TARGET_FILE:slabfarm>")

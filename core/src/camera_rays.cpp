@@ -20,6 +20,7 @@ Result<CameraRays> CameraRays::make(const Camera& camera, const Mat4& world, std
                                    std::to_string(camera.zfar) + "] is empty");
   CameraRays c;
   c.world_ = world;
+  c.worldInverse_ = inverseAffine(world);
   c.width_ = static_cast<float>(width);
   c.height_ = static_cast<float>(height);
   const float aspect = c.width_ / c.height_;
@@ -60,6 +61,22 @@ Ray CameraRays::at(float x, float y, float time) const {
   r.tnear = znear_ * len;
   r.tfar = std::isinf(zfar_) ? std::numeric_limits<float>::infinity() : zfar_ * len;
   return r;
+}
+
+bool CameraRays::project(Vec3 p, float& x, float& y) const {
+  const Vec3 c = transformPoint(worldInverse_, p);
+  float sx, sy;
+  if (ortho_) {
+    sx = c.x / halfW_;
+    sy = c.y / halfH_;
+  } else {
+    if (!(c.z < 0)) return false;
+    sx = c.x / (-c.z * halfW_);
+    sy = c.y / (-c.z * halfH_);
+  }
+  x = (sx + 1) * 0.5f * width_;
+  y = (1 - sy) * 0.5f * height_;
+  return std::isfinite(x) && std::isfinite(y);
 }
 
 }  // namespace slabfarm

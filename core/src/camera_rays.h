@@ -25,10 +25,14 @@ class CameraRays {
   static Result<CameraRays> make(const Camera& camera, const Mat4& world, std::uint32_t width, std::uint32_t height);
   // The ray through film position (x, y), carrying ray time `time` (shutter fraction).
   Ray at(float x, float y, float time = 0) const;
+  // The film position (pixels) where world point p appears; false when p is not in front of
+  // the camera (behind it, or on the eye plane of a perspective camera).
+  bool project(Vec3 p, float& x, float& y) const;
 
  private:
   CameraRays() = default;
   Mat4 world_;
+  Mat4 worldInverse_;
   bool ortho_ = false;
   float width_ = 1, height_ = 1;
   float halfW_ = 1, halfH_ = 1;  // perspective: tan of the half angles; ortho: half extents

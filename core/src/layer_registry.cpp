@@ -25,9 +25,7 @@ size_t layerElementBytes(LayerDataType type, uint32_t customSize) {
 }
 
 bool layerActiveInPass(const LayerDescription& layer, uint32_t pass) {
-  if (layer.passFirst == 0) return true;
-  if (int64_t(pass) < layer.passFirst) return false;
-  return layer.passLast == 0 || int64_t(pass) <= layer.passLast;
+  return passInRange(layer.passFirst, layer.passLast, pass);
 }
 
 Result<uint32_t> LayerRegistry::create(const LayerDescription& d) {

@@ -174,6 +174,7 @@ Status RayScene::buildTop(const Scene& scene, const RaySceneOptions& options) {
   if (top_) rtcReleaseScene(top_);
   instances_.clear();
   moving_ = false;
+  anyTranslucent_ = false;
   top_ = rtcNewScene(dev.handle());
   if (!top_) return dev.takeError("ray scene: top level");
   rtcSetSceneFlags(top_, kSceneFlags);
@@ -200,6 +201,10 @@ Status RayScene::buildTop(const Scene& scene, const RaySceneOptions& options) {
       inst.mesh = m;
       inst.opacity = shadowOpacity(scene.materials[scene.meshes[m].material]);
       inst.geometry = rtcGetGeometry(top_, id);
+      inst.moves = moves;
+      inst.world = world[0][n];
+      inst.normalToWorld = normalMatrix(inst.world);
+      anyTranslucent_ = anyTranslucent_ || inst.opacity < 1;
       instances_.push_back(inst);
       moving_ = moving_ || moves;
     }
@@ -221,10 +226,15 @@ void RayScene::fillHit(std::uint32_t instID, std::uint32_t primID, float u, floa
   // Embree returns an instanced hit's Ng in the mesh's own space, on the side where vertices
   // 0, 1, 2 run counter-clockwise (tested). To world space by the inverse transpose of the
   // transform at the ray's time; a mirroring transform also flips which side is counter-clockwise.
-  Mat4 m;
-  rtcGetGeometryTransform(inst.geometry, time, RTC_FORMAT_FLOAT4X4_COLUMN_MAJOR, m.m);
-  const float sign = determinant3(m) < 0 ? -1.0f : 1.0f;
-  hit.normal = normalize(transformVector(normalMatrix(m), ng) * sign);
+  if (inst.moves) {
+    rtcGetGeometryTransform(inst.geometry, time, RTC_FORMAT_FLOAT4X4_COLUMN_MAJOR, hit.world.m);
+    hit.normalToWorld = normalMatrix(hit.world);
+  } else {
+    hit.world = inst.world;
+    hit.normalToWorld = inst.normalToWorld;
+  }
+  const float sign = determinant3(hit.world) < 0 ? -1.0f : 1.0f;
+  hit.normal = normalize(transformVector(hit.normalToWorld, ng) * sign);
 }
 
 RayHit RayScene::intersect(const Ray& ray, RayKind kind, RayCounters& counters) const {
@@ -303,6 +313,7 @@ void RayScene::occlusionFilter(const RTCFilterFunctionNArguments* args) {
 }
 
 float RayScene::transmittance(const Ray& ray, RayKind kind, RayCounters& counters) const {
+  if (!anyTranslucent_) return occluded(ray, kind, counters) ? 0.0f : 1.0f;  // no filter needed
   ++counters[kind];
   ShadowContext sc;
   rtcInitIntersectContext(&sc.context);

@@ -62,6 +62,8 @@ struct RayHit {
   float t = 0;                 // ray parameter of the hit
   Vec3 normal;                 // world-space unit geometric normal, on the side where the
                                // triangle's vertices run counter-clockwise (glTF's front)
+  Mat4 world;                  // the instance's world transform at the ray's time
+  Mat4 normalToWorld;          // its normal matrix (inverse transpose), for shading normals
 };
 
 struct RaySceneOptions {
@@ -104,6 +106,8 @@ class RayScene {
     std::uint32_t node = 0, mesh = 0;
     float opacity = 1;     // shadow transmittance is 1 - opacity
     RTCGeometry geometry = nullptr;  // the instance, owned by top_; for its transform at a time
+    bool moves = false;
+    Mat4 world, normalToWorld;  // a still instance's transforms, computed once per shutter
   };
   RayScene() = default;
   Status buildTop(const Scene& scene, const RaySceneOptions& options);
@@ -117,6 +121,7 @@ class RayScene {
   std::vector<Instance> instances_;   // by instID
   RTCScene top_ = nullptr;
   bool moving_ = false;
+  bool anyTranslucent_ = false;  // some instance lets light through: shadows need the filter
 };
 
 }  // namespace slabfarm

@@ -69,6 +69,32 @@ float Camera::verticalFov(float imageAspect) const {
   return yfov;
 }
 
+float fogFactor(const Fog& fog, float distance) {
+  switch (fog.mode) {
+    case FogMode::kNone:
+      return 0;
+    case FogMode::kLinear: {
+      const float span = fog.farDistance - fog.nearDistance;
+      if (!(span > 0)) return distance >= fog.farDistance ? 1.0f : 0.0f;
+      return std::clamp((distance - fog.nearDistance) / span, 0.0f, 1.0f);
+    }
+    case FogMode::kExponential:
+      return 1 - std::exp(-fog.density * distance);
+    case FogMode::kExponential2: {
+      const float x = fog.density * distance;
+      return 1 - std::exp(-x * x);
+    }
+  }
+  return 0;
+}
+
+Vec2 environmentUv(Vec3 d) {
+  constexpr float kPi = 3.14159265358979f;
+  const float u = 0.5f + std::atan2(d.x, -d.z) / (2 * kPi);
+  const float v = std::acos(std::clamp(d.y, -1.0f, 1.0f)) / kPi;
+  return {u, v};
+}
+
 float Scene::animationDuration() const {
   float d = 0;
   for (const Animation& a : animations)
@@ -155,6 +181,25 @@ Bounds sceneBounds(const Scene& scene, float t) {
   return b;
 }
 
+uint32_t addRootNode(Scene& scene, const std::string& name, const Mat4& transform) {
+  Node n;
+  n.name = name;
+  Vec3 t, sc;
+  Quat q;
+  if (decomposeTrs(transform, t, q, sc)) {
+    n.translation = t;
+    n.rotation = q;
+    n.scale = sc;
+  } else {
+    n.useMatrix = true;
+    n.matrix = transform;
+  }
+  n.objectId = static_cast<std::uint32_t>(scene.nodes.size() + 1);
+  scene.nodes.push_back(n);
+  scene.roots.push_back(static_cast<std::uint32_t>(scene.nodes.size() - 1));
+  return static_cast<std::uint32_t>(scene.nodes.size() - 1);
+}
+
 AddedDefaults addDefaultsWhereMissing(Scene& scene, float aspect) {
   AddedDefaults added;
   const Bounds b = sceneBounds(scene, 0);
@@ -162,24 +207,6 @@ AddedDefaults addDefaultsWhereMissing(Scene& scene, float aspect) {
   const float radius = b.empty() ? 1.0f : std::max(length(b.hi - b.lo) * 0.5f, 1e-3f);
   // Seen from the front (+Z), a little above and to the left: the usual "product shot" framing.
   const Vec3 viewDir = normalize(Vec3{0.35f, -0.3f, -1.0f});
-  auto addNode = [&](const std::string& name, const Mat4& m) {
-    Node n;
-    n.name = name;
-    Vec3 t, s;
-    Quat q;
-    if (decomposeTrs(m, t, q, s)) {
-      n.translation = t;
-      n.rotation = q;
-      n.scale = s;
-    } else {
-      n.useMatrix = true;
-      n.matrix = m;
-    }
-    n.objectId = static_cast<std::uint32_t>(scene.nodes.size() + 1);
-    scene.nodes.push_back(n);
-    scene.roots.push_back(static_cast<std::uint32_t>(scene.nodes.size() - 1));
-    return static_cast<std::uint32_t>(scene.nodes.size() - 1);
-  };
   if (scene.cameras.empty()) {
     Camera cam;
     cam.name = "default camera";
@@ -191,7 +218,7 @@ AddedDefaults addDefaultsWhereMissing(Scene& scene, float aspect) {
     const float dist = 1.1f * radius / std::sin(std::min(halfV, halfH));
     cam.znear = std::max(dist - radius * 1.5f, dist * 1e-3f);
     cam.zfar = dist + radius * 1.5f;
-    cam.node = addNode(cam.name, lookAlong(centre - viewDir * dist, viewDir, {0, 1, 0}));
+    cam.node = addRootNode(scene, cam.name, lookAlong(centre - viewDir * dist, viewDir, {0, 1, 0}));
     scene.cameras.push_back(cam);
     added.camera = true;
   }
@@ -202,7 +229,7 @@ AddedDefaults addDefaultsWhereMissing(Scene& scene, float aspect) {
     key.name = "default key light";
     key.type = LightType::kDirectional;
     key.intensity = 1.0f;
-    key.node = addNode(key.name, lookAlong(centre, normalize(Vec3{0.5f, -1.0f, -0.6f}), {0, 1, 0}));
+    key.node = addRootNode(scene, key.name, lookAlong(centre, normalize(Vec3{0.5f, -1.0f, -0.6f}), {0, 1, 0}));
     scene.lights.push_back(key);
     if (scene.ambient.x == 0 && scene.ambient.y == 0 && scene.ambient.z == 0) scene.ambient = {0.15f, 0.15f, 0.15f};
     added.light = true;

@@ -10,6 +10,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <fstream>
 #include <map>
 #include <string>
 
@@ -360,7 +361,29 @@ class AssimpConverter {
 
 }  // namespace
 
+// Assimp's OFF reader reserves memory for the header's vertex and face counts before reading
+// them: a file claiming 3.5e11 vertices (assimp-testmodels invalid/OutOfMemory.off) keeps it
+// busy for many seconds before it fails. Each vertex and face needs at least 6 bytes of text, so
+// counts the file cannot hold are refused up front.
+static Status checkOffCounts(const fs::path& file) {
+  std::string ext = file.extension().string();
+  for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  if (ext != ".off") return Status::ok();
+  std::ifstream in(file, std::ios::binary);
+  std::string magic;
+  unsigned long long vertices = 0, faces = 0;
+  if (!(in >> magic) || magic.find("OFF") == std::string::npos || !(in >> vertices >> faces)) return Status::ok();
+  std::error_code ec;
+  const unsigned long long size = fs::file_size(file, ec);
+  if (ec) return Status::ok();
+  if (vertices > size / 6 || faces > size / 6)
+    return Status::corrupt("OFF header declares " + std::to_string(vertices) + " vertices and " + std::to_string(faces) +
+                           " faces, more than a " + std::to_string(size) + "-byte file can hold");
+  return Status::ok();
+}
+
 Result<Scene> importAssimp(const fs::path& file) {
+  if (Status s = checkOffCounts(file); !s.isOk()) return s;
   try {
     // Assimp logs only through DefaultLogger, a null logger unless someone creates one: we
     // never do, so importing prints nothing.

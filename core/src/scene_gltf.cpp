@@ -73,6 +73,7 @@ class GltfConverter {
     if (Status s = convertMaterials(); !s.isOk()) return s;
     if (Status s = convertNodes(); !s.isOk()) return s;
     if (Status s = convertAnimations(); !s.isOk()) return s;
+    if (Status s = convertSceneExtras(); !s.isOk()) return s;
     return std::move(scene_);
   }
 
@@ -395,6 +396,56 @@ class GltfConverter {
       return Status::corrupt(lwho + ": unknown type '" + l.type + "'");
     }
     scene_.lights.push_back(out);
+    return Status::ok();
+  }
+
+  // scenes[i].extras.slabfarm = {"fog": {...}, "ambient": [r, g, b], "environment": {...}}:
+  // what glTF has no standard for (docs/scene-import.md §7).
+  Status convertSceneExtras() {
+    if (m_.scenes.empty()) return Status::ok();
+    const int si = m_.defaultScene >= 0 ? m_.defaultScene : 0;
+    const tg::Value& extras = m_.scenes[static_cast<std::size_t>(si)].extras;
+    if (!extras.IsObject() || !extras.Has("slabfarm")) return Status::ok();
+    const tg::Value& ours = extras.Get("slabfarm");
+    const std::string who = "scene " + std::to_string(si) + " extras.slabfarm";
+    if (!ours.IsObject()) return Status::corrupt(who + ": not an object");
+    auto colour = [&](const tg::Value& v, const std::string& key, Vec3& out) -> Status {
+      if (v.ArrayLen() != 3) return Status::corrupt(who + "." + key + ": not an array of 3 numbers");
+      float c[3];
+      for (int i = 0; i < 3; ++i) {
+        const tg::Value& e = v.Get(i);
+        if (!e.IsNumber() || !(e.GetNumberAsDouble() >= 0)) return Status::corrupt(who + "." + key + ": component " + std::to_string(i) + " not a number >= 0");
+        c[i] = static_cast<float>(e.GetNumberAsDouble());
+      }
+      out = {c[0], c[1], c[2]};
+      return Status::ok();
+    };
+    if (ours.Has("ambient"))
+      if (Status st = colour(ours.Get("ambient"), "ambient", scene_.ambient); !st.isOk()) return st;
+    if (ours.Has("fog")) {
+      const tg::Value& f = ours.Get("fog");
+      if (!f.IsObject()) return Status::corrupt(who + ".fog: not an object");
+      const std::string mode = f.Has("mode") && f.Get("mode").IsString() ? f.Get("mode").Get<std::string>() : "exponential";
+      if (mode == "exponential") scene_.fog.mode = FogMode::kExponential;
+      else if (mode == "exponential2") scene_.fog.mode = FogMode::kExponential2;
+      else if (mode == "linear") scene_.fog.mode = FogMode::kLinear;
+      else if (mode == "none") scene_.fog.mode = FogMode::kNone;
+      else return Status::corrupt(who + ".fog.mode '" + mode + "': not exponential, exponential2, linear or none");
+      scene_.fog.density = static_cast<float>(number(f, "density", 0));
+      scene_.fog.nearDistance = static_cast<float>(number(f, "near", 0));
+      scene_.fog.farDistance = static_cast<float>(number(f, "far", 100));
+      if (!(scene_.fog.density >= 0)) return Status::corrupt(who + ".fog.density: not a number >= 0");
+      if (f.Has("color"))
+        if (Status st = colour(f.Get("color"), "fog.color", scene_.fog.color); !st.isOk()) return st;
+    }
+    if (ours.Has("environment")) {
+      const tg::Value& e = ours.Get("environment");
+      if (!e.IsObject()) return Status::corrupt(who + ".environment: not an object");
+      if (e.Has("color"))
+        if (Status st = colour(e.Get("color"), "environment.color", scene_.environment.color); !st.isOk()) return st;
+      scene_.environment.intensity = static_cast<float>(number(e, "intensity", 1));
+      if (!(scene_.environment.intensity >= 0)) return Status::corrupt(who + ".environment.intensity: not a number >= 0");
+    }
     return Status::ok();
   }
 

@@ -140,9 +140,8 @@ TEST(SceneModelsTest, DozenAssimpFormatsLoad) {
 
 TEST(SceneModelsTest, AssimpBadFilesFailWithOneLine) {
   requireModels();
-  // invalid/OutOfMemory.off is left out: Assimp spends ~15 s allocating before it gives up.
   int refused = 0;
-  for (const char* f : {"invalid/empty.3ds", "invalid/empty.ase", "invalid/empty.lwo", "invalid/empty.obj",
+  for (const char* f : {"invalid/OutOfMemory.off", "invalid/empty.3ds", "invalid/empty.ase", "invalid/empty.lwo", "invalid/empty.obj",
                         "invalid/empty.off", "invalid/empty.ply", "invalid/empty.smd", "invalid/empty.x",
                         "invalid/malformed.obj", "invalid/malformed2.obj", "Collada/lights.dae"}) {
     const fs::path p = kModels / f;
@@ -155,6 +154,16 @@ TEST(SceneModelsTest, AssimpBadFilesFailWithOneLine) {
     std::cout << "  refused " << r.status().message().substr(kModels.string().size() + 1) << "\n";
   }
   EXPECT_GE(refused, 8);
+}
+
+TEST(SceneModelsTest, OffHeaderClaimingMoreThanTheFileHoldsIsRefusedAtOnce) {
+  requireModels();
+  // Assimp itself spends ~15 s reserving memory for the 3.5e11 vertices this header claims.
+  const fs::path p = kModels / "invalid/OutOfMemory.off";
+  Result<Scene> r = loadScene(p);
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.status().message(), p.string() + ": OFF header declares 353535235358 vertices and 6 faces, more "
+                                               "than a 309-byte file can hold");
 }
 
 TEST(SceneModelsTest, DuckTextureCameraAndLight) {

@@ -74,6 +74,12 @@ struct RegisteredLayer {
 // Bytes one sub-pixel of this type takes, or 0 for an unknown type.
 size_t layerElementBytes(LayerDataType type, uint32_t customSize);
 
+// Whether pass `pass` (1-based) lies in the layerTransRange {first, last}.
+inline bool passInRange(int32_t first, int32_t last, uint32_t pass) {
+  if (first == 0) return true;
+  if (int64_t(pass) < first) return false;
+  return last == 0 || int64_t(pass) <= last;
+}
 // Whether the layer takes part in Phong pass `pass` (1-based).
 bool layerActiveInPass(const LayerDescription& layer, uint32_t pass);
 

@@ -150,6 +150,31 @@ struct Light {
   std::uint32_t node = 0;
 };
 
+// Fog along view rays (DESIGN.md §5): a surface at distance d keeps (1 - f) of its shade and gains
+// f * color. Exponential f = 1 - e^(-density*d); exponential-squared f = 1 - e^(-(density*d)^2);
+// linear f = clamp((d - nearDistance) / (farDistance - nearDistance), 0, 1). Rays that escape
+// to the environment are not fogged (the environment is a backdrop, not a place).
+enum class FogMode : std::uint8_t { kNone, kLinear, kExponential, kExponential2 };
+struct Fog {
+  FogMode mode = FogMode::kNone;
+  Vec3 color{0.7f, 0.75f, 0.8f};
+  float density = 0;  // per metre (exponential modes)
+  float nearDistance = 0, farDistance = 100;  // metres (linear)
+};
+// The fog factor f in [0, 1] at `distance` metres (0 for kNone).
+float fogFactor(const Fog& fog, float distance);
+
+// What rays that hit nothing see: color * intensity, times an equirectangular (lat-long) image
+// when texture >= 0. Direction d (world, unit) maps to u = 0.5 + atan2(d.x, -d.z) / (2 pi),
+// v = acos(d.y) / pi (v = 0 at the zenith: the image's top row is straight up, +Y).
+struct Environment {
+  Vec3 color{0, 0, 0};
+  float intensity = 1;
+  std::int32_t texture = -1;  // Scene::textures index, or -1
+};
+// The lat-long texture coordinate of a world direction (see Environment).
+Vec2 environmentUv(Vec3 direction);
+
 struct Scene {
   std::filesystem::path source;  // the file it came from; empty for built scenes
   std::vector<Mesh> meshes;
@@ -161,6 +186,8 @@ struct Scene {
   std::vector<Light> lights;
   std::vector<Animation> animations;
   Vec3 ambient{0, 0, 0};              // ambient light colour * intensity
+  Fog fog;
+  Environment environment;
   std::vector<std::string> warnings;  // non-fatal: missing texture files, ignored features
   // The last key time over all animations, seconds (0 when nothing moves).
   float animationDuration() const;
@@ -191,6 +218,10 @@ std::vector<Mat4> localTransforms(const Scene& scene, float timeSeconds);
 std::vector<Mat4> worldTransforms(const Scene& scene, float timeSeconds);
 // World-space box of all mesh instances at `timeSeconds`.
 Bounds sceneBounds(const Scene& scene, float timeSeconds);
+
+// Appends a root node at `transform` (kept as TRS when it is one, as importers do) with the
+// next group ID; returns its index.
+std::uint32_t addRootNode(Scene& scene, const std::string& name, const Mat4& transform);
 
 struct AddedDefaults {
   bool camera = false;

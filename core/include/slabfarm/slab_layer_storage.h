@@ -12,6 +12,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <memory>
 #include <span>
 #include <vector>
 
@@ -21,7 +22,10 @@ namespace slabfarm {
 
 class SlabLayerStorage {
  public:
-  SlabLayerStorage(const LayerRegistry& registry, uint32_t width, int64_t firstRow, uint32_t rows);
+  // `withPixels`, when not empty, has one entry per registry layer: layers with 0 get no block
+  // (the renderer resolves them per pixel as it traces, so their sub-pixels are never stored).
+  SlabLayerStorage(const LayerRegistry& registry, uint32_t width, int64_t firstRow, uint32_t rows,
+                   std::span<const char> withPixels = {});
 
   // Bytes one sub-pixel row takes over all layers: what a slab-height budget divides by.
   static size_t bytesPerRow(const LayerRegistry& registry, uint32_t width);
@@ -37,15 +41,18 @@ class SlabLayerStorage {
   // nullptr for a layer without pixel data. (x, y) must be inside: see contains().
   uint8_t* element(size_t index, uint32_t x, int64_t y) {
     Block& b = blocks_[index];
-    if (b.elementBytes == 0) return nullptr;
-    return b.bytes.data() + ((size_t(y - firstRow_) * width_) + x) * b.elementBytes;
+    if (!b.bytes) return nullptr;
+    return b.bytes.get() + ((size_t(y - firstRow_) * width_) + x) * b.elementBytes;
   }
   const uint8_t* element(size_t index, uint32_t x, int64_t y) const {
     return const_cast<SlabLayerStorage*>(this)->element(index, x, y);
   }
   // All of layer `index`'s bytes, row-major; empty for a layer without pixel data.
-  std::span<const uint8_t> layerBytes(size_t index) const { return blocks_[index].bytes; }
-  size_t elementBytes(size_t index) const { return blocks_[index].elementBytes; }
+  std::span<const uint8_t> layerBytes(size_t index) const {
+    return {blocks_[index].bytes.get(), blocks_[index].size};
+  }
+  // Bytes per sub-pixel of layer `index`; 0 when it has no block.
+  size_t elementBytes(size_t index) const { return blocks_[index].bytes ? blocks_[index].elementBytes : 0; }
 
   // Every element back to its layer's default value.
   void reset();
@@ -54,7 +61,8 @@ class SlabLayerStorage {
   struct Block {
     size_t elementBytes = 0;
     std::vector<uint8_t> pattern;  // one element holding the default
-    std::vector<uint8_t> bytes;
+    std::unique_ptr<uint8_t[]> bytes;  // not value-initialised: reset() writes every byte once
+    size_t size = 0;
   };
   uint32_t width_;
   int64_t firstRow_;

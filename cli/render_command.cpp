@@ -1,0 +1,288 @@
+// `slabfarm render [SCENE] [--job JOB.toml] [--demo] -o OUT [settings flags]`: renders frames
+// of a scene to layered PSDs in this process (--workers 0; docs/render-settings.md). Thin: the
+// job file and the flag values are render_job.h, the rendering frame_renderer.h. Flags
+// override the job file. Exit codes: 0 rendered; 1 the scene or the render failed; 2 the
+// command line, its values or the job file are wrong (nothing but the job file was read).
+#include <unistd.h>
+
+#include <chrono>
+#include <filesystem>
+#include <cinttypes>
+#include <cstdio>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <vector>
+
+#include "commands.h"
+#include "slabfarm/demo_scene.h"
+#include "slabfarm/frame_renderer.h"
+#include "slabfarm/render_job.h"
+#include "slabfarm/render_settings.h"
+#include "slabfarm/scene.h"
+
+namespace slabfarm::cli {
+namespace {
+
+int usageError(const std::string& message) {
+  std::fprintf(stderr, "slabfarm: error: %s\n", message.c_str());
+  return 2;
+}
+
+void warn(const std::string& message) {
+  std::fprintf(stderr, "slabfarm: warning: %s\n", message.c_str());
+}
+
+// The settings flags: each takes the text applyRenderSetting reads, so a flag and the job key
+// of the same name accept the same values with the same messages.
+struct SettingFlag {
+  const char* setting;  // renderSettingNames() spelling
+  const char* flag;
+  const char* value;  // shown in --help
+  const char* help;
+};
+
+constexpr SettingFlag kSettingFlags[] = {
+    {"size", "--size", "WxH", "image size in pixels, each side 1..300000"},
+    {"subpixels", "--subpixels", "S", "S x S sub-pixels per pixel, 1..8"},
+    {"filter", "--filter", "NAME[:WIDTH]",
+     "anti-aliasing filter box, triangle, gaussian, mitchell or blackman-harris; WIDTH 1..16 "
+     "pixels"},
+    {"slab_rows", "--slab-rows", "H", "pixel rows per slab, 0..300000; 0: from a memory budget"},
+    {"frames", "--frames", "A-B", "frames A to B, or one frame A (frame numbers 0 or more)"},
+    {"fps", "--fps", "FPS", "frames per second (frame f shows scene time f / fps), up to 1000"},
+    {"shutter", "--shutter", "F", "open fraction of a frame, 0..1; 0: no motion blur"},
+    {"passes", "--passes", "N", "Phong transparency pass limit, 1..64"},
+    {"ray_depth", "--ray-depth", "N", "reflection/refraction bounces, 0..32"},
+    {"depth", "--depth", "8|16|32", "bits per channel"},
+    {"format", "--format", "psd|psb|auto", "file format; auto: PSB past 30000 px"},
+    {"transfer", "--transfer", "srgb|linear", "how 8/16-bit colour samples are stored"},
+    {"layers", "--layers", "LIST",
+     "standard layers: names (diffuse,lights,...,motion_blur), default, all or none"},
+    {"threads", "--threads", "N", "render threads, 0..1024; 0: one per core"},
+    {"seed", "--seed", "N", "seed of the sample sequence"},
+    {"camera", "--camera", "NAME", "camera to render through (default: the scene's first)"},
+};
+
+std::string clockText(double seconds) {
+  if (!(seconds >= 0) || seconds > 359999) return "--:--:--";
+  const long s = long(seconds + 0.5);
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%ld:%02ld:%02ld", s / 3600, s / 60 % 60, s % 60);
+  return buf;
+}
+
+// The progress display: one line rewritten in place on a terminal, plain log lines (each
+// frame's end, and at most one every 10 s in between) when stderr is a file or a pipe.
+class ProgressReport {
+ public:
+  ProgressReport(const RenderSettings& settings, std::string pattern)
+      : first_(settings.frameFirst),
+        frames_(int64_t(settings.frameLast) - settings.frameFirst + 1),
+        pattern_(std::move(pattern)),
+        tty_(isatty(STDERR_FILENO) == 1),
+        start_(Clock::now()),
+        lastLog_(start_),
+        frameStart_(start_) {}
+
+  void update(int32_t frame, uint32_t done, uint32_t total) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    const Clock::time_point now = Clock::now();
+    if (frame != currentFrame_) {
+      currentFrame_ = frame;
+      frameStart_ = now;
+    }
+    const double elapsed = seconds(start_, now);
+    const int64_t index = int64_t(frame) - first_;
+    const double slabsDone = double(index) * total + done;
+    const double slabsAll = double(frames_) * total;
+    const double rate = elapsed > 0 ? slabsDone / elapsed : 0;
+    const double eta = slabsDone > 0 ? elapsed * (slabsAll - slabsDone) / slabsDone : -1;
+    char line[256];
+    std::snprintf(line, sizeof line,
+                  "frame %" PRId32 " [%" PRId64 "/%" PRId64 "]: slabs %u/%u, %.2f slabs/s, ETA %s",
+                  frame, index + 1, frames_, done, total, rate, clockText(eta).c_str());
+    if (tty_) {
+      std::fprintf(stderr, "\r\033[K%s", line);
+      std::fflush(stderr);
+      lineShown_ = true;
+      return;
+    }
+    if (total > 0 && done == total) {
+      std::fprintf(stderr, "slabfarm: frame %" PRId32 ": %u slab%s in %.1f s, writing %s\n", frame,
+                   total, total == 1 ? "" : "s", seconds(frameStart_, now),
+                   frameOutputPath(pattern_, frame, frames_ > 1).c_str());
+      lastLog_ = now;
+    } else if (seconds(lastLog_, now) >= 10) {
+      std::fprintf(stderr, "slabfarm: %s\n", line);
+      lastLog_ = now;
+    }
+  }
+
+  // Ends the terminal line so that later messages start on their own line.
+  void finish() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (lineShown_) std::fputc('\n', stderr);
+    lineShown_ = false;
+  }
+
+  double elapsedSeconds() const { return seconds(start_, Clock::now()); }
+
+ private:
+  using Clock = std::chrono::steady_clock;
+  static double seconds(Clock::time_point a, Clock::time_point b) {
+    return std::chrono::duration<double>(b - a).count();
+  }
+  const int32_t first_;
+  const int64_t frames_;
+  const std::string pattern_;
+  const bool tty_;
+  const Clock::time_point start_;
+  Clock::time_point lastLog_, frameStart_;
+  int32_t currentFrame_ = INT32_MIN;
+  bool lineShown_ = false;
+  std::mutex mutex_;
+};
+
+struct Options {
+  std::string scene;
+  std::string job;
+  bool demo = false;
+  std::string output;
+  std::string workers;
+  std::map<std::string, std::string> values;  // by setting name
+  std::map<std::string, CLI::Option*> given;  // by setting name
+  CLI::Option* workersOption = nullptr;
+  CLI::Option* outputOption = nullptr;
+};
+
+int runRender(const Options& o) {
+  // 1. The job file, then the flags over it.
+  RenderJob job;
+  job.settings.layers = defaultLayers();
+  if (o.demo && o.job.empty()) {
+    // The demo shows off every standard layer, motion blur included (docs/demo-scene.md).
+    job.settings.layers = allStandardLayers();
+    job.settings.shutter = kDemoShutter;
+  }
+  if (!o.job.empty()) {
+    Result<RenderJob> loaded = loadRenderJob(o.job);
+    if (!loaded.ok()) return usageError(loaded.status().message());
+    job = std::move(loaded).value();
+  }
+  for (const SettingFlag& f : kSettingFlags) {
+    if (o.given.at(f.setting)->count() == 0) continue;
+    const std::string& text = o.values.at(f.setting);
+    Status st = applyRenderSetting(job.settings, f.setting, text);
+    if (!st.isOk()) return usageError(std::string(f.flag) + " " + text + ": " + st.message());
+  }
+  if (o.workersOption->count() > 0) {
+    const bool number = !o.workers.empty() &&
+                        o.workers.find_first_not_of("0123456789") == std::string::npos;
+    if (!number || o.workers.find_first_not_of('0') != std::string::npos) {
+      return usageError("--workers " + o.workers +
+                        (number ? ": only the in-process path (--workers 0) exists in this build"
+                                : ": must be a whole number"));
+    }
+    job.workers = 0;
+  } else if (job.workers != 0) {
+    return usageError(o.job + ": workers = " + std::to_string(job.workers) +
+                      ": only the in-process path (workers = 0) exists in this build");
+  }
+  if (Status st = validateRenderSettings(job.settings); !st.isOk())
+    return usageError(st.message());
+
+  // 2. Exactly one scene source: the SCENE argument, --demo (or the job's demo = true), or the
+  // job's scene.
+  std::vector<std::string> sources;
+  if (!o.scene.empty()) sources.push_back("the SCENE argument");
+  if (o.demo || job.demo) sources.push_back(o.demo ? "--demo" : o.job + "'s demo = true");
+  if (!job.scene.empty()) sources.push_back(o.job + "'s scene");
+  if (sources.size() != 1) {
+    std::string given;
+    for (size_t i = 0; i < sources.size(); ++i)
+      given += (i == 0 ? "" : i + 1 == sources.size() ? " and " : ", ") + sources[i];
+    return usageError("give exactly one of SCENE, --demo or a job file's scene/demo" +
+                      (sources.empty() ? std::string(" (none given)") : " (got " + given + ")"));
+  }
+  const std::string pattern = o.outputOption->count() > 0 ? o.output : job.output;
+  if (pattern.empty()) return usageError("no output: give -o OUT or output in the job file");
+  // Found now rather than after the first frame has rendered.
+  const std::filesystem::path folder =
+      std::filesystem::path(frameOutputPath(pattern, job.settings.frameFirst, false)).parent_path();
+  std::error_code ec;
+  if (!folder.empty() && !std::filesystem::is_directory(folder, ec))
+    return usageError(pattern + ": folder " + folder.string() + " does not exist");
+
+  // 3. The scene.
+  Scene scene;
+  if (o.demo || job.demo) {
+    scene = makeDemoScene();
+  } else {
+    const std::filesystem::path path =
+        o.scene.empty() ? job.scene : std::filesystem::path(o.scene);
+    Result<Scene> loaded = loadScene(path);
+    if (!loaded.ok()) return reportError(loaded.status());
+    scene = std::move(loaded).value();
+  }
+  for (const std::string& w : scene.warnings) warn(w);
+  const AddedDefaults added =
+      addDefaultsWhereMissing(scene, float(job.settings.width) / float(job.settings.height));
+  if (added.camera) warn("the scene has no camera: rendering through one that frames it");
+  if (added.light) warn("the scene has no light: rendering with a key light and ambient");
+
+  // 4. Render.
+  ProgressReport progress(job.settings, pattern);
+  Result<std::vector<RenderedFrame>> frames = renderFramesInProcess(
+      scene, job.settings, pattern,
+      [&progress](int32_t frame, uint32_t done, uint32_t total) {
+        progress.update(frame, done, total);
+      },
+      [](const std::string& line) { warn(line); });
+  progress.finish();
+  if (!frames.ok()) return reportError(frames.status());
+  for (const RenderedFrame& f : frames.value()) std::printf("%s\n", f.path.c_str());
+  std::fprintf(stderr, "slabfarm: %zu frame%s in %.1f s\n", frames.value().size(),
+               frames.value().size() == 1 ? "" : "s", progress.elapsedSeconds());
+  return 0;
+}
+
+}  // namespace
+
+void addRenderCommand(CLI::App& app, CommandRun& run) {
+  auto o = std::make_shared<Options>();
+  CLI::App* cmd = app.add_subcommand(
+      "render", "render a scene (a file, --demo or a job file's) to layered PSDs");
+  cmd->add_option("scene", o->scene, "scene file (.gltf/.glb or any format Assimp reads)")
+      ->type_name("SCENE");
+  cmd->add_option("--job", o->job, "TOML job file (docs/render-settings.md); flags override it")
+      ->type_name("JOB.toml");
+  cmd->add_flag("--demo", o->demo, "render the built-in demo scene");
+  o->outputOption = cmd->add_option(
+      "-o,--output", o->output,
+      "output pattern, e.g. shot_####.psd: the # run becomes the zero-padded frame number")
+      ->type_name("OUT");
+  const RenderSettings defaults;
+  for (const SettingFlag& f : kSettingFlags) {
+    const std::string name = f.setting;
+    std::string help = f.help;
+    if (name == "layers")
+      help += " (default: diffuse..shade_color and coverage)";
+    else if (name != "camera")
+      help += " (default " + renderSettingText(defaults, name) + ")";
+    o->given[name] = cmd->add_option(f.flag, o->values[name], help)->type_name(f.value);
+  }
+  o->workersOption = cmd->add_option(
+      "--workers", o->workers, "0: render in this process (the only path in this build)")
+      ->type_name("N");
+  cmd->footer(
+      "Exactly one of SCENE, --demo or the job file's scene/demo. Relative paths in a job file "
+      "resolve against its folder.\nExit codes: 0 rendered, 1 the scene or the render failed, "
+      "2 bad command line, value or job file.");
+  cmd->callback([o, &run] {
+    run = [o] { return runRender(*o); };
+  });
+}
+
+}  // namespace slabfarm::cli

@@ -1,0 +1,124 @@
+// FrameRenderer: renders the frames of one scene as a sequence of slabs in this process — the
+// "Camera" of the Multi-Layers document. For each slab it traces every sub-pixel (Phong
+// transparency passes, reflection/refraction, fog, environment), fills the standard layers'
+// sub-pixel storage, anti-aliases every layer into final pixels and encodes them as PSD channel
+// rows (a SlabResult). assembleFrame turns a frame's slab results into the PsdDocument.
+//
+// Every output byte is a function of (scene, settings, frame) only: not of the slab split, the
+// thread count or the order slabs are rendered in (DESIGN.md §5; a test holds it).
+// Ownership: a FrameRenderer owns its ray scene, texture system and layer registry; it keeps a
+// copy of the Scene. SlabResults own their encoded rows.
+// Thread contract: one caller at a time per FrameRenderer (setFrame, renderSlab); renderSlab
+// uses settings.threads worker threads internally. Separate FrameRenderers may run at once.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "slabfarm/layer_encoding.h"
+#include "slabfarm/layer_registry.h"
+#include "slabfarm/psd_document.h"
+#include "slabfarm/render_settings.h"
+#include "slabfarm/scene.h"
+#include "slabfarm/status.h"
+
+namespace slabfarm {
+
+// Rays cast, by kind: primary, shadow, reflection, refraction.
+constexpr int kRenderRayKinds = 4;
+const char* renderRayKindName(int kind);  // "primary", "shadow", "reflection", "refraction"
+
+// One ray as Embree took it (for the render benchmark, which re-casts exactly these).
+struct RecordedRay {
+  float origin[3];
+  float direction[3];
+  float tnear, tfar, time;
+  uint8_t kind;  // 0..3 as renderRayKindName
+};
+
+struct RenderStatistics {
+  std::array<uint64_t, kRenderRayKinds> rays{};
+  double traceSeconds = 0;     // wall time tracing and shading sub-pixels
+  double resolveSeconds = 0;   // wall time anti-aliasing all layers
+  double encodeSeconds = 0;    // wall time encoding PSD rows
+  std::vector<double> resolveSecondsPerLayer;  // by LayerRegistry index (thread-seconds)
+  RenderStatistics& operator+=(const RenderStatistics& other);
+};
+
+// One slab's output: pixel rows [y0, y1) of every written layer plus the composite, encoded.
+struct SlabResult {
+  int32_t frame = 0;
+  uint32_t y0 = 0, y1 = 0;
+  std::vector<EncodedLayerChannels> layers;  // by LayerRegistry index; empty for no-pixel layers
+  EncodedLayerChannels composite;
+  RenderStatistics statistics;
+};
+
+class FrameRenderer {
+ public:
+  // Validates the settings, picks the camera, builds the ray scene for frame settings.frameFirst
+  // and the standard layers of settings.layers. Errors name the setting or the scene.
+  static Result<std::unique_ptr<FrameRenderer>> create(const Scene& scene,
+                                                       const RenderSettings& settings);
+  ~FrameRenderer();
+  FrameRenderer(const FrameRenderer&) = delete;
+  FrameRenderer& operator=(const FrameRenderer&) = delete;
+
+  // Moves to another frame: new transforms, camera and shutter; meshes are not rebuilt.
+  Status setFrame(int32_t frame);
+  int32_t frame() const;
+
+  const RenderSettings& settings() const;
+  const LayerRegistry& layers() const;
+  // The pixel rows per slab: settings.slabRows, or chosen from the memory budget when 0.
+  uint32_t slabRows() const;
+  // The ISA Embree runs (recorded in the render log for reproducibility).
+  std::string isa() const;
+  // Non-fatal problems found while setting up (unreadable textures, ...), one line each.
+  const std::vector<std::string>& warnings() const;
+
+  // Renders pixel rows [y0, y1) of the current frame. REQUIRES y0 < y1 <= height.
+  Result<SlabResult> renderSlab(uint32_t y0, uint32_t y1);
+
+  // While set, every ray cast is appended to `sink` (benchmark use; single-threaded renders
+  // append in a fixed order, multi-threaded ones in any order). nullptr stops recording.
+  void recordRays(std::vector<RecordedRay>* sink);
+
+ private:
+  struct Impl;
+  explicit FrameRenderer(std::unique_ptr<Impl> impl);
+  std::unique_ptr<Impl> impl_;
+};
+
+// The frame's PSD document from its slab results (any order; they must tile [0, height)).
+// Layers in creation order with their standard names and modes (DESIGN.md §7); data layers
+// in their visible encoding at 8/16 bits. The results' rows are moved out.
+Result<PsdDocument> assembleFrame(const LayerRegistry& layers, const RenderSettings& settings,
+                                  std::vector<SlabResult> slabs);
+
+// Progress of an in-process render: slabs done of the frame's total.
+using RenderProgress = std::function<void(int32_t frame, uint32_t slabsDone, uint32_t slabsTotal)>;
+
+struct RenderedFrame {
+  int32_t frame = 0;
+  std::string path;
+  RenderStatistics statistics;
+};
+
+// Lines for the render log: the renderer's warnings, never errors.
+using RenderLog = std::function<void(const std::string& line)>;
+
+// The in-process path (`--workers 0`): every frame of settings, slab by slab, each written to
+// frameOutputPath(outputPattern, frame, ...) through writePsd (temporary name + rename).
+// `log` gets the renderer's warnings before the first frame.
+Result<std::vector<RenderedFrame>> renderFramesInProcess(const Scene& scene,
+                                                         const RenderSettings& settings,
+                                                         const std::string& outputPattern,
+                                                         const RenderProgress& progress = {},
+                                                         const RenderLog& log = {});
+
+}  // namespace slabfarm

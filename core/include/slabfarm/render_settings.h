@@ -1,0 +1,80 @@
+// RenderSettings: everything a render needs besides the scene — image size, sampling, filter,
+// slabs, frames, shutter, transparency passes, ray depth, output depth/format and the standard
+// layers. Filled from a TOML job file and/or command-line flags (render_job.h); the in-process
+// renderer, and later the farm's workers, read it.
+//
+// Plain copyable data; validateRenderSettings is pure. Defaults are what `slabfarm render`
+// uses when neither the job file nor a flag sets a value (docs/render-settings.md).
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "slabfarm/layer_encoding.h"
+#include "slabfarm/layer_registry.h"
+#include "slabfarm/pixel_filter.h"
+#include "slabfarm/psd_writer.h"
+#include "slabfarm/status.h"
+
+namespace slabfarm {
+
+// The standard layers of a render that does not ask for others: every colour content (diffuse
+// through shade colour, in spec order) plus coverage.
+std::vector<LayerContent> defaultLayers();
+// Every standard content (diffuse .. motion blur): what `--layers all` means.
+std::vector<LayerContent> allStandardLayers();
+
+struct RenderSettings {
+  uint32_t width = 640, height = 360;  // pixels, 1..300000 each
+  int subpixels = 4;                   // S: S x S sub-pixels per pixel, 1..8
+  PixelFilter filter;                  // box, width 1
+  uint32_t slabRows = 0;               // pixel rows per slab; 0 = chosen from a memory budget
+  int32_t frameFirst = 0, frameLast = 0;  // inclusive; frame f shows scene time f / fps
+  float fps = 24;                      // > 0
+  float shutter = 0;                   // open fraction of a frame, 0..1 (0: no motion blur)
+  uint32_t passes = 4;                 // Phong transparency pass limit, 1..64
+  uint32_t rayDepth = 4;               // reflection/refraction bounces, 0..32
+  int depth = 8;                       // 8, 16 or 32 bits per channel
+  PsdFormat format = PsdFormat::kAutomatic;
+  LayerTransfer transfer = LayerTransfer::kSrgb;  // 8/16-bit colour samples
+  std::vector<LayerContent> layers = defaultLayers();  // standard contents written as layers
+  uint32_t threads = 0;                // render threads; 0 = one per core
+  uint64_t seed = 0;                   // of the sample sequence
+  std::string camera;                  // camera name; empty = the scene's first camera
+};
+
+// Limits shared by validateRenderSettings and the job-file / flag parsers (render_job.h).
+inline constexpr uint32_t kMaxImageSide = kPsbMaxSide;  // 300000: PSB's limit
+inline constexpr int kMinSubpixels = 1, kMaxSubpixels = 8;
+inline constexpr uint32_t kMaxSlabRows = kPsbMaxSide;
+inline constexpr float kMaxFps = 1000;
+inline constexpr uint32_t kMinPasses = 1, kMaxPasses = 64;
+inline constexpr uint32_t kMaxRayDepth = 32;
+inline constexpr uint32_t kMaxRenderThreads = 1024;
+
+// The settings by name: the keys of a job file's [render] table, in documentation order
+// ("size", "subpixels", ..., "camera"). "width" and "height" are spellings of part of "size".
+const std::vector<std::string>& renderSettingNames();
+
+// One setting's value as text the flag parsers read back ("1920x1080", "mitchell:4",
+// "diffuse,lights", "0.5"). Empty for an unknown name.
+std::string renderSettingText(const RenderSettings& settings, std::string_view name);
+
+// Why one setting is out of range, without the name or the value ("must be 1..8"), or OK.
+// Only the setting itself is looked at; validateRenderSettings adds the checks across settings.
+// An unknown name is an error.
+Status checkRenderSetting(const RenderSettings& settings, std::string_view name);
+
+
+
+// Checks ranges and consistency; the error names the setting ("subpixels 9: must be 1..8").
+Status validateRenderSettings(const RenderSettings& settings);
+
+// The output path of `frame` for a pattern with a run of '#' (zero-padded to the run's length,
+// "shot_####.psd" -> "shot_0007.psd"); a pattern without '#' is used as it is for a single
+// frame and gets "_####" before its extension when several frames are rendered.
+std::string frameOutputPath(const std::string& pattern, int32_t frame, bool severalFrames);
+
+}  // namespace slabfarm

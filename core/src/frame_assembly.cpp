@@ -1,0 +1,121 @@
+// assembleFrame (slab results -> PsdDocument) and the in-process render loop over frames.
+#include <algorithm>
+#include <map>
+
+#include "slabfarm/frame_renderer.h"
+#include "slabfarm/psd_writer.h"
+
+namespace slabfarm {
+
+Result<PsdDocument> assembleFrame(const LayerRegistry& registry, const RenderSettings& settings,
+                                  std::vector<SlabResult> slabs) {
+  std::sort(slabs.begin(), slabs.end(), [](const SlabResult& a, const SlabResult& b) { return a.y0 < b.y0; });
+  uint32_t next = 0;
+  for (const SlabResult& s : slabs) {
+    if (s.y0 != next || s.y1 <= s.y0)
+      return Status::invalidArgument("frame " + std::to_string(s.frame) + ": slab rows [" + std::to_string(s.y0) + ", " +
+                                     std::to_string(s.y1) + ") do not continue at row " + std::to_string(next));
+    if (s.layers.size() != registry.layers().size())
+      return Status::invalidArgument("frame " + std::to_string(s.frame) + ": slab [" + std::to_string(s.y0) + ", " +
+                                     std::to_string(s.y1) + ") has " + std::to_string(s.layers.size()) +
+                                     " layers, the frame " + std::to_string(registry.layers().size()));
+    next = s.y1;
+  }
+  if (next != settings.height)
+    return Status::invalidArgument("frame: slabs cover rows [0, " + std::to_string(next) + ") of " +
+                                   std::to_string(settings.height));
+  PsdDocument doc;
+  doc.width = settings.width;
+  doc.height = settings.height;
+  doc.depth = settings.depth;
+  doc.compositeHasAlpha = false;
+  const PixelRect canvas{0, 0, int32_t(settings.width), int32_t(settings.height)};
+
+  // Layers in creation order; a layer that others name as parent becomes a group holding them.
+  const auto& layers = registry.layers();
+  std::map<uint32_t, std::vector<PsdLayer>> children;  // parent id -> its children, in order
+  std::vector<PsdLayer> built(layers.size());
+  std::vector<char> written(layers.size(), 0);
+  for (size_t li = 0; li < layers.size(); ++li) {
+    const RegisteredLayer& l = layers[li];
+    if (!(l.description.flags & kLayerFlagLayer)) continue;
+    PsdLayer p;
+    p.name = l.description.name;
+    p.blendKey = l.description.blendKey;
+    p.hidden = (l.description.flags & kLayerFlagHidden) != 0;
+    p.id = l.id;
+    if (l.elementBytes > 0 && !l.isParent) {
+      p.rect = canvas;
+      std::vector<EncodedLayerChannels> pieces;
+      pieces.reserve(slabs.size());
+      for (SlabResult& s : slabs) pieces.push_back(std::move(s.layers[li]));
+      p.channels = assembleEncodedChannels(std::move(pieces));
+    }
+    built[li] = std::move(p);
+    written[li] = 1;
+  }
+  // Children before parents are impossible (a parent exists when its child is created), so
+  // walking backwards moves every finished subtree into its parent.
+  for (size_t li = layers.size(); li-- > 0;) {
+    if (!written[li]) continue;
+    const RegisteredLayer& l = layers[li];
+    if (l.isParent) {
+      std::vector<PsdLayer> kids = std::move(children[l.id]);
+      std::reverse(kids.begin(), kids.end());
+      PsdLayer g = PsdLayer::group(built[li].name, std::move(kids), l.description.blendKey == kBlendNormal ? kBlendPassThrough : l.description.blendKey);
+      g.hidden = built[li].hidden;
+      g.id = l.id;
+      built[li] = std::move(g);
+    }
+    const long parent = l.description.parentId ? registry.indexOf(l.description.parentId) : -1;
+    if (parent >= 0 && written[size_t(parent)]) children[l.description.parentId].push_back(std::move(built[li]));
+    else doc.layers.push_back(std::move(built[li]));
+  }
+  std::reverse(doc.layers.begin(), doc.layers.end());
+  std::vector<EncodedLayerChannels> composite;
+  composite.reserve(slabs.size());
+  for (SlabResult& s : slabs) composite.push_back(std::move(s.composite));
+  doc.composite = assembleEncodedChannels(std::move(composite));
+  return doc;
+}
+
+Result<std::vector<RenderedFrame>> renderFramesInProcess(const Scene& scene, const RenderSettings& settings,
+                                                         const std::string& outputPattern,
+                                                         const RenderProgress& progress,
+                                                         const RenderLog& log) {
+  Result<std::unique_ptr<FrameRenderer>> created = FrameRenderer::create(scene, settings);
+  if (!created.ok()) return created.status();
+  FrameRenderer& renderer = *created.value();
+  if (log)
+    for (const std::string& w : renderer.warnings()) log(w);
+  const bool several = settings.frameLast > settings.frameFirst;
+  std::vector<RenderedFrame> done;
+  for (int32_t f = settings.frameFirst; f <= settings.frameLast; ++f) {
+    if (f != renderer.frame())
+      if (Status s = renderer.setFrame(f); !s.isOk()) return s.withContext("frame " + std::to_string(f));
+    const uint32_t rows = renderer.slabRows();
+    const uint32_t total = (settings.height + rows - 1) / rows;
+    std::vector<SlabResult> slabs;
+    RenderedFrame out;
+    out.frame = f;
+    out.path = frameOutputPath(outputPattern, f, several);
+    for (uint32_t k = 0; k < total; ++k) {
+      const uint32_t y0 = k * rows, y1 = std::min(settings.height, y0 + rows);
+      Result<SlabResult> r = renderer.renderSlab(y0, y1);
+      if (!r.ok()) return r.status().withContext("frame " + std::to_string(f));
+      out.statistics += r.value().statistics;
+      slabs.push_back(std::move(r).value());
+      if (progress) progress(f, k + 1, total);
+    }
+    Result<PsdDocument> doc = assembleFrame(renderer.layers(), settings, std::move(slabs));
+    if (!doc.ok()) return doc.status();
+    PsdWriteOptions options;
+    options.format = settings.format;
+    options.threads = settings.threads;
+    if (Status s = writePsd(doc.value(), out.path, options); !s.isOk()) return s;
+    done.push_back(std::move(out));
+  }
+  return done;
+}
+
+}  // namespace slabfarm

@@ -1,0 +1,315 @@
+// SubpixelTracer: primary packets, Phong passes, shadows, reflection, refraction, fog.
+#include "subpixel_tracer.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "slabfarm/phong_lighting.h"
+
+namespace slabfarm {
+namespace {
+
+constexpr uint32_t kMaxMaskSkips = 16;  // alpha-masked cut-outs a ray may pass per pass
+
+// Self-intersection margin at p: relative to the coordinates' magnitude, as float spacing is.
+float epsilonAt(Vec3 p) {
+  const float m = std::max({std::fabs(p.x), std::fabs(p.y), std::fabs(p.z), 1.0f});
+  return 1e-4f * m;
+}
+
+Vec3 reflectDir(Vec3 d, Vec3 n) { return d - n * (2 * dot(d, n)); }
+
+void record(TraceScratch& s, const Ray& r, RayKind kind) {
+  if (!s.record) return;
+  RecordedRay rr{{r.origin.x, r.origin.y, r.origin.z},
+                 {r.direction.x, r.direction.y, r.direction.z},
+                 r.tnear, r.tfar, r.time, static_cast<uint8_t>(kind)};
+  s.record->push_back(rr);
+}
+
+bool isZero(Vec3 v) { return v.x == 0 && v.y == 0 && v.z == 0; }
+
+}  // namespace
+
+struct SubpixelTracer::Surface {
+  Vec3 position;
+  Vec3 normal;     // shading normal, unit, the mesh's front side
+  Vec3 geometric;  // unit geometric normal, front side
+  const Material* material = nullptr;
+  Vec3 diffuseTint{1, 1, 1};
+  Vec3 luminanceTint{1, 1, 1};
+  float opacity = 1;  // effective: 1 for opaque surfaces
+  bool cutOut = false;  // alpha mask says: not there
+  Vec2 uv{0, 0};
+  bool naturalUv = false;
+};
+
+RayHit SubpixelTracer::intersect(const Ray& ray, RayKind kind, TraceScratch& s) const {
+  record(s, ray, kind);
+  return f_.rays->intersect(ray, kind, s.counters);
+}
+
+float SubpixelTracer::shadowTransmittance(const Ray& ray, TraceScratch& s) const {
+  record(s, ray, RayKind::kShadow);
+  return f_.rays->transmittance(ray, RayKind::kShadow, s.counters);
+}
+
+Vec3 SubpixelTracer::environment(Vec3 direction) const {
+  const Environment& e = f_.scene->environment;
+  Vec3 c = e.color * e.intensity;
+  if (e.texture >= 0 && !isZero(c)) c = c * f_.textures->environment(e.texture, direction);
+  return c;
+}
+
+SubpixelTracer::Surface SubpixelTracer::surfaceAt(const RayHit& hit, const Ray& ray) const {
+  const Mesh& mesh = f_.scene->meshes[hit.mesh];
+  const uint32_t i0 = mesh.indices[3 * hit.triangle], i1 = mesh.indices[3 * hit.triangle + 1],
+                 i2 = mesh.indices[3 * hit.triangle + 2];
+  const float b0 = 1 - hit.u - hit.v;
+  Surface s;
+  s.position = ray.origin + ray.direction * hit.t;
+  s.geometric = hit.normal;
+  const Vec3 nObj = mesh.normals[i0] * b0 + mesh.normals[i1] * hit.u + mesh.normals[i2] * hit.v;
+  Vec3 n = transformVector(hit.normalToWorld, nObj);
+  const float len = length(n);
+  s.normal = len > 0 && std::isfinite(len) ? n / len : hit.normal;
+  s.material = &f_.scene->materials[mesh.material];
+  const Material& m = *s.material;
+  if (!mesh.uvs.empty()) {
+    const Vec2 a = mesh.uvs[i0], b = mesh.uvs[i1], c = mesh.uvs[i2];
+    s.uv = {a.x * b0 + b.x * hit.u + c.x * hit.v, a.y * b0 + b.y * hit.u + c.y * hit.v};
+    s.naturalUv = true;
+  }
+  float alpha = m.opacity;
+  if (s.naturalUv && (m.diffuseTexture.valid() || m.luminanceTexture.valid())) {
+    // Isotropic footprint: the pixel's world size at this distance over the triangle's
+    // world-per-uv scale (texture_sampler filters with it).
+    const Vec3 pa = transformPoint(hit.world, mesh.positions[i0]);
+    const Vec3 pb = transformPoint(hit.world, mesh.positions[i1]);
+    const Vec3 pc = transformPoint(hit.world, mesh.positions[i2]);
+    const float worldArea = length(cross(pb - pa, pc - pa));
+    const Vec2 ua = mesh.uvs[i0], ub = mesh.uvs[i1], uc = mesh.uvs[i2];
+    const float uvArea = std::fabs((ub.x - ua.x) * (uc.y - ua.y) - (uc.x - ua.x) * (ub.y - ua.y));
+    const float uvPerMetre = worldArea > 0 ? std::sqrt(uvArea / worldArea) : 0;
+    const float footprint = f_.orthographic ? f_.pixelFootprint : f_.pixelFootprint * hit.t;
+    const float d = uvPerMetre * footprint / static_cast<float>(f_.settings->subpixels);
+    const Vec2 dx{d, 0}, dy{0, d};
+    if (m.diffuseTexture.valid()) {
+      const Vec4 t = f_.textures->sample(m.diffuseTexture.texture, s.uv, dx, dy);
+      s.diffuseTint = {t.x, t.y, t.z};
+      alpha *= t.w;
+    }
+    if (m.luminanceTexture.valid()) {
+      const Vec4 t = f_.textures->sample(m.luminanceTexture.texture, s.uv, dx, dy);
+      s.luminanceTint = {t.x, t.y, t.z};
+    }
+  }
+  switch (m.alphaMode) {
+    case AlphaMode::kOpaque: s.opacity = 1; break;
+    case AlphaMode::kMask: s.opacity = 1; s.cutOut = !(alpha >= m.alphaCutoff); break;
+    case AlphaMode::kBlend: s.opacity = std::clamp(alpha, 0.0f, 1.0f); break;
+  }
+  return s;
+}
+
+Vec2 SubpixelTracer::motionOf(const RayHit& hit, Vec3 position) const {
+  if (!f_.shutterOpen) return {0, 0};
+  const Vec3 obj = transformPoint(inverseAffine(hit.world), position);
+  const Vec3 pOpen = transformPoint(f_.worldOpen[hit.node], obj);
+  const Vec3 pClose = transformPoint(f_.worldClose[hit.node], obj);
+  float x0, y0, x1, y1;
+  if (!f_.cameraOpen.project(pOpen, x0, y0) || !f_.cameraClose.project(pClose, x1, y1)) return {0, 0};
+  return {x1 - x0, y1 - y0};
+}
+
+void SubpixelTracer::shadeSurface(const Surface& sf, const Ray& ray, uint32_t depth, float time,
+                                  TraceScratch& s, PassShade& out) const {
+  const Scene& scene = *f_.scene;
+  const Material& m = *sf.material;
+  const Vec3 view = -ray.direction;
+  // The side the ray came from: where lights must be, and the normal reflections use.
+  const bool front = dot(sf.normal, view) >= 0;
+  const Vec3 facing = front ? sf.normal : -sf.normal;
+  const bool direct = front || m.twoSided;
+  const float eps = epsilonAt(sf.position);
+
+  s.lightSamples.resize(scene.lights.size());
+  s.transmittance.assign(scene.lights.size(), 0.0f);
+  for (size_t l = 0; l < scene.lights.size(); ++l) {
+    LightSample& ls = s.lightSamples[l];
+    ls = sampleLight(scene.lights[l], f_.lightWorld[l], sf.position);
+    if (!direct || isZero(ls.radiance) || dot(facing, ls.directionToLight) <= 0) continue;
+    Ray shadow;
+    shadow.origin = sf.position;
+    shadow.direction = ls.directionToLight;
+    shadow.tnear = eps;
+    shadow.tfar = std::isinf(ls.distance) ? std::numeric_limits<float>::infinity()
+                                          : std::max(eps, ls.distance * (1 - 1e-4f));
+    shadow.time = time;
+    s.transmittance[l] = shadowTransmittance(shadow, s);
+  }
+  PhongTerms t = shadePhong(m, sf.normal, view, s.lightSamples, s.transmittance, scene.ambient);
+  out.diffuse = t.diffuse * sf.diffuseTint;
+  out.lights = t.lights;
+  out.specular = t.specular;
+  out.ambient = t.ambient * sf.diffuseTint;
+  out.luminance = t.luminance * sf.luminanceTint;
+  out.reflection = out.reflBm = out.refraction = {0, 0, 0};
+  if (depth >= f_.settings->rayDepth) return;
+  if (!isZero(m.reflectivity)) {
+    Ray r;
+    r.origin = sf.position;
+    r.direction = normalize(reflectDir(ray.direction, facing));
+    r.tnear = eps;
+    r.time = time;
+    const RayHit h = intersect(r, RayKind::kReflection, s);
+    if (h.hit) out.reflection = m.reflectivity * radiance(r, h, RayKind::kReflection, depth + 1, time, s);
+    else out.reflBm = m.reflectivity * environment(r.direction);
+  }
+  if (!isZero(m.refraction)) {
+    Vec3 dir = ray.direction;
+    if (!m.thinWalled) {
+      const bool entering = dot(ray.direction, sf.geometric) < 0;
+      const float eta = entering ? 1.0f / m.ior : m.ior;
+      const float cosi = -dot(ray.direction, facing);
+      const float k = 1 - eta * eta * (1 - cosi * cosi);
+      dir = k < 0 ? reflectDir(ray.direction, facing)  // total internal reflection
+                  : normalize(ray.direction * eta + facing * (eta * cosi - std::sqrt(k)));
+    }
+    Ray r;
+    r.origin = sf.position;
+    r.direction = dir;
+    r.tnear = eps;
+    r.time = time;
+    const RayHit h = intersect(r, RayKind::kRefraction, s);
+    out.refraction = m.refraction * (h.hit ? radiance(r, h, RayKind::kRefraction, depth + 1, time, s)
+                                           : environment(r.direction));
+  }
+}
+
+Vec3 SubpixelTracer::radiance(Ray ray, RayHit hit, RayKind kind, uint32_t depth, float time,
+                              TraceScratch& s) const {
+  const Scene& scene = *f_.scene;
+  const uint32_t layers = f_.settings->passes;
+  Vec3 sum{0, 0, 0};
+  float through = 1;
+  float travelled = 0;
+  uint32_t skips = 0;
+  for (uint32_t layer = 0; layer < layers;) {
+    if (!hit.hit) return sum + environment(ray.direction) * through;
+    const Surface sf = surfaceAt(hit, ray);
+    travelled += hit.t;
+    if (!sf.cutOut || ++skips > kMaxMaskSkips) {
+      PassShade p;
+      shadeSurface(sf, ray, depth, time, s, p);
+      const float a = layer + 1 == layers ? 1.0f : sf.opacity;
+      const float fogF = fogFactor(scene.fog, travelled);
+      const Vec3 colour = p.diffuse * p.lights + p.ambient + p.specular + p.luminance + p.reflection +
+                          p.reflBm + p.refraction;
+      sum = sum + (colour * (1 - fogF) + scene.fog.color * fogF) * (through * a);
+      through *= 1 - a;
+      ++layer;
+      if (!(through > 0)) return sum;
+    }
+    const float eps = epsilonAt(sf.position);
+    ray.origin = sf.position;
+    ray.tnear = eps;
+    hit = intersect(ray, kind, s);
+  }
+  return sum;
+}
+
+void SubpixelTracer::tracePixel(uint32_t px, uint32_t py, TraceScratch& s) const {
+  const RenderSettings& rs = *f_.settings;
+  const Scene& scene = *f_.scene;
+  const uint32_t S = static_cast<uint32_t>(rs.subpixels);
+  const uint32_t n = S * S;
+  s.stride = rs.passes + 1;
+  s.passes.resize(size_t(n) * s.stride);
+  s.passCount.assign(n, 0);
+
+  // Primary rays, 16 sub-pixels to a packet (one packet per pixel at S = 4).
+  std::array<Ray, 16> rays{};
+  std::array<RayHit, 16> hits{};
+  std::array<float, 16> times{};
+  for (uint32_t base = 0; base < n; base += 16) {
+    const uint32_t lanes = std::min<uint32_t>(16, n - base);
+    for (uint32_t k = 0; k < lanes; ++k) {
+      const uint32_t i = base + k;
+      const int32_t sx = static_cast<int32_t>(px * S + i % S), sy = static_cast<int32_t>(py * S + i / S);
+      const SubpixelSamples smp = f_.samples.at(sx, sy);
+      const Sample2 film = smp.filmPosition(SubpixelJitter::kCentre);
+      const float time = f_.shutterOpen ? smp.shutterTime(0, 1) : 0.0f;
+      times[k] = time;
+      Ray r = f_.cameraOpen.at(film.u, film.v, time);
+      if (f_.cameraMoves) {
+        const Ray c = f_.cameraClose.at(film.u, film.v, time);
+        r.origin = r.origin + (c.origin - r.origin) * time;
+        r.direction = normalize(r.direction + (c.direction - r.direction) * time);
+      }
+      rays[k] = r;
+      record(s, r, RayKind::kPrimary);
+    }
+    const uint16_t mask = static_cast<uint16_t>(lanes == 16 ? 0xFFFFu : ((1u << lanes) - 1u));
+    f_.rays->intersect16(rays, mask, hits, RayKind::kPrimary, s.counters);
+
+    for (uint32_t k = 0; k < lanes; ++k) {
+      const uint32_t i = base + k;
+      PassShade* out = &s.passes[size_t(i) * s.stride];
+      uint32_t count = 0;
+      Ray ray = rays[k];
+      RayHit hit = hits[k];
+      const float time = times[k];
+      float through = 1, travelled = 0;
+      uint32_t skips = 0;
+      while (count < rs.passes) {
+        if (!hit.hit) {
+          PassShade& p = out[count++];
+          p = PassShade{};
+          p.hit = false;
+          p.weight = through;
+          p.reflBm = p.shade = environment(ray.direction);
+          break;
+        }
+        const Surface sf = surfaceAt(hit, ray);
+        travelled += hit.t;
+        if (!sf.cutOut || ++skips > kMaxMaskSkips) {
+          PassShade& p = out[count++];
+          p = PassShade{};
+          p.hit = true;
+          shadeSurface(sf, ray, 0, time, s, p);
+          const float a = count == rs.passes ? 1.0f : sf.opacity;
+          p.weight = through * a;
+          const float fogF = fogFactor(scene.fog, travelled);
+          const float keep = 1 - fogF;
+          p.lights = p.lights * keep;
+          p.luminance = p.luminance * keep;
+          p.specular = p.specular * keep;
+          p.ambient = p.ambient * keep;
+          p.reflection = p.reflection * keep;
+          p.reflBm = p.reflBm * keep;
+          p.refraction = p.refraction * keep;
+          p.fog = scene.fog.color * fogF;
+          p.shade = p.diffuse * p.lights + p.ambient + p.specular + p.luminance + p.reflection +
+                    p.reflBm + p.refraction + p.fog;
+          p.groupId = scene.nodes[hit.node].objectId;
+          p.uv = sf.uv;
+          p.uvNatural = sf.naturalUv ? 1.0f : 0.0f;
+          p.motion = motionOf(hit, sf.position);
+          p.facet = (uint64_t(hit.node) << 40) ^ (uint64_t(hit.mesh) << 32) ^ hit.triangle;
+          p.facet += 1;
+          through *= 1 - a;
+          if (!(through > 0)) break;
+        }
+        ray.origin = sf.position;
+        ray.tnear = epsilonAt(sf.position);
+        ray.tfar = std::numeric_limits<float>::infinity();
+        hit = intersect(ray, RayKind::kPrimary, s);
+      }
+      s.passCount[i] = count;
+    }
+  }
+}
+
+}  // namespace slabfarm

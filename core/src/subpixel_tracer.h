@@ -1,0 +1,100 @@
+// SubpixelTracer: traces the S x S sub-pixels of one pixel and shades every Phong transparency
+// pass of each into the sixteen standard properties (DESIGN.md §5, docs/rendering.md).
+//
+// Pass p shades the p-th surface along the primary ray; its weight is
+// w_p = a_p * prod_{q<p}(1 - a_q), where a is the surface's opacity and the last pass the limit
+// allows counts as opaque (nothing is lost behind it). A ray that escapes ends the list with an
+// "escape" pass that sees the environment with the remaining weight. Colour properties of a pass
+// are already fog-attenuated (x (1 - f)); `fog` is f * fogColor; `shade` is the pass's final
+// colour (diffuse * lights + the other colour properties + fog). Reflection and refraction are
+// traced recursively up to settings.rayDepth; a reflected ray that escapes counts as refl_bm.
+//
+// Ownership: the tracer borrows everything in its FrameContext (owned by FrameRenderer), which
+// must outlive it. Thread contract: tracePixel is const; each thread passes its own TraceScratch.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "camera_rays.h"
+#include "ray_scene.h"
+#include "slabfarm/frame_renderer.h"
+#include "slabfarm/math.h"
+#include "slabfarm/phong_lighting.h"
+#include "slabfarm/render_settings.h"
+#include "slabfarm/sample_sequence.h"
+#include "slabfarm/scene.h"
+#include "texture_sampler.h"
+
+namespace slabfarm {
+
+// The properties of one Phong pass of one sub-pixel.
+struct PassShade {
+  bool hit = false;   // false: the escape pass (the ray left the scene)
+  float weight = 0;   // w_p
+  Vec3 diffuse{0, 0, 0};  // not fog-attenuated: the surface's colour
+  Vec3 lights{0, 0, 0}, luminance{0, 0, 0}, specular{0, 0, 0}, ambient{0, 0, 0};
+  Vec3 reflection{0, 0, 0}, reflBm{0, 0, 0}, refraction{0, 0, 0};
+  Vec3 fog{0, 0, 0};
+  Vec3 shade{0, 0, 0};  // the pass's final colour, unweighted
+  uint32_t groupId = 0;
+  Vec2 uv{0, 0};
+  float uvNatural = 0;
+  Vec2 motion{0, 0};   // film pixels moved from shutter open to close
+  uint64_t facet = 0;  // 0 = none; else identifies (node, mesh, triangle)
+};
+
+// Everything of one frame the tracer reads.
+struct FrameContext {
+  const Scene* scene = nullptr;
+  const RayScene* rays = nullptr;
+  const TextureSampler* textures = nullptr;
+  const RenderSettings* settings = nullptr;
+  SampleSequence samples = SampleSequence::create(0, 0, 1).value();
+  CameraRays cameraOpen = CameraRays::make(Camera{}, Mat4{}, 1, 1).value();
+  CameraRays cameraClose = cameraOpen;
+  bool cameraMoves = false;
+  bool shutterOpen = false;             // shutter > 0: rays get times, motion vectors exist
+  std::vector<Mat4> worldOpen, worldClose;  // node transforms at shutter open / close
+  std::vector<Mat4> lightWorld;             // by Scene::lights index, at shutter open
+  float pixelFootprint = 0;  // world size of a pixel at distance 1 (perspective) or absolute
+  bool orthographic = false;
+};
+
+// Per-thread working memory and counters.
+struct TraceScratch {
+  RayCounters counters;
+  std::vector<RecordedRay>* record = nullptr;  // when set, every ray cast is appended
+  std::vector<LightSample> lightSamples;
+  std::vector<float> transmittance;
+  // Output of tracePixel: sub-pixel i (row-major inside the pixel) has passCount[i] passes at
+  // passes[i * stride ...].
+  std::vector<PassShade> passes;
+  std::vector<uint32_t> passCount;
+  uint32_t stride = 0;
+};
+
+class SubpixelTracer {
+ public:
+  explicit SubpixelTracer(const FrameContext& frame) : f_(frame) {}
+  // Traces pixel (px, py): fills scratch.passes / passCount for its S*S sub-pixels.
+  void tracePixel(uint32_t px, uint32_t py, TraceScratch& scratch) const;
+
+ private:
+  struct Surface;
+  RayHit intersect(const Ray& ray, RayKind kind, TraceScratch& s) const;
+  float shadowTransmittance(const Ray& ray, TraceScratch& s) const;
+  Surface surfaceAt(const RayHit& hit, const Ray& ray) const;
+  Vec3 environment(Vec3 direction) const;
+  // Shades a surface: fills the colour properties of `out` (unattenuated, unweighted).
+  void shadeSurface(const Surface& surface, const Ray& ray, uint32_t depth, float time,
+                    TraceScratch& s, PassShade& out) const;
+  // Radiance arriving along `ray` whose first hit is `first` (through transparent surfaces).
+  Vec3 radiance(Ray ray, RayHit first, RayKind kind, uint32_t depth, float time,
+                TraceScratch& s) const;
+  Vec2 motionOf(const RayHit& hit, Vec3 position) const;
+
+  const FrameContext& f_;
+};
+
+}  // namespace slabfarm
