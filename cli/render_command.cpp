@@ -60,6 +60,8 @@ constexpr SettingFlag kSettingFlags[] = {
     {"transfer", "--transfer", "srgb|linear", "how 8/16-bit colour samples are stored"},
     {"layers", "--layers", "LIST",
      "standard layers: names (diffuse,lights,...,motion_blur), default, all or none"},
+    {"groups", "--groups", "none|kind",
+     "PSD groups: none, or kind (colour layers in 'Shading', data layers in 'Data')"},
     {"threads", "--threads", "N", "render threads, 0..1024; 0: one per core"},
     {"seed", "--seed", "N", "seed of the sample sequence"},
     {"camera", "--camera", "NAME", "camera to render through (default: the scene's first)"},
@@ -239,7 +241,7 @@ int runRender(const Options& o) {
       [&progress](int32_t frame, uint32_t done, uint32_t total) {
         progress.update(frame, done, total);
       },
-      [](const std::string& line) { warn(line); });
+      [](const std::string& line) { std::fprintf(stderr, "slabfarm: %s\n", line.c_str()); });
   progress.finish();
   if (!frames.ok()) return reportError(frames.status());
   for (const RenderedFrame& f : frames.value()) std::printf("%s\n", f.path.c_str());

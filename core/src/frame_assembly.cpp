@@ -86,8 +86,11 @@ Result<std::vector<RenderedFrame>> renderFramesInProcess(const Scene& scene, con
   Result<std::unique_ptr<FrameRenderer>> created = FrameRenderer::create(scene, settings);
   if (!created.ok()) return created.status();
   FrameRenderer& renderer = *created.value();
-  if (log)
-    for (const std::string& w : renderer.warnings()) log(w);
+  if (log) {
+    for (const std::string& w : renderer.warnings()) log("warning: " + w);
+    // The kernels decide the exact rays: recorded so that a render can be reproduced.
+    log("embree isa " + renderer.isa() + ", " + std::to_string(renderer.slabRows()) + " rows per slab");
+  }
   const bool several = settings.frameLast > settings.frameFirst;
   std::vector<RenderedFrame> done;
   for (int32_t f = settings.frameFirst; f <= settings.frameLast; ++f) {

@@ -428,8 +428,21 @@ Result<std::unique_ptr<FrameRenderer>> FrameRenderer::create(const Scene& scene,
     if (it == sc.cameras.end()) return Status::invalidArgument("camera '" + settings.camera + "': no camera of that name in the scene");
     impl->cameraIndex = uint32_t(it - sc.cameras.begin());
   }
+  // Standard layers in spec order; with groups by kind, each kind under its group layer (a layer
+  // without pixel data that the others name as parent: a PSD group).
+  uint32_t groupId = 0;
+  bool inDataGroup = false;
   for (LayerContent c : settings.layers) {
-    Result<uint32_t> id = impl->registry.create(standardLayerDescription(c));
+    if (settings.groups == LayerGrouping::kByKind && (groupId == 0 || (isDataContent(c) && !inDataGroup))) {
+      inDataGroup = isDataContent(c);
+      Result<uint32_t> g = impl->registry.create(standardGroupDescription(inDataGroup ? "Data" : "Shading"));
+      if (!g.ok()) return g.status();
+      groupId = g.value();
+      impl->resolveRule.push_back(LayerResolve::kFilter);
+    }
+    LayerDescription d = standardLayerDescription(c);
+    d.parentId = groupId;
+    Result<uint32_t> id = impl->registry.create(d);
     if (!id.ok()) return id.status();
     impl->resolveRule.push_back(standardLayerResolve(c));
   }

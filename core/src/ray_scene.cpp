@@ -202,8 +202,8 @@ Status RayScene::buildTop(const Scene& scene, const RaySceneOptions& options) {
       inst.opacity = shadowOpacity(scene.materials[scene.meshes[m].material]);
       inst.geometry = rtcGetGeometry(top_, id);
       inst.moves = moves;
-      inst.world = world[0][n];
-      inst.normalToWorld = normalMatrix(inst.world);
+      inst.still.world = world[0][n];
+      inst.still.normalToWorld = normalMatrix(inst.still.world);
       anyTranslucent_ = anyTranslucent_ || inst.opacity < 1;
       instances_.push_back(inst);
       moving_ = moving_ || moves;
@@ -226,15 +226,20 @@ void RayScene::fillHit(std::uint32_t instID, std::uint32_t primID, float u, floa
   // Embree returns an instanced hit's Ng in the mesh's own space, on the side where vertices
   // 0, 1, 2 run counter-clockwise (tested). To world space by the inverse transpose of the
   // transform at the ray's time; a mirroring transform also flips which side is counter-clockwise.
-  if (inst.moves) {
-    rtcGetGeometryTransform(inst.geometry, time, RTC_FORMAT_FLOAT4X4_COLUMN_MAJOR, hit.world.m);
-    hit.normalToWorld = normalMatrix(hit.world);
-  } else {
-    hit.world = inst.world;
-    hit.normalToWorld = inst.normalToWorld;
-  }
-  const float sign = determinant3(hit.world) < 0 ? -1.0f : 1.0f;
-  hit.normal = normalize(transformVector(hit.normalToWorld, ng) * sign);
+  hit.instance = instID;
+  hit.time = time;
+  InstanceTransform scratch;
+  const InstanceTransform& x = instanceTransform(hit, scratch);
+  const float sign = determinant3(x.world) < 0 ? -1.0f : 1.0f;
+  hit.normal = normalize(transformVector(x.normalToWorld, ng) * sign);
+}
+
+const RayScene::InstanceTransform& RayScene::instanceTransform(const RayHit& hit, InstanceTransform& scratch) const {
+  const Instance& inst = instances_[hit.instance];
+  if (!inst.moves) return inst.still;
+  rtcGetGeometryTransform(inst.geometry, hit.time, RTC_FORMAT_FLOAT4X4_COLUMN_MAJOR, scratch.world.m);
+  scratch.normalToWorld = normalMatrix(scratch.world);
+  return scratch;
 }
 
 RayHit RayScene::intersect(const Ray& ray, RayKind kind, RayCounters& counters) const {

@@ -62,8 +62,8 @@ struct RayHit {
   float t = 0;                 // ray parameter of the hit
   Vec3 normal;                 // world-space unit geometric normal, on the side where the
                                // triangle's vertices run counter-clockwise (glTF's front)
-  Mat4 world;                  // the instance's world transform at the ray's time
-  Mat4 normalToWorld;          // its normal matrix (inverse transpose), for shading normals
+  std::uint32_t instance = 0;  // which instance (for instanceTransform)
+  float time = 0;              // the ray's time (a moving instance's transform depends on it)
 };
 
 struct RaySceneOptions {
@@ -97,6 +97,14 @@ class RayScene {
   // True when anything at all blocks the ray (transparency ignored).
   bool occluded(const Ray& ray, RayKind kind, RayCounters& counters) const;
 
+  // The world transform of a hit's instance at the hit's time and its normal matrix (inverse
+  // transpose). Still instances return their cached pair; moving ones are computed into
+  // `scratch`, which the result may then refer to.
+  struct InstanceTransform {
+    Mat4 world, normalToWorld;
+  };
+  const InstanceTransform& instanceTransform(const RayHit& hit, InstanceTransform& scratch) const;
+
   std::size_t instanceCount() const { return instances_.size(); }
   bool moving() const { return moving_; }  // some instance has more than one time step
   const EmbreeDevice& device() const { return *device_; }
@@ -107,7 +115,7 @@ class RayScene {
     float opacity = 1;     // shadow transmittance is 1 - opacity
     RTCGeometry geometry = nullptr;  // the instance, owned by top_; for its transform at a time
     bool moves = false;
-    Mat4 world, normalToWorld;  // a still instance's transforms, computed once per shutter
+    InstanceTransform still;  // a still instance's transforms, computed once per shutter
   };
   RayScene() = default;
   Status buildTop(const Scene& scene, const RaySceneOptions& options);

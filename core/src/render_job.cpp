@@ -181,7 +181,8 @@ constexpr RenderKey kRenderKeys[] = {
     {"shutter", ValueKind::kNumber},      {"passes", ValueKind::kInteger},
     {"ray_depth", ValueKind::kInteger},   {"depth", ValueKind::kInteger},
     {"format", ValueKind::kString},       {"transfer", ValueKind::kString},
-    {"layers", ValueKind::kStringOrStrings}, {"threads", ValueKind::kInteger},
+    {"layers", ValueKind::kStringOrStrings}, {"groups", ValueKind::kString},
+    {"threads", ValueKind::kInteger},
     {"seed", ValueKind::kInteger},        {"camera", ValueKind::kString},
 };
 
@@ -456,6 +457,12 @@ Status applyRenderSetting(RenderSettings& s, std::string_view name, std::string_
     Result<std::vector<LayerContent>> l = parseLayerList(text);
     if (!l.ok()) return l.status();
     s.layers = std::move(l).value();
+    return Status::ok();
+  }
+  if (name == "groups") {
+    if (text == "none") s.groups = LayerGrouping::kNone;
+    else if (text == "kind") s.groups = LayerGrouping::kByKind;
+    else return bad("must be none or kind");
     return Status::ok();
   }
   if (name == "threads") return applyUnsigned(s, name, text, &RenderSettings::threads);

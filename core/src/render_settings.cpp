@@ -49,7 +49,7 @@ const std::vector<std::string>& renderSettingNames() {
   static const std::vector<std::string> kNames = {
       "size",    "subpixels", "filter", "slab_rows", "frames",  "fps",
       "shutter", "passes",    "ray_depth", "depth",  "format",  "transfer",
-      "layers",  "threads",   "seed",   "camera"};
+      "layers",  "groups",    "threads", "seed",  "camera"};
   return kNames;
 }
 
@@ -81,6 +81,7 @@ std::string renderSettingText(const RenderSettings& s, std::string_view name) {
     }
     return text;
   }
+  if (name == "groups") return s.groups == LayerGrouping::kByKind ? "kind" : "none";
   if (name == "threads") return std::to_string(s.threads);
   if (name == "seed") return std::to_string(s.seed);
   if (name == "camera") return s.camera;
@@ -166,7 +167,7 @@ Status checkRenderSetting(const RenderSettings& s, std::string_view name) {
     return s.threads <= kMaxRenderThreads ? Status::ok()
                                           : outOfRange(rangeText(0, kMaxRenderThreads));
   }
-  if (name == "seed" || name == "camera") return Status::ok();
+  if (name == "seed" || name == "camera" || name == "groups") return Status::ok();
   return Status::invalidArgument("unknown setting '" + std::string(name) + "'");
 }
 

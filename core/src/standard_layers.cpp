@@ -38,6 +38,18 @@ LayerDescription standardLayerDescription(LayerContent content) {
   return d;
 }
 
+LayerDescription standardGroupDescription(const std::string& name) {
+  LayerDescription d;
+  d.flags = kLayerFlagLayer;
+  d.dataType = LayerDataType::kCustom;
+  d.dataSize = 0;
+  d.content = LayerContent::kCustom;
+  d.blendKey = kBlendPassThrough;
+  d.name = name;
+  d.creator = 0x53544E44;  // 'STND': the host
+  return d;
+}
+
 LayerResolve standardLayerResolve(LayerContent content) {
   switch (content) {
     case LayerContent::kCoverage: case LayerContent::kUv: case LayerContent::kMotionBlur:

@@ -54,6 +54,9 @@ inline uint64_t pixelMaskElement(const RangeContents& contents, uint64_t facetMa
   return contents.hits > 0 ? facetMask : 0;
 }
 
+// A group layer of the host's (no pixel data; becomes a pass-through PSD group).
+LayerDescription standardGroupDescription(const std::string& name);
+
 // How a standard layer's sub-pixels become pixels.
 enum class LayerResolve {
   kFilter,    // the job's pixel filter (colour)

@@ -71,7 +71,9 @@ SubpixelTracer::Surface SubpixelTracer::surfaceAt(const RayHit& hit, const Ray& 
   s.position = ray.origin + ray.direction * hit.t;
   s.geometric = hit.normal;
   const Vec3 nObj = mesh.normals[i0] * b0 + mesh.normals[i1] * hit.u + mesh.normals[i2] * hit.v;
-  Vec3 n = transformVector(hit.normalToWorld, nObj);
+  RayScene::InstanceTransform scratch;
+  const RayScene::InstanceTransform& x = f_.rays->instanceTransform(hit, scratch);
+  Vec3 n = transformVector(x.normalToWorld, nObj);
   const float len = length(n);
   s.normal = len > 0 && std::isfinite(len) ? n / len : hit.normal;
   s.material = &f_.scene->materials[mesh.material];
@@ -85,9 +87,9 @@ SubpixelTracer::Surface SubpixelTracer::surfaceAt(const RayHit& hit, const Ray& 
   if (s.naturalUv && (m.diffuseTexture.valid() || m.luminanceTexture.valid())) {
     // Isotropic footprint: the pixel's world size at this distance over the triangle's
     // world-per-uv scale (texture_sampler filters with it).
-    const Vec3 pa = transformPoint(hit.world, mesh.positions[i0]);
-    const Vec3 pb = transformPoint(hit.world, mesh.positions[i1]);
-    const Vec3 pc = transformPoint(hit.world, mesh.positions[i2]);
+    const Vec3 pa = transformPoint(x.world, mesh.positions[i0]);
+    const Vec3 pb = transformPoint(x.world, mesh.positions[i1]);
+    const Vec3 pc = transformPoint(x.world, mesh.positions[i2]);
     const float worldArea = length(cross(pb - pa, pc - pa));
     const Vec2 ua = mesh.uvs[i0], ub = mesh.uvs[i1], uc = mesh.uvs[i2];
     const float uvArea = std::fabs((ub.x - ua.x) * (uc.y - ua.y) - (uc.x - ua.x) * (ub.y - ua.y));
@@ -115,7 +117,8 @@ SubpixelTracer::Surface SubpixelTracer::surfaceAt(const RayHit& hit, const Ray& 
 
 Vec2 SubpixelTracer::motionOf(const RayHit& hit, Vec3 position) const {
   if (!f_.shutterOpen) return {0, 0};
-  const Vec3 obj = transformPoint(inverseAffine(hit.world), position);
+  RayScene::InstanceTransform scratch;
+  const Vec3 obj = transformPoint(inverseAffine(f_.rays->instanceTransform(hit, scratch).world), position);
   const Vec3 pOpen = transformPoint(f_.worldOpen[hit.node], obj);
   const Vec3 pClose = transformPoint(f_.worldClose[hit.node], obj);
   float x0, y0, x1, y1;

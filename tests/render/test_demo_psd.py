@@ -80,3 +80,21 @@ def test_demo_psd_passes_reader_checks(slabfarm_bin, tmp_path, case):
     assert proc.returncode == 0 and proc.stderr == "", proc.stderr
     # Not a blank image: the demo shows something lit.
     assert doc.composite[:3].max() > 64, "the demo's composite is (nearly) black"
+
+
+def test_groups_by_kind_are_psd_groups_for_psd_tools(slabfarm_bin, tmp_path):
+    """--groups kind: the colour layers in a pass-through 'Shading' group, the data layers in
+    'Data', as psd-tools reads them; the composite is the same image as without groups."""
+    grouped, flat = tmp_path / "grouped.psd", tmp_path / "flat.psd"
+    render(slabfarm_bin, None, grouped, "--size", f"{W}x{H}", "--groups", "kind")
+    render(slabfarm_bin, None, flat, "--size", f"{W}x{H}")
+    psd = open_psd_tools(grouped)
+    top = list(psd)
+    assert [l.name for l in top] == ["Shading", "Data"]
+    assert all(l.is_group() for l in top)
+    assert [l.blend_mode.name for l in top] == ["PASS_THROUGH", "PASS_THROUGH"]
+    colour = [n for n in ALL_LAYERS if n not in ("Coverage", "Group ID", "UV", "Pixel Mask", "Motion Blur")]
+    assert [l.name for l in top[0]] == colour
+    assert [l.name for l in top[1]] == ["Coverage", "Group ID", "UV", "Pixel Mask", "Motion Blur"]
+    g, f = psd_walk.walk(grouped), psd_walk.walk(flat)
+    assert np.array_equal(psd_walk.decode_composite(g), psd_walk.decode_composite(f))

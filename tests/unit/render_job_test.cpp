@@ -162,7 +162,8 @@ TEST(ApplyRenderSetting, EverySettingReadsItsTextFormBack) {
       {"slab_rows", "64"},   {"frames", "1-24"},       {"fps", "29.97"},
       {"shutter", "0.5"},    {"passes", "7"},          {"ray_depth", "0"},
       {"depth", "16"},       {"format", "psb"},        {"transfer", "linear"},
-      {"layers", "diffuse,uv"}, {"threads", "3"},      {"seed", "18446744073709551615"},
+      {"layers", "diffuse,uv"}, {"groups", "kind"},    {"threads", "3"},
+      {"seed", "18446744073709551615"},
       {"camera", "Camera.001"}};
   ASSERT_EQ(values.size(), renderSettingNames().size());
   RenderSettings s;
@@ -232,6 +233,7 @@ TEST(ApplyRenderSetting, ErrorsAreTheReasonAndLeaveTheSettings) {
   EXPECT_EQ(applyError("seed", "18446744073709551616"), "must be at most 18446744073709551615");
   EXPECT_EQ(applyError("seed", "0x10"), "must be a whole number");
   EXPECT_EQ(applyError("subpixel", "4"), "unknown setting 'subpixel'");
+  EXPECT_EQ(applyError("groups", "kinds"), "must be none or kind");
 }
 
 // ---- job files ----
@@ -542,7 +544,7 @@ TEST(RenderJobFile, FlagsAppliedOverAJobOverrideIt) {
   for (const std::string& n : renderSettingNames()) {
     const std::string v = renderSettingText(job.settings, n);
     const bool isString = n == "size" || n == "filter" || n == "frames" || n == "format" ||
-                          n == "transfer" || n == "layers" || n == "camera";
+                          n == "transfer" || n == "layers" || n == "camera" || n == "groups";
     typed += n + " = " + (isString ? "\"" + v + "\"" : v) + "\n";
   }
   EXPECT_TRUE(sameSettings(jobOk(typed).settings, job.settings)) << typed;

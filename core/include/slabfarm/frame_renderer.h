@@ -109,12 +109,12 @@ struct RenderedFrame {
   RenderStatistics statistics;
 };
 
-// Lines for the render log: the renderer's warnings, never errors.
+// Lines for the render log ("warning: ..." for problems, never errors; plain facts otherwise).
 using RenderLog = std::function<void(const std::string& line)>;
 
 // The in-process path (`--workers 0`): every frame of settings, slab by slab, each written to
 // frameOutputPath(outputPattern, frame, ...) through writePsd (temporary name + rename).
-// `log` gets the renderer's warnings before the first frame.
+// `log` gets the renderer's warnings and its Embree ISA before the first frame.
 Result<std::vector<RenderedFrame>> renderFramesInProcess(const Scene& scene,
                                                          const RenderSettings& settings,
                                                          const std::string& outputPattern,

@@ -26,6 +26,10 @@ std::vector<LayerContent> defaultLayers();
 // Every standard content (diffuse .. motion blur): what `--layers all` means.
 std::vector<LayerContent> allStandardLayers();
 
+// How the standard layers are grouped in the PSD: not at all, or by kind — the colour layers
+// (diffuse .. shade colour) in a "Shading" group and the data layers in a "Data" group.
+enum class LayerGrouping { kNone, kByKind };
+
 struct RenderSettings {
   uint32_t width = 640, height = 360;  // pixels, 1..300000 each
   int subpixels = 4;                   // S: S x S sub-pixels per pixel, 1..8
@@ -40,6 +44,7 @@ struct RenderSettings {
   PsdFormat format = PsdFormat::kAutomatic;
   LayerTransfer transfer = LayerTransfer::kSrgb;  // 8/16-bit colour samples
   std::vector<LayerContent> layers = defaultLayers();  // standard contents written as layers
+  LayerGrouping groups = LayerGrouping::kNone;
   uint32_t threads = 0;                // render threads; 0 = one per core
   uint64_t seed = 0;                   // of the sample sequence
   std::string camera;                  // camera name; empty = the scene's first camera
