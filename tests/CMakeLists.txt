@@ -8,6 +8,9 @@ target_include_directories(slabfarm_unit_tests PRIVATE ${CMAKE_SOURCE_DIR}/core/
 slabfarm_warnings(slabfarm_unit_tests)
 gtest_discover_tests(slabfarm_unit_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
 
+# The C API's own tests: EILayers.h as C99, a plug-in written in C (tests/abi/CMakeLists.txt).
+add_subdirectory(abi)
+
 # psdgen: writes a PSD from a JSON description (tests/tools/psdgen.cpp), for the Python tests.
 add_executable(psdgen ${CMAKE_CURRENT_SOURCE_DIR}/tools/psdgen.cpp)
 target_link_libraries(psdgen PRIVATE slabfarm_core nlohmann_json::nlohmann_json)

@@ -1,0 +1,30 @@
+# The C side of the Multi-Layers API (core/include/ei/EILayers.h, docs/shader-api.md):
+# the header must be C99 and a plug-in written in plain C must build against it alone.
+# Both include core/include only for the ei/ folder; a C file cannot use the C++ headers there.
+
+# c99_compile: every name of the API used from strict C99; an object library, nothing links it.
+add_library(abi_c99_compile OBJECT c99_compile.c)
+target_include_directories(abi_c99_compile PRIVATE ${PROJECT_SOURCE_DIR}/core/include)
+set_target_properties(abi_c99_compile PROPERTIES C_STANDARD 99 C_STANDARD_REQUIRED ON
+                                                 C_EXTENSIONS OFF)
+# -Werror always (not only with SLABFARM_WERROR): a warning here is the test failing.
+target_compile_options(abi_c99_compile PRIVATE -pedantic -Wall -Wextra -Wshadow
+                                               -Wstrict-prototypes -Werror)
+
+# shader_in_c: a complete layer shader in C, loaded by the host's tests. Hidden visibility by
+# default, so the entry points are exported only through EILayers.h (EI_SHADER_EXPORT).
+add_library(abi_shader_in_c MODULE shader_in_c.c)
+target_include_directories(abi_shader_in_c PRIVATE ${PROJECT_SOURCE_DIR}/core/include)
+set_target_properties(abi_shader_in_c PROPERTIES
+  C_STANDARD 99 C_STANDARD_REQUIRED ON C_EXTENSIONS OFF
+  C_VISIBILITY_PRESET hidden
+  PREFIX "" OUTPUT_NAME shader_in_c)
+target_compile_options(abi_shader_in_c PRIVATE -pedantic -Wall -Wextra -Wshadow
+                                               -Wstrict-prototypes -Werror)
+target_link_options(abi_shader_in_c PRIVATE -Wl,--no-undefined)
+
+# The plug-in exports exactly its four entry points (and nothing else of its own).
+add_test(NAME abi_shader_exports
+         COMMAND ${CMAKE_COMMAND} -DNM=${CMAKE_NM} -DMODULE=$<TARGET_FILE:abi_shader_in_c>
+                 "-DEXPECTED=EIShaderCleanup;EIShaderInformation;EIShaderInitLayers;EIShaderInitialize"
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/check_exports.cmake)
