@@ -2,6 +2,7 @@
 #include "slabfarm/frame_renderer.h"
 
 #include <algorithm>
+#include <bit>
 #include <chrono>
 #include <cmath>
 #include <cstring>

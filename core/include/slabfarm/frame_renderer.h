@@ -1,8 +1,10 @@
 // FrameRenderer: renders the frames of one scene as a sequence of slabs in this process — the
 // "Camera" of the Multi-Layers document. For each slab it traces every sub-pixel (Phong
-// transparency passes, reflection/refraction, fog, environment), fills the standard layers'
-// sub-pixel storage, anti-aliases every layer into final pixels and encodes them as PSD channel
-// rows (a SlabResult). assembleFrame turns a frame's slab results into the PsdDocument.
+// transparency passes, reflection/refraction, fog, environment), gives the standard layers
+// their sub-pixel values, anti-aliases every layer into final pixels (per pixel while tracing
+// for the box filter and data layers, through sub-pixel storage for wider filters) and encodes
+// them as PSD channel rows (a SlabResult). assembleFrame turns a frame's slab results into the
+// PsdDocument (docs/rendering.md).
 //
 // Every output byte is a function of (scene, settings, frame) only: not of the slab split, the
 // thread count or the order slabs are rendered in (DESIGN.md §5; a test holds it).
