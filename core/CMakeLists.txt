@@ -13,3 +13,8 @@ slabfarm_warnings(slabfarm_core)
 target_link_libraries(slabfarm_core PRIVATE embree)
 # Job files: toml++ stays out of the public headers (render_job.h takes and returns plain types).
 target_link_libraries(slabfarm_core PRIVATE tomlplusplus::tomlplusplus)
+# Layer shaders (layer_shader.cpp): dlopen, and the bundled shaders' folder as the built-in
+# search directory (on that one file, so changing it rebuilds nothing else).
+target_link_libraries(slabfarm_core PUBLIC ${CMAKE_DL_LIBS})
+set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/src/layer_shader.cpp PROPERTIES
+  COMPILE_DEFINITIONS "SLABFARM_BUILTIN_SHADER_DIR=\"${CMAKE_BINARY_DIR}/lib/shaders\"")

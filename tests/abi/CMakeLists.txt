@@ -28,3 +28,25 @@ add_test(NAME abi_shader_exports
          COMMAND ${CMAKE_COMMAND} -DNM=${CMAKE_NM} -DMODULE=$<TARGET_FILE:abi_shader_in_c>
                  "-DEXPECTED=EIShaderCleanup;EIShaderInformation;EIShaderInitLayers;EIShaderInitialize"
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/check_exports.cmake)
+
+# The loader's test plug-ins (tests/abi/test_shader.c, one variant each), beside shader_in_c in
+# lib/; the unit tests find that folder through SLABFARM_TEST_SHADER_DIR.
+set(SLABFARM_TEST_SHADER_VARIANTS ok wrong_major no_init_layers flag_no_symbol unknown_feature
+                                  init_fails init_layers_fails bad_data_type bad_parent)
+foreach(variant IN LISTS SLABFARM_TEST_SHADER_VARIANTS)
+  string(TOUPPER "${variant}" upper)
+  add_library(abi_test_shader_${variant} MODULE test_shader.c)
+  target_include_directories(abi_test_shader_${variant} PRIVATE ${PROJECT_SOURCE_DIR}/core/include)
+  target_compile_definitions(abi_test_shader_${variant} PRIVATE TEST_VARIANT=TEST_${upper})
+  set_target_properties(abi_test_shader_${variant} PROPERTIES
+    C_STANDARD 99 C_STANDARD_REQUIRED ON C_EXTENSIONS OFF
+    C_VISIBILITY_PRESET hidden
+    PREFIX "" OUTPUT_NAME test_shader_${variant})
+  target_compile_options(abi_test_shader_${variant} PRIVATE -pedantic -Wall -Wextra -Wshadow
+                                                            -Wstrict-prototypes -Werror)
+  target_link_options(abi_test_shader_${variant} PRIVATE -Wl,--no-undefined)
+  add_dependencies(slabfarm_unit_tests abi_test_shader_${variant})
+endforeach()
+add_dependencies(slabfarm_unit_tests abi_shader_in_c)
+target_compile_definitions(slabfarm_unit_tests PRIVATE
+  "SLABFARM_TEST_SHADER_DIR=\"$<TARGET_FILE_DIR:abi_shader_in_c>\"")

@@ -1,0 +1,95 @@
+// LayerShader: one loaded layer-shader plug-in instance (a shared library implementing
+// ei/EILayers.h), from dlopen to dlclose: load() finds the file, checks its entry points,
+// API version and feature bits, and calls EIShaderInformation and EIShaderInitialize;
+// initLayers() runs EIShaderInitLayers against a LayerRegistry; the destructor calls
+// EIShaderCleanup (only after a successful Initialize) and then dlclose. The render-phase calls
+// (FillLayers, SlabLayers, ProcLayers) are not here yet. docs/shader-api.md, "The host: loading
+// and InitLayers", has the search order, the errors and the validation rules.
+//
+// Ownership: the instance owns the library handle and the shader's private data (through the
+// shader's Cleanup). Layers it creates belong to the registry.
+// Thread contract: one thread at a time per instance (the API's serial calls); initLayers
+// uses a thread_local context, so different instances may run InitLayers on different threads.
+#pragma once
+
+#include <memory>
+#include <string>
+#include <string_view>
+#include <utility>
+#include <vector>
+
+#include "ei/EILayers.h"
+#include "slabfarm/layer_registry.h"
+#include "slabfarm/status.h"
+
+namespace slabfarm {
+
+// "NAME:key=value,key2=value2" (or "PATH:..."): what a job or --shader names.
+struct ShaderSpec {
+  std::string nameOrPath;
+  std::vector<std::pair<std::string, std::string>> params;  // in the text's order
+};
+// Splits at the first ':' and then at ',' and each item's first '='. Errors: empty name,
+// an item without '=' or with an empty key, a repeated key.
+Result<ShaderSpec> parseShaderSpec(std::string_view text);
+
+// Whether a spec names a file (contains '/' or ends in ".so") rather than a name to search.
+bool shaderSpecIsPath(std::string_view nameOrPath);
+
+// Where names are looked up: `directories` (--shader-path) first, then SLABFARM_SHADER_PATH
+// (colon-separated, read at load time), then `builtInDirectory`.
+struct ShaderSearchPath {
+  std::vector<std::string> directories;
+  std::string builtInDirectory = defaultBuiltInDirectory();
+  // The bundled shaders' folder of this build (${CMAKE_BINARY_DIR}/lib/shaders).
+  static std::string defaultBuiltInDirectory();
+};
+// The folders a name is looked up in, in order (empty entries dropped).
+std::vector<std::string> shaderSearchDirectories(const ShaderSearchPath& searchPath);
+
+class LayerShader {
+ public:
+  // Finds, opens and initialises the plug-in. Errors are one line naming the shader and file.
+  static Result<std::unique_ptr<LayerShader>> load(const ShaderSpec& spec,
+                                                   const ShaderSearchPath& searchPath);
+  ~LayerShader();
+  LayerShader(const LayerShader&) = delete;
+  LayerShader& operator=(const LayerShader&) = delete;
+
+  // Calls EIShaderInitLayers; the layers it creates are appended to `registry` (its
+  // HostLayerEnumProc sees what `registry` already holds). Once per instance. A bad layer
+  // record fails this even when the shader ignores the callback's code. On failure the
+  // registry keeps the layers created before the error; the frame fails, so callers drop it.
+  Status initLayers(LayerRegistry& registry);
+
+  const std::string& name() const { return name_; }          // the spec's name (or file stem)
+  const std::string& fileName() const { return fileName_; }  // absolute path of the .so
+  const std::string& displayName() const { return displayName_; }  // EIShaderInfoRec name
+  uint32_t apiVersion() const { return info_.apiVersion; }
+  uint32_t features() const { return info_.shaderFeaturesFlag; }
+  uint32_t shaderVersion() const { return info_.shaderVersion; }
+  // Ids of the layers this instance created, in creation order.
+  const std::vector<uint32_t>& layerIds() const { return layerIds_; }
+
+  // "shader 'NAME' (FILE)": the prefix of every message about this instance.
+  std::string label() const;
+
+ private:
+  LayerShader() = default;
+
+  std::string name_, fileName_, displayName_;
+  void* handle_ = nullptr;
+  EIShaderInfoRec info_{};
+  EIShaderInitializeEntry initialize_ = nullptr;
+  EIShaderCleanupEntry cleanup_ = nullptr;
+  EIShaderInitLayersEntry initLayers_ = nullptr;
+  EIShaderFillLayersEntry fillLayers_ = nullptr;
+  EIShaderSlabLayersEntry slabLayers_ = nullptr;
+  EIShaderProcLayersEntry procLayers_ = nullptr;
+  void* shaderData_ = nullptr;
+  bool initialized_ = false;      // Initialize returned 0: Cleanup is owed
+  bool layersInitialized_ = false;
+  std::vector<uint32_t> layerIds_;
+};
+
+}  // namespace slabfarm

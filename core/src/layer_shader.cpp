@@ -1,0 +1,327 @@
+// LayerShader (see layer_shader.h): finding, opening and checking a plug-in, its life-cycle
+// calls, and the InitLayers callbacks.
+#include "slabfarm/layer_shader.h"
+
+#include <dlfcn.h>
+
+#include <algorithm>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <exception>
+#include <filesystem>
+#include <new>
+#include <set>
+#include <system_error>
+
+#include "layer_info_record.h"
+
+#ifndef SLABFARM_BUILTIN_SHADER_DIR
+#error "SLABFARM_BUILTIN_SHADER_DIR must be defined (core/CMakeLists.txt)"
+#endif
+
+namespace slabfarm {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string hex(uint32_t v) {
+  char buf[16];
+  std::snprintf(buf, sizeof buf, "0x%X", unsigned(v));
+  return buf;
+}
+
+std::string versionText(uint32_t version) {
+  return std::to_string(EI_LAYERS_API_MAJOR(version)) + "." +
+         std::to_string(EI_LAYERS_API_MINOR(version));
+}
+
+bool isRegularFile(const std::string& path) {
+  std::error_code ec;
+  return fs::is_regular_file(path, ec);
+}
+
+// The InitLayers call in progress on this thread. HostLayerCreateProc and HostLayerEnumProc
+// take no context argument (spec §3.1: the record is all they get), so the registry and the
+// shader they act for cannot be passed to them; a thread_local set around the one call that
+// hands them out finds them, and the API allows the callbacks only on that thread and during
+// that call (EILayers.h), so nothing else can observe it. Outside it they return
+// EI_ERR_BAD_STATE.
+struct InitLayersCall {
+  LayerRegistry* registry = nullptr;
+  const LayerShader* shader = nullptr;
+  std::vector<uint32_t>* created = nullptr;
+  std::string error;  // the first bad record's message; fails the call whatever the shader does
+};
+thread_local InitLayersCall* tCurrentCall = nullptr;
+
+void recordError(InitLayersCall& call, const std::string& message) {
+  if (call.error.empty()) call.error = message;
+}
+
+SInt32 hostLayerCreate(EI_LayerInfoPtr record) {
+  InitLayersCall* call = tCurrentCall;
+  if (call == nullptr) return EI_ERR_BAD_STATE;
+  try {  // no exception may cross back into the shader's C code
+    if (record == nullptr) {
+      recordError(*call, call->shader->label() + ": HostLayerCreateProc: record is NULL");
+      return EI_ERR_BAD_PARAM;
+    }
+    const std::string where =
+        call->shader->label() + ": layer '" + layerRecordNameForMessage(*record) + "': ";
+    Result<LayerDescription> description = layerDescriptionFromRecord(*record, *call->registry);
+    if (!description.ok()) {
+      recordError(*call, where + description.status().message());
+      return EI_ERR_BAD_PARAM;
+    }
+    Result<uint32_t> id = call->registry->create(description.value());
+    if (!id.ok()) {
+      recordError(*call, call->shader->label() + ": " + id.status().message());
+      return EI_ERR_BAD_PARAM;
+    }
+    call->created->push_back(id.value());
+    record->layerID = id.value();  // spec §3.1: filled on success only
+    return EI_ERR_NONE;
+  } catch (const std::bad_alloc&) {
+    recordError(*call, call->shader->label() + ": HostLayerCreateProc: out of memory");
+    return EI_ERR_NO_MEMORY;
+  } catch (...) {
+    recordError(*call, call->shader->label() + ": HostLayerCreateProc: internal error");
+    return EI_ERR_BAD_PARAM;
+  }
+}
+
+SInt32 hostLayerEnum(UInt32 index, EI_LayerInfoPtr out) {
+  InitLayersCall* call = tCurrentCall;
+  if (call == nullptr) return EI_ERR_BAD_STATE;
+  try {
+    const auto& layers = call->registry->layers();
+    if (out == nullptr || index >= layers.size()) return EI_ERR_BAD_PARAM;  // the end, too
+    *out = layerRecordFromLayer(layers[index]);
+    return EI_ERR_NONE;
+  } catch (...) {
+    return EI_ERR_NO_MEMORY;  // only the copy can throw
+  }
+}
+
+// Sets the thread's current call for the guard's lifetime (restoring the previous one, so a
+// host that runs one InitLayers inside another's callback, which it does not, stays sound).
+class CurrentCallGuard {
+ public:
+  explicit CurrentCallGuard(InitLayersCall* call) : previous_(tCurrentCall) { tCurrentCall = call; }
+  ~CurrentCallGuard() { tCurrentCall = previous_; }
+  CurrentCallGuard(const CurrentCallGuard&) = delete;
+  CurrentCallGuard& operator=(const CurrentCallGuard&) = delete;
+
+ private:
+  InitLayersCall* previous_;
+};
+
+// A shader's C entry point must not throw, but one written in C++ might; the exception stops
+// here instead of unwinding through the host.
+template <class F>
+bool callShader(F&& f, SInt32& rc) {
+  try {
+    rc = f();
+    return true;
+  } catch (...) {
+    return false;
+  }
+}
+
+}  // namespace
+
+Result<ShaderSpec> parseShaderSpec(std::string_view text) {
+  const std::string quoted = "shader spec '" + std::string(text) + "': ";
+  ShaderSpec spec;
+  const size_t colon = text.find(':');
+  spec.nameOrPath = std::string(text.substr(0, colon));
+  if (spec.nameOrPath.empty()) return Status::invalidArgument(quoted + "no shader name or path");
+  if (colon == std::string_view::npos) return spec;
+  std::string_view rest = text.substr(colon + 1);
+  std::set<std::string, std::less<>> seen;
+  while (true) {
+    const size_t comma = rest.find(',');
+    const std::string_view item = rest.substr(0, comma);
+    const size_t eq = item.find('=');
+    if (eq == std::string_view::npos)
+      return Status::invalidArgument(quoted + "parameter '" + std::string(item) +
+                                     "' is not key=value");
+    const std::string key(item.substr(0, eq));
+    if (key.empty())
+      return Status::invalidArgument(quoted + "parameter '" + std::string(item) + "' has no key");
+    if (!seen.insert(key).second)
+      return Status::invalidArgument(quoted + "parameter '" + key + "' given twice");
+    spec.params.emplace_back(key, std::string(item.substr(eq + 1)));
+    if (comma == std::string_view::npos) break;
+    rest = rest.substr(comma + 1);
+  }
+  return spec;
+}
+
+bool shaderSpecIsPath(std::string_view s) {
+  return s.find('/') != std::string_view::npos ||
+         (s.size() >= 3 && s.substr(s.size() - 3) == ".so");
+}
+
+std::string ShaderSearchPath::defaultBuiltInDirectory() { return SLABFARM_BUILTIN_SHADER_DIR; }
+
+std::vector<std::string> shaderSearchDirectories(const ShaderSearchPath& searchPath) {
+  std::vector<std::string> dirs;
+  for (const std::string& d : searchPath.directories)
+    if (!d.empty()) dirs.push_back(d);
+  if (const char* env = std::getenv("SLABFARM_SHADER_PATH")) {
+    std::string_view rest(env);
+    while (true) {
+      const size_t colon = rest.find(':');
+      const std::string_view d = rest.substr(0, colon);
+      if (!d.empty()) dirs.emplace_back(d);
+      if (colon == std::string_view::npos) break;
+      rest = rest.substr(colon + 1);
+    }
+  }
+  if (!searchPath.builtInDirectory.empty()) dirs.push_back(searchPath.builtInDirectory);
+  return dirs;
+}
+
+std::string LayerShader::label() const { return "shader '" + name_ + "' (" + fileName_ + ")"; }
+
+Result<std::unique_ptr<LayerShader>> LayerShader::load(const ShaderSpec& spec,
+                                                       const ShaderSearchPath& searchPath) {
+  if (spec.nameOrPath.empty()) return Status::invalidArgument("shader '': no name or path");
+  std::unique_ptr<LayerShader> shader(new LayerShader());
+  std::string file;
+  if (shaderSpecIsPath(spec.nameOrPath)) {
+    shader->name_ = fs::path(spec.nameOrPath).stem().string();
+    if (!isRegularFile(spec.nameOrPath))
+      return Status::ioError("shader '" + shader->name_ + "' (" + spec.nameOrPath +
+                             "): no such file");
+    file = spec.nameOrPath;
+  } else {
+    shader->name_ = spec.nameOrPath;
+    const std::vector<std::string> dirs = shaderSearchDirectories(searchPath);
+    for (const std::string& dir : dirs) {
+      const std::string candidate = dir + "/" + spec.nameOrPath + ".so";
+      if (isRegularFile(candidate)) {
+        file = candidate;
+        break;
+      }
+    }
+    if (file.empty()) {
+      std::string list;
+      for (const std::string& dir : dirs) list += (list.empty() ? "" : ", ") + dir;
+      return Status::ioError("shader '" + spec.nameOrPath + "': " + spec.nameOrPath +
+                             ".so not found in " + (list.empty() ? "(no folders)" : list) +
+                             " (--shader-path, SLABFARM_SHADER_PATH, built-in)");
+    }
+  }
+  std::error_code ec;
+  const fs::path absolute = fs::absolute(file, ec);
+  shader->fileName_ = ec ? file : absolute.lexically_normal().string();
+  auto fail = [&](const std::string& what) {
+    return Status::invalidArgument(shader->label() + ": " + what);
+  };
+
+  // dlopen with a '/' in the name never searches LD_LIBRARY_PATH, so we open exactly this file.
+  shader->handle_ = dlopen(shader->fileName_.c_str(), RTLD_NOW | RTLD_LOCAL);
+  if (shader->handle_ == nullptr) {
+    const char* why = dlerror();
+    return fail(std::string("dlopen failed: ") + (why ? why : "unknown error"));
+  }
+  auto symbol = [&](const char* name) { return dlsym(shader->handle_, name); };
+  auto information = reinterpret_cast<EIShaderInformationEntry>(symbol(EI_SYMBOL_SHADER_INFORMATION));
+  shader->initialize_ = reinterpret_cast<EIShaderInitializeEntry>(symbol(EI_SYMBOL_SHADER_INITIALIZE));
+  shader->cleanup_ = reinterpret_cast<EIShaderCleanupEntry>(symbol(EI_SYMBOL_SHADER_CLEANUP));
+  shader->initLayers_ = reinterpret_cast<EIShaderInitLayersEntry>(symbol(EI_SYMBOL_SHADER_INIT_LAYERS));
+  shader->fillLayers_ = reinterpret_cast<EIShaderFillLayersEntry>(symbol(EI_SYMBOL_SHADER_FILL_LAYERS));
+  shader->slabLayers_ = reinterpret_cast<EIShaderSlabLayersEntry>(symbol(EI_SYMBOL_SHADER_SLAB_LAYERS));
+  shader->procLayers_ = reinterpret_cast<EIShaderProcLayersEntry>(symbol(EI_SYMBOL_SHADER_PROC_LAYERS));
+  const std::pair<const char*, bool> required[] = {
+      {EI_SYMBOL_SHADER_INFORMATION, information != nullptr},
+      {EI_SYMBOL_SHADER_INITIALIZE, shader->initialize_ != nullptr},
+      {EI_SYMBOL_SHADER_CLEANUP, shader->cleanup_ != nullptr},
+      {EI_SYMBOL_SHADER_INIT_LAYERS, shader->initLayers_ != nullptr}};
+  for (const auto& [name, found] : required)
+    if (!found) return fail(std::string("does not export ") + name + " (required)");
+
+  std::memset(&shader->info_, 0, sizeof shader->info_);  // the API: the host zeroes *info
+  SInt32 rc = 0;
+  if (!callShader([&] { return information(&shader->info_); }, rc))
+    return fail("EIShaderInformation threw an exception");
+  if (rc != 0) return fail("EIShaderInformation returned " + std::to_string(rc));
+  const uint32_t version = shader->info_.apiVersion;
+  if (EI_LAYERS_API_MAJOR(version) != EI_LAYERS_API_VERSION_MAJOR)
+    return fail("built for API " + versionText(version) + ", this host is " +
+                versionText(EI_LAYERS_API_VERSION));
+  const uint32_t features = shader->info_.shaderFeaturesFlag;
+  constexpr uint32_t kKnownFeatures = shaderFillLayersFlag | shaderSlabLayersFlag | shaderProcLayersFlag;
+  if (features & ~kKnownFeatures)
+    return fail("feature bits " + hex(features & ~kKnownFeatures) + " unknown to this host (API " +
+                versionText(EI_LAYERS_API_VERSION) + ")");
+  const struct { uint32_t flag; const char* flagName; const char* symbolName; bool found; } optional[] = {
+      {shaderFillLayersFlag, "shaderFillLayersFlag", EI_SYMBOL_SHADER_FILL_LAYERS, shader->fillLayers_ != nullptr},
+      {shaderSlabLayersFlag, "shaderSlabLayersFlag", EI_SYMBOL_SHADER_SLAB_LAYERS, shader->slabLayers_ != nullptr},
+      {shaderProcLayersFlag, "shaderProcLayersFlag", EI_SYMBOL_SHADER_PROC_LAYERS, shader->procLayers_ != nullptr}};
+  for (const auto& o : optional)
+    if ((features & o.flag) && !o.found)
+      return fail(std::string("sets ") + o.flagName + " but does not export " + o.symbolName);
+  // The display name is informational: a bad one is replaced, not refused.
+  const size_t nameLength = std::min<size_t>(shader->info_.shaderName[0], 63);
+  shader->displayName_.assign(reinterpret_cast<const char*>(shader->info_.shaderName + 1), nameLength);
+
+  std::vector<EIShaderParam> params;
+  params.reserve(spec.params.size());
+  for (const auto& [key, value] : spec.params) params.push_back({key.c_str(), value.c_str()});
+  EIShaderInitializeRec init;
+  std::memset(&init, 0, sizeof init);
+  init.paramCount = UInt32(params.size());
+  init.params = params.empty() ? nullptr : params.data();
+  init.shaderFileName = shader->fileName_.c_str();
+  if (!callShader([&] { return shader->initialize_(&init); }, rc))
+    return fail("EIShaderInitialize threw an exception");
+  if (rc != 0) return fail("EIShaderInitialize returned " + std::to_string(rc));
+  shader->shaderData_ = init.shaderData;
+  shader->initialized_ = true;
+  return shader;
+}
+
+Status LayerShader::initLayers(LayerRegistry& registry) {
+  if (layersInitialized_)
+    return Status::invalidArgument(label() + ": EIShaderInitLayers called twice");
+  layersInitialized_ = true;
+  InitLayersCall call;
+  call.registry = &registry;
+  call.shader = this;
+  call.created = &layerIds_;
+  // The record's fields are all the spec lists for this phase (§3.1): the private data and
+  // theRenderPassID, "reserved, actually not used", so 0.
+  EIShaderInitLayersRec rec;
+  std::memset(&rec, 0, sizeof rec);
+  rec.shaderData = shaderData_;
+  rec.theRenderPassID = 0;
+  rec.HostLayerCreateProc = &hostLayerCreate;
+  rec.HostLayerEnumProc = &hostLayerEnum;
+  SInt32 rc = 0;
+  bool returned;
+  {
+    CurrentCallGuard guard(&call);
+    returned = callShader([&] { return initLayers_(&rec); }, rc);
+  }
+  // A bad record is the more useful message, and fails the call even if the shader went on.
+  if (!call.error.empty()) return Status::invalidArgument(call.error);
+  if (!returned) return Status::invalidArgument(label() + ": EIShaderInitLayers threw an exception");
+  if (rc != 0)
+    return Status::invalidArgument(label() + ": EIShaderInitLayers returned " + std::to_string(rc));
+  return Status::ok();
+}
+
+LayerShader::~LayerShader() {
+  if (initialized_) {
+    SInt32 rc = 0;
+    // Nothing can report a failed Cleanup from a destructor; the frame's result stands.
+    (void)callShader([&] { return cleanup_(shaderData_); }, rc);
+  }
+  if (handle_ != nullptr) dlclose(handle_);  // last: the shader's code lives in it
+}
+
+}  // namespace slabfarm
