@@ -191,41 +191,72 @@ void SubpixelTracer::shadeSurface(const Surface& sf, const Ray& ray, uint32_t de
   }
 }
 
-Vec3 SubpixelTracer::radiance(Ray ray, RayHit hit, RayKind kind, uint32_t depth, float time,
-                              TraceScratch& s) const {
+template <class Slot, class OnPass>
+void SubpixelTracer::walkPasses(Ray ray, RayHit hit, RayKind kind, uint32_t depth, float time,
+                                bool surfaceData, TraceScratch& s, Slot&& slot, OnPass&& onPass) const {
   const Scene& scene = *f_.scene;
-  const uint32_t layers = f_.settings->passes;
-  Vec3 sum{0, 0, 0};
-  float through = 1;
-  float travelled = 0;
+  const uint32_t limit = f_.settings->passes;
+  float through = 1, travelled = 0;
   uint32_t skips = 0;
-  for (uint32_t layer = 0; layer < layers;) {
-    if (!hit.hit) return sum + environment(ray.direction) * through;
+  for (uint32_t count = 0; count < limit;) {
+    if (!hit.hit) {
+      PassShade& p = slot();
+      p = PassShade{};
+      p.weight = through;
+      p.reflBm = p.shade = environment(ray.direction);
+      onPass(p);
+      return;
+    }
     const Surface sf = surfaceAt(hit, ray);
     travelled += hit.t;
     if (!sf.cutOut || ++skips > kMaxMaskSkips) {
-      PassShade p;
+      PassShade& p = slot();
+      p = PassShade{};
+      p.hit = true;
       shadeSurface(sf, ray, depth, time, s, p);
-      const float a = layer + 1 == layers ? 1.0f : sf.opacity;
+      const float a = ++count == limit ? 1.0f : sf.opacity;
+      p.weight = through * a;
       const float fogF = fogFactor(scene.fog, travelled);
-      const Vec3 colour = p.diffuse * p.lights + p.ambient + p.specular + p.luminance + p.reflection +
-                          p.reflBm + p.refraction;
-      sum = sum + (colour * (1 - fogF) + scene.fog.color * fogF) * (through * a);
+      const float keep = 1 - fogF;
+      p.lights = p.lights * keep;
+      p.luminance = p.luminance * keep;
+      p.specular = p.specular * keep;
+      p.ambient = p.ambient * keep;
+      p.reflection = p.reflection * keep;
+      p.reflBm = p.reflBm * keep;
+      p.refraction = p.refraction * keep;
+      p.fog = scene.fog.color * fogF;
+      p.shade = p.diffuse * p.lights + p.ambient + p.specular + p.luminance + p.reflection +
+                p.reflBm + p.refraction + p.fog;
+      if (surfaceData) {
+        p.groupId = scene.nodes[hit.node].objectId;
+        p.uv = sf.uv;
+        p.uvNatural = sf.naturalUv ? 1.0f : 0.0f;
+        p.motion = motionOf(hit, sf.position);
+        p.facet = ((uint64_t(hit.node) << 40) ^ (uint64_t(hit.mesh) << 32) ^ hit.triangle) + 1;
+      }
+      onPass(p);
       through *= 1 - a;
-      ++layer;
-      if (!(through > 0)) return sum;
+      if (!(through > 0)) return;
     }
-    const float eps = epsilonAt(sf.position);
     ray.origin = sf.position;
-    ray.tnear = eps;
+    ray.tnear = epsilonAt(sf.position);
+    ray.tfar = std::numeric_limits<float>::infinity();
     hit = intersect(ray, kind, s);
   }
+}
+
+Vec3 SubpixelTracer::radiance(Ray ray, RayHit hit, RayKind kind, uint32_t depth, float time,
+                              TraceScratch& s) const {
+  Vec3 sum{0, 0, 0};
+  PassShade pass;
+  walkPasses(ray, hit, kind, depth, time, false, s, [&]() -> PassShade& { return pass; },
+             [&](const PassShade& p) { sum = sum + p.shade * p.weight; });
   return sum;
 }
 
 void SubpixelTracer::tracePixel(uint32_t px, uint32_t py, TraceScratch& s) const {
   const RenderSettings& rs = *f_.settings;
-  const Scene& scene = *f_.scene;
   const uint32_t S = static_cast<uint32_t>(rs.subpixels);
   const uint32_t n = S * S;
   s.stride = rs.passes + 1;
@@ -261,55 +292,8 @@ void SubpixelTracer::tracePixel(uint32_t px, uint32_t py, TraceScratch& s) const
       const uint32_t i = base + k;
       PassShade* out = &s.passes[size_t(i) * s.stride];
       uint32_t count = 0;
-      Ray ray = rays[k];
-      RayHit hit = hits[k];
-      const float time = times[k];
-      float through = 1, travelled = 0;
-      uint32_t skips = 0;
-      while (count < rs.passes) {
-        if (!hit.hit) {
-          PassShade& p = out[count++];
-          p = PassShade{};
-          p.hit = false;
-          p.weight = through;
-          p.reflBm = p.shade = environment(ray.direction);
-          break;
-        }
-        const Surface sf = surfaceAt(hit, ray);
-        travelled += hit.t;
-        if (!sf.cutOut || ++skips > kMaxMaskSkips) {
-          PassShade& p = out[count++];
-          p = PassShade{};
-          p.hit = true;
-          shadeSurface(sf, ray, 0, time, s, p);
-          const float a = count == rs.passes ? 1.0f : sf.opacity;
-          p.weight = through * a;
-          const float fogF = fogFactor(scene.fog, travelled);
-          const float keep = 1 - fogF;
-          p.lights = p.lights * keep;
-          p.luminance = p.luminance * keep;
-          p.specular = p.specular * keep;
-          p.ambient = p.ambient * keep;
-          p.reflection = p.reflection * keep;
-          p.reflBm = p.reflBm * keep;
-          p.refraction = p.refraction * keep;
-          p.fog = scene.fog.color * fogF;
-          p.shade = p.diffuse * p.lights + p.ambient + p.specular + p.luminance + p.reflection +
-                    p.reflBm + p.refraction + p.fog;
-          p.groupId = scene.nodes[hit.node].objectId;
-          p.uv = sf.uv;
-          p.uvNatural = sf.naturalUv ? 1.0f : 0.0f;
-          p.motion = motionOf(hit, sf.position);
-          p.facet = (uint64_t(hit.node) << 40) ^ (uint64_t(hit.mesh) << 32) ^ hit.triangle;
-          p.facet += 1;
-          through *= 1 - a;
-          if (!(through > 0)) break;
-        }
-        ray.origin = sf.position;
-        ray.tnear = epsilonAt(sf.position);
-        ray.tfar = std::numeric_limits<float>::infinity();
-        hit = intersect(ray, RayKind::kPrimary, s);
-      }
+      walkPasses(rays[k], hits[k], RayKind::kPrimary, 0, times[k], true, s,
+                 [&]() -> PassShade& { return out[count++]; }, [](const PassShade&) {});
       s.passCount[i] = count;
     }
   }

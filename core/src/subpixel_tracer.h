@@ -89,6 +89,15 @@ class SubpixelTracer {
   // Shades a surface: fills the colour properties of `out` (unattenuated, unweighted).
   void shadeSurface(const Surface& surface, const Ray& ray, uint32_t depth, float time,
                     TraceScratch& s, PassShade& out) const;
+  // The Phong passes along `ray` whose first hit is `hit`, front to back: each surface shaded
+  // (weights, fog-attenuated properties, shade), then the escape pass if the ray leaves the
+  // scene. Each pass is written into slot() (a PassShade& where it should live, so primary
+  // passes are built in place) and then handed to onPass(const PassShade&). `surfaceData`: also
+  // fill group ID, UV, motion and facet (primary rays; the layers read them). The same walk
+  // serves primary passes and the transparent surfaces secondary rays cross.
+  template <class Slot, class OnPass>
+  void walkPasses(Ray ray, RayHit hit, RayKind kind, uint32_t depth, float time, bool surfaceData,
+                  TraceScratch& s, Slot&& slot, OnPass&& onPass) const;
   // Radiance arriving along `ray` whose first hit is `first` (through transparent surfaces).
   Vec3 radiance(Ray ray, RayHit first, RayKind kind, uint32_t depth, float time,
                 TraceScratch& s) const;
