@@ -4,6 +4,7 @@
 // override the job file. Exit codes: 0 rendered; 1 the scene or the render failed; 2 the
 // command line, its values or the job file are wrong (nothing but the job file was read).
 #include <unistd.h>
+#include <csignal>
 
 #include <chrono>
 #include <filesystem>
@@ -66,6 +67,19 @@ constexpr SettingFlag kSettingFlags[] = {
     {"seed", "--seed", "N", "seed of the sample sequence"},
     {"camera", "--camera", "NAME", "camera to render through (default: the scene's first)"},
 };
+
+volatile std::sig_atomic_t gCancelled = 0;
+
+void onInterrupt(int) { gCancelled = 1; }
+
+void installCancelHandler() {
+  struct sigaction action {};
+  action.sa_handler = &onInterrupt;
+  sigemptyset(&action.sa_mask);
+  action.sa_flags = SA_RESETHAND;  // the second Ctrl-C gets the default: the process ends
+  sigaction(SIGINT, &action, nullptr);
+  sigaction(SIGTERM, &action, nullptr);
+}
 
 std::string clockText(double seconds) {
   if (!(seconds >= 0) || seconds > 359999) return "--:--:--";
@@ -155,6 +169,8 @@ struct Options {
   std::string workers;
   std::map<std::string, std::string> values;  // by setting name
   std::map<std::string, CLI::Option*> given;  // by setting name
+  std::vector<std::string> shaders;      // --shader, in order
+  std::vector<std::string> shaderPath;   // --shader-path, in order
   CLI::Option* workersOption = nullptr;
   CLI::Option* outputOption = nullptr;
 };
@@ -179,6 +195,13 @@ int runRender(const Options& o) {
     Status st = applyRenderSetting(job.settings, f.setting, text);
     if (!st.isOk()) return usageError(std::string(f.flag) + " " + text + ": " + st.message());
   }
+  // Shaders named on the command line come after the job file's, in the order given.
+  for (const std::string& text : o.shaders) {
+    Result<ShaderSpec> spec = parseShaderSpec(text);
+    if (!spec.ok()) return usageError("--shader " + text + ": " + spec.status().message());
+    job.settings.shaders.push_back(std::move(spec).value());
+  }
+  job.settings.shaderPath.insert(job.settings.shaderPath.begin(), o.shaderPath.begin(), o.shaderPath.end());
   if (o.workersOption->count() > 0) {
     const bool number = !o.workers.empty() &&
                         o.workers.find_first_not_of("0123456789") == std::string::npos;
@@ -234,14 +257,17 @@ int runRender(const Options& o) {
   if (added.camera) warn("the scene has no camera: rendering through one that frames it");
   if (added.light) warn("the scene has no light: rendering with a key light and ambient");
 
-  // 4. Render.
+  // 4. Render. Ctrl-C cancels: the frame in progress is not written, a shader's Proc phase is
+  // told through HostLayersWriteSlabLineProc; a second Ctrl-C kills the process.
+  installCancelHandler();
   ProgressReport progress(job.settings, pattern);
   Result<std::vector<RenderedFrame>> frames = renderFramesInProcess(
       scene, job.settings, pattern,
       [&progress](int32_t frame, uint32_t done, uint32_t total) {
         progress.update(frame, done, total);
       },
-      [](const std::string& line) { std::fprintf(stderr, "slabfarm: %s\n", line.c_str()); });
+      [](const std::string& line) { std::fprintf(stderr, "slabfarm: %s\n", line.c_str()); },
+      [] { return gCancelled != 0; });
   progress.finish();
   if (!frames.ok()) return reportError(frames.status());
   for (const RenderedFrame& f : frames.value()) std::printf("%s\n", f.path.c_str());
@@ -275,6 +301,17 @@ void addRenderCommand(CLI::App& app, CommandRun& run) {
       help += " (default " + renderSettingText(defaults, name) + ")";
     o->given[name] = cmd->add_option(f.flag, o->values[name], help)->type_name(f.value);
   }
+  cmd->add_option("--shader", o->shaders,
+                  "apply a layer shader, in order after the standard layers (repeatable); NAME is "
+                  "looked up in --shader-path, SLABFARM_SHADER_PATH, then the bundled ones "
+                  "(standard, depth, glow, idfile)")
+      ->type_name("NAME|PATH[:key=value,...]")
+      ->allow_extra_args(false)
+      ->take_all();
+  cmd->add_option("--shader-path", o->shaderPath, "folder searched for shader NAME.so first (repeatable)")
+      ->type_name("DIR")
+      ->allow_extra_args(false)
+      ->take_all();
   o->workersOption = cmd->add_option(
       "--workers", o->workers, "0: render in this process (the only path in this build)")
       ->type_name("N");

@@ -18,3 +18,6 @@ target_link_libraries(slabfarm_core PRIVATE tomlplusplus::tomlplusplus)
 target_link_libraries(slabfarm_core PUBLIC ${CMAKE_DL_LIBS})
 set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/src/layer_shader.cpp PROPERTIES
   COMPILE_DEFINITIONS "SLABFARM_BUILTIN_SHADER_DIR=\"${CMAKE_BINARY_DIR}/lib/shaders\"")
+# The bundled shaders live in the built-in folder the host searches last; `standard` makes the
+# standard layers of every render, so whatever links core needs them built.
+add_dependencies(slabfarm_core slabfarm_shaders)

@@ -8,7 +8,7 @@
 namespace slabfarm {
 
 Result<PsdDocument> assembleFrame(const LayerRegistry& registry, const RenderSettings& settings,
-                                  std::vector<SlabResult> slabs) {
+                                  std::vector<SlabResult> slabs, std::vector<EncodedLayerChannels> processed) {
   std::sort(slabs.begin(), slabs.end(), [](const SlabResult& a, const SlabResult& b) { return a.y0 < b.y0; });
   uint32_t next = 0;
   for (const SlabResult& s : slabs) {
@@ -44,7 +44,14 @@ Result<PsdDocument> assembleFrame(const LayerRegistry& registry, const RenderSet
     p.blendKey = l.description.blendKey;
     p.hidden = (l.description.flags & kLayerFlagHidden) != 0;
     p.id = l.id;
-    if (l.elementBytes > 0 && !l.isParent) {
+    if (l.description.flags & kLayerFlagProcess) {
+      if (li >= processed.size() || processed[li].red.rowLengths.size() != settings.height)
+        return Status::invalidArgument("layer '" + l.description.name + "': the Proc phase gave it no pixels");
+      p.rect = canvas;
+      std::vector<EncodedLayerChannels> whole;
+      whole.push_back(std::move(processed[li]));
+      p.channels = assembleEncodedChannels(std::move(whole));
+    } else if (l.elementBytes > 0 && !l.isParent) {
       p.rect = canvas;
       std::vector<EncodedLayerChannels> pieces;
       pieces.reserve(slabs.size());
@@ -82,7 +89,8 @@ Result<PsdDocument> assembleFrame(const LayerRegistry& registry, const RenderSet
 Result<std::vector<RenderedFrame>> renderFramesInProcess(const Scene& scene, const RenderSettings& settings,
                                                          const std::string& outputPattern,
                                                          const RenderProgress& progress,
-                                                         const RenderLog& log) {
+                                                         const RenderLog& log,
+                                                         const std::function<bool()>& cancelled) {
   Result<std::unique_ptr<FrameRenderer>> created = FrameRenderer::create(scene, settings);
   if (!created.ok()) return created.status();
   FrameRenderer& renderer = *created.value();
@@ -102,7 +110,11 @@ Result<std::vector<RenderedFrame>> renderFramesInProcess(const Scene& scene, con
     RenderedFrame out;
     out.frame = f;
     out.path = frameOutputPath(outputPattern, f, several);
+    renderer.setOutputPath(out.path);
     for (uint32_t k = 0; k < total; ++k) {
+      if (cancelled && cancelled())
+        return Status::cancelled("frame " + std::to_string(f) + ": cancelled before slab " + std::to_string(k + 1) +
+                                 " of " + std::to_string(total) + "; " + out.path + " not written");
       const uint32_t y0 = k * rows, y1 = std::min(settings.height, y0 + rows);
       Result<SlabResult> r = renderer.renderSlab(y0, y1);
       if (!r.ok()) return r.status().withContext("frame " + std::to_string(f));
@@ -110,7 +122,15 @@ Result<std::vector<RenderedFrame>> renderFramesInProcess(const Scene& scene, con
       slabs.push_back(std::move(r).value());
       if (progress) progress(f, k + 1, total);
     }
-    Result<PsdDocument> doc = assembleFrame(renderer.layers(), settings, std::move(slabs));
+    // The Proc phase: after the whole frame, before its PSD is written (one write, whole).
+    std::string lastStatus;
+    Result<std::vector<EncodedLayerChannels>> processed = renderer.renderProcessedLayers(
+        cancelled, [&](const std::string& status, uint32_t, uint32_t) {
+          if (log && !status.empty() && status != lastStatus) log("frame " + std::to_string(f) + ": " + status);
+          lastStatus = status;
+        });
+    if (!processed.ok()) return processed.status().withContext("frame " + std::to_string(f));
+    Result<PsdDocument> doc = assembleFrame(renderer.layers(), settings, std::move(slabs), std::move(processed).value());
     if (!doc.ok()) return doc.status();
     PsdWriteOptions options;
     options.format = settings.format;
@@ -118,6 +138,7 @@ Result<std::vector<RenderedFrame>> renderFramesInProcess(const Scene& scene, con
     if (Status s = writePsd(doc.value(), out.path, options); !s.isOk()) return s;
     done.push_back(std::move(out));
   }
+  if (Status st = renderer.finishShaders(); !st.isOk()) return st;
   return done;
 }
 

@@ -8,11 +8,18 @@
 #include <cstring>
 #include <mutex>
 
+#include <atomic>
+#include <filesystem>
+
 #include "camera_rays.h"
 #include "embree_device.h"
+#include "layer_element.h"
+#include "layer_fill.h"
 #include "parallel_for.h"
+#include "proc_layer_render.h"
 #include "ray_scene.h"
 #include "slabfarm/slab_layer_storage.h"
+#include "slab_layer_access.h"
 #include "slabfarm/slab_resolve.h"
 #include "standard_layers.h"
 #include "subpixel_tracer.h"
@@ -58,9 +65,16 @@ struct FrameRenderer::Impl {
   std::shared_ptr<EmbreeDevice> device;
   std::unique_ptr<RayScene> rays;
   std::unique_ptr<TextureSampler> textures;
+  std::vector<std::unique_ptr<LayerShader>> shaders;  // in the job's order, standard first
   LayerRegistry registry;
   std::vector<LayerResolve> resolveRule;  // by registry index
-  std::vector<char> stored;               // by registry index: sub-pixels kept for the filter
+  std::vector<char> stored;               // by registry index: sub-pixels kept in the slab
+  std::vector<char> written;              // by registry index: pixels rendered into the PSD
+  // Shaders take part in the slab (FillLayers, SlabLayers, or layers the per-pixel path
+  // cannot fill): every layer is stored and the passes run one after another over the slab.
+  bool shaderMode = false;
+  std::unique_ptr<LayerFill> fill;
+  std::string psdPath;                    // shaderFullPSDName
   std::vector<std::pair<int32_t, int32_t>> ranges;  // the layers' distinct pass ranges
   std::vector<uint32_t> rangeOf;          // by registry index: index into ranges
   std::vector<char> passOneIn;            // by range: whether it holds pass 1
@@ -76,6 +90,16 @@ struct FrameRenderer::Impl {
 
   Status setFrame(int32_t f);
   Result<SlabResult> renderSlab(uint32_t y0, uint32_t y1);
+  Status loadShaders();
+  const LayerShader* creatorOf(uint32_t id) const;  // the shader that created layer `id`
+  Status checkLayers() const;
+  // Shader mode's trace of a slab: every sub-pixel traced, then pass by pass SlabLayers(start),
+  // the standard layers and FillLayers per sub-pixel, the composite, SlabLayers(end).
+  Status traceWithShaders(uint32_t y0, uint32_t y1, uint32_t pyBegin, uint32_t pyEnd, int64_t firstRow,
+                          uint32_t rows, SlabLayerStorage& storage, std::vector<float>& finalColour,
+                          RenderStatistics& stats);
+  Status callSlabShaders(uint32_t y0, uint32_t y1, int64_t firstRow, uint32_t rows, uint32_t pass,
+                         bool start, SlabLayerStorage& storage);
 };
 
 Status FrameRenderer::Impl::setFrame(int32_t f) {
@@ -132,26 +156,6 @@ static void storeResolvedPixel(const float argb[4], bool opaque, float* rgba) {
   rgba[3] = opaque ? 1.0f : canonical(argb[0]);
 }
 
-static bool opaqueLayer(LayerResolve rule, LayerContent content) {
-  return rule == LayerResolve::kFilter || rule == LayerResolve::kMaskShare ||
-         content == LayerContent::kCoverage || content == LayerContent::kMotionBlur;
-}
-
-// The per-pixel resolve of a layer whose sub-pixels are not stored: the pixel's own S x S
-// sub-pixels, accumulated while they are traced.
-struct PixelAccumulator {
-  std::vector<RangeContents> subpixel;  // per pass range: this sub-pixel's contents
-  std::vector<RangeContents> sums;      // per pass range: summed over the pixel's sub-pixels
-  std::vector<float> ids;               // S*S per layer (majority layers)
-  std::vector<int> mostBits;            // per layer (mask-share layers)
-  void reset(size_t ranges, size_t layers, uint32_t n) {
-    subpixel.resize(ranges);
-    sums.assign(ranges, RangeContents{});
-    ids.resize(layers * n);
-    mostBits.assign(layers, 0);
-  }
-};
-
 // The value most of the n ids hold (ties: the one seen first in scan order).
 static float majority(const float* ids, uint32_t n) {
   bool uniform = true;
@@ -169,6 +173,77 @@ static float majority(const float* ids, uint32_t n) {
   }
   return best;
 }
+
+static bool opaqueLayer(LayerResolve rule, LayerContent content) {
+  if (content == LayerContent::kCustom) return false;  // a shader's own layer: its alpha is its own
+  return rule == LayerResolve::kFilter || rule == LayerResolve::kMaskShare ||
+         content == LayerContent::kCoverage || content == LayerContent::kMotionBlur;
+}
+
+// The sub-pixels of a pixel (bits, row-major inside it) whose first surface is `facet`.
+static uint64_t facetMaskOf(const TraceScratch& s, uint32_t n, uint64_t facet) {
+  uint64_t mask = 0;
+  if (facet == 0) return 0;
+  for (uint32_t j = 0; j < n; ++j)
+    if (s.passCount[j] > 0 && s.passes[size_t(j) * s.stride].facet == facet) mask |= uint64_t(1) << j;
+  return mask;
+}
+
+// A pixel of a stored layer resolved by the pixel's own sub-pixels (the rules other than the
+// filter): `floats` holds the slab's sub-pixels as a, r, g, b (not used for the pixel mask,
+// whose bits are read from `storage`).
+static void resolveOwnSubpixels(LayerResolve rule, const float* floats, const SlabLayerStorage& storage,
+                                size_t li, uint32_t S, uint32_t px, uint32_t py, float argb[4]) {
+  const uint32_t n = S * S;
+  const uint32_t subW = storage.width();
+  auto at = [&](uint32_t i) {
+    const int64_t sy = int64_t(py) * S + i / S;
+    return floats + (size_t(sy - storage.firstRow()) * subW + px * S + i % S) * 4;
+  };
+  argb[0] = argb[1] = argb[2] = argb[3] = 0;
+  switch (rule) {
+    case LayerResolve::kFilter:
+    case LayerResolve::kBox:
+      for (uint32_t i = 0; i < n; ++i)
+        for (int c = 0; c < 4; ++c) argb[c] += at(i)[c];
+      for (int c = 0; c < 4; ++c) argb[c] /= float(n);
+      return;
+    case LayerResolve::kMajority: {
+      float ids[64] = {};
+      for (uint32_t i = 0; i < n; ++i) ids[i] = at(i)[1];
+      const float id = majority(ids, n);
+      argb[0] = id > 0 ? 1.0f : 0.0f;
+      argb[1] = id;
+      return;
+    }
+    case LayerResolve::kMaskShare: {
+      int most = 0;
+      for (uint32_t i = 0; i < n; ++i) {
+        uint64_t bits;
+        std::memcpy(&bits, storage.element(li, px * S + i % S, int64_t(py) * S + i / S), 8);
+        most = std::max(most, std::popcount(bits));
+      }
+      argb[0] = 1;
+      argb[1] = argb[2] = argb[3] = float(most) / float(n);
+      return;
+    }
+  }
+}
+
+// The per-pixel resolve of a layer whose sub-pixels are not stored: the pixel's own S x S
+// sub-pixels, accumulated while they are traced.
+struct PixelAccumulator {
+  std::vector<RangeContents> subpixel;  // per pass range: this sub-pixel's contents
+  std::vector<RangeContents> sums;      // per pass range: summed over the pixel's sub-pixels
+  std::vector<float> ids;               // S*S per layer (majority layers)
+  std::vector<int> mostBits;            // per layer (mask-share layers)
+  void reset(size_t ranges, size_t layers, uint32_t n) {
+    subpixel.resize(ranges);
+    sums.assign(ranges, RangeContents{});
+    ids.resize(layers * n);
+    mostBits.assign(layers, 0);
+  }
+};
 
 Result<SlabResult> FrameRenderer::Impl::renderSlab(uint32_t y0, uint32_t y1) {
   const RenderSettings& rs = settings;
@@ -207,8 +282,14 @@ Result<SlabResult> FrameRenderer::Impl::renderSlab(uint32_t y0, uint32_t y1) {
   const size_t planes = layerCount + 1;  // the last is the composite
   std::vector<std::vector<float>> pixels(planes);
   for (size_t li = 0; li < planes; ++li)
-    if (li == layerCount || layers[li].elementBytes > 0) pixels[li].assign(size_t(outRows) * W * 4, 0.0f);
+    if (li == layerCount || written[li]) pixels[li].assign(size_t(outRows) * W * 4, 0.0f);
   std::vector<float> finalColour(directComposite ? 0 : size_t(subW) * rows * 4, 0.0f);  // a, r, g, b
+  std::vector<char> anyWritten(layerCount, 0);
+  if (shaderMode) {
+    if (Status st = traceWithShaders(y0, y1, pyBegin, pyEnd, firstRow, rows, storage, finalColour, stats); !st.isOk())
+      return st;
+    anyWritten.assign(layerCount, 1);
+  } else {
   std::vector<TraceScratch> scratch(threads);
   std::vector<PixelAccumulator> accumulators(threads);
   std::vector<std::vector<RecordedRay>> recorded(sink ? threads : 0);
@@ -217,7 +298,7 @@ Result<SlabResult> FrameRenderer::Impl::renderSlab(uint32_t y0, uint32_t y1) {
   // The layers each sub-pixel feeds, by how (so the per-sub-pixel loop does no dispatch).
   std::vector<size_t> storedLayers, majorityLayers, maskShareLayers;
   for (size_t li = 0; li < layerCount; ++li) {
-    if (layers[li].elementBytes == 0) continue;
+    if (!written[li]) continue;
     if (stored[li]) storedLayers.push_back(li);
     else if (resolveRule[li] == LayerResolve::kMajority) majorityLayers.push_back(li);
     else if (resolveRule[li] == LayerResolve::kMaskShare) maskShareLayers.push_back(li);
@@ -244,10 +325,7 @@ Result<SlabResult> FrameRenderer::Impl::renderSlab(uint32_t y0, uint32_t y1) {
         const uint64_t facet = !passes.empty() && passes[0].hit ? passes[0].facet : 0;
         if (facet != maskFacet) {  // most pixels show one facet: compute each mask once
           maskFacet = facet;
-          facetMask = 0;
-          if (facet != 0)
-            for (uint32_t j = 0; j < n; ++j)
-              if (s.passCount[j] > 0 && s.passes[size_t(j) * s.stride].facet == facet) facetMask |= uint64_t(1) << j;
+          facetMask = facetMaskOf(s, n, facet);
         }
         // Most sub-pixels have a single pass: every range holding pass 1 then sees the same
         // contents and the others see none, so compute them once.
@@ -300,7 +378,7 @@ Result<SlabResult> FrameRenderer::Impl::renderSlab(uint32_t y0, uint32_t y1) {
       if (!own) continue;
       const size_t at = (size_t(py - y0) * W + px) * 4;
       for (size_t li = 0; li < layerCount; ++li) {
-        if (stored[li] || layers[li].elementBytes == 0) continue;
+        if (stored[li] || !written[li]) continue;
         float argb[4] = {0, 0, 0, 0};
         switch (resolveRule[li]) {
           case LayerResolve::kFilter:
@@ -334,13 +412,33 @@ Result<SlabResult> FrameRenderer::Impl::renderSlab(uint32_t y0, uint32_t y1) {
     for (auto& r : recorded) sink->insert(sink->end(), r.begin(), r.end());
   }
   if (Status e = device->takeError("slab " + std::to_string(y0) + "-" + std::to_string(y1)); !e.isOk()) return e;
-  stats.traceSeconds = secondsSince(t0);
-
-  // 2. Resolve the stored layers (and the final colour when it is stored) with the filter.
-  t0 = std::chrono::steady_clock::now();
-  std::vector<char> anyWritten(layerCount, 0);
   for (const auto& w : touched)
     for (size_t li = 0; li < layerCount; ++li) anyWritten[li] |= w[li];
+  }  // the per-pixel path
+  stats.traceSeconds = secondsSince(t0);
+
+  // 2. Resolve the stored layers (and the final colour when it is stored): the job's filter for
+  // colour, the pixel's own sub-pixels for the other rules. Layers not stored as a, r, g, b
+  // floats are converted first.
+  t0 = std::chrono::steady_clock::now();
+  std::vector<std::vector<float>> converted(layerCount);
+  std::vector<const float*> floats(layerCount, nullptr);
+  std::vector<size_t> toConvert;
+  for (size_t li = 0; li < layerCount; ++li) {
+    if (!stored[li] || !written[li] || resolveRule[li] == LayerResolve::kMaskShare) continue;
+    if (layers[li].description.dataType == LayerDataType::kArgbReal)
+      floats[li] = reinterpret_cast<const float*>(storage.layerBytes(li).data());
+    else
+      toConvert.push_back(li);
+  }
+  parallelFor(toConvert.size(), threads, [&](size_t k, unsigned) {
+    const size_t li = toConvert[k];
+    const size_t count = size_t(subW) * rows;
+    converted[li].resize(count * 4);
+    const uint8_t* e = storage.layerBytes(li).data();
+    for (size_t i = 0; i < count; ++i) elementToArgb(layers[li], e + i * layers[li].elementBytes, &converted[li][i * 4]);
+  });
+  for (const size_t li : toConvert) floats[li] = converted[li].data();
   std::vector<Status> errors(planes);
   std::vector<double> layerSeconds(planes * outRows, 0.0);
   parallelFor(planes * outRows, threads, [&](size_t item, unsigned) {
@@ -356,9 +454,15 @@ Result<SlabResult> FrameRenderer::Impl::renderSlab(uint32_t y0, uint32_t y1) {
       float def[4];
       std::memcpy(def, layers[li].description.defaultValue.data(), sizeof def);
       for (uint32_t x = 0; x < W; ++x) storeResolvedPixel(def, opaque, out + 4 * x);
+    } else if (!composite && resolveRule[li] != LayerResolve::kFilter) {
+      for (uint32_t x = 0; x < W; ++x) {
+        float argb[4];
+        resolveOwnSubpixels(resolveRule[li], floats[li], storage, li, S, x, y, argb);
+        storeResolvedPixel(argb, opaque, out + 4 * x);
+      }
     } else {
       SubpixelSlab slab;
-      slab.data = composite ? finalColour.data() : reinterpret_cast<const float*>(storage.layerBytes(li).data());
+      slab.data = composite ? finalColour.data() : floats[li];
       slab.channels = 4;
       slab.firstRow = int(firstRow);
       slab.rows = int(rows);
@@ -413,6 +517,188 @@ Result<SlabResult> FrameRenderer::Impl::renderSlab(uint32_t y0, uint32_t y1) {
   return result;
 }
 
+Status FrameRenderer::Impl::callSlabShaders(uint32_t y0, uint32_t y1, int64_t firstRow, uint32_t rows,
+                                            uint32_t pass, bool start, SlabLayerStorage& storage) {
+  const RenderSettings& rs = settings;
+  const int32_t S = rs.subpixels;
+  const L_Rect slabRect{0, int32_t(firstRow), int32_t(rs.width) * S, int32_t(rows)};
+  for (const std::unique_ptr<LayerShader>& shader : shaders) {
+    if (!shader->slabs()) continue;
+    EIShaderSlabLayersRec rec;
+    std::memset(&rec, 0, sizeof rec);
+    rec.shadeRect = {0, 0, int32_t(rs.width) * S, int32_t(rs.height) * S};
+    rec.shadeSlabRect = slabRect;
+    rec.shadeImageRect = {0, 0, int32_t(rs.width), int32_t(rs.height)};
+    rec.shadeSlabImageRect = {0, int32_t(y0), int32_t(rs.width), int32_t(y1 - y0)};
+    rec.shadePixelWidth = rs.filter.width();
+    rec.shadePixelScale = float(S);
+    rec.shadePixelRatio = 1;  // square pixels
+    rec.shadePerspectiveFlag = context.orthographic ? 0 : 1;
+    rec.shaderPassStartFlag = start ? 1 : 0;
+    rec.shaderPassNomer = pass;
+    // The API's strings are not const (so the document's shaders compile); the copies keep the
+    // host's own strings safe from a shader that writes anyway.
+    std::string psd = psdPath, set = shader->name(), file = shader->fileName();
+    rec.shaderFullPSDName = psd.data();
+    rec.shaderSetName = set.data();
+    rec.shaderFileName = file.data();
+    rec.HostLayersReadProc = &hostLayersRead;
+    rec.HostLayersWriteProc = &hostLayersWrite;
+    SlabLayerAccess access(registry, storage, slabRect, shader->label());
+    Status st;
+    {
+      auto scope = access.bind();
+      st = shader->slabLayers(rec);
+    }
+    if (!access.error().empty()) return Status::invalidArgument(access.error());
+    if (!st.isOk()) return st;
+  }
+  return Status::ok();
+}
+
+Status FrameRenderer::Impl::traceWithShaders(uint32_t y0, uint32_t y1, uint32_t pyBegin, uint32_t pyEnd,
+                                             int64_t firstRow, uint32_t rows, SlabLayerStorage& storage,
+                                             std::vector<float>& finalColour, RenderStatistics& stats) {
+  const RenderSettings& rs = settings;
+  const uint32_t S = static_cast<uint32_t>(rs.subpixels);
+  const uint32_t W = rs.width;
+  const uint32_t subW = W * S;
+  const uint32_t n = S * S;
+  const unsigned threads = resolveThreadCount(rs.threads);
+  // One run of pixels of a row: its sub-pixels' passes, kept for the whole slab because the
+  // API fills pass by pass (every sub-pixel's pass 1, then pass 2, ...).
+  struct TracedRun {
+    std::vector<PassShade> passes;
+    std::vector<uint32_t> start, count;  // by sub-pixel (pixel by pixel, row-major inside)
+    std::vector<uint64_t> facetMask;
+    uint32_t maxPasses = 0;
+  };
+  const uint32_t chunks = (W + kPixelsPerItem - 1) / kPixelsPerItem;
+  const size_t items = size_t(pyEnd - pyBegin) * chunks;
+  std::vector<TracedRun> runs(items);
+  std::vector<TraceScratch> scratch(threads);
+  std::vector<std::vector<RecordedRay>> recorded(sink ? threads : 0);
+  for (unsigned t = 0; t < threads && sink; ++t) scratch[t].record = &recorded[t];
+  const SubpixelTracer tracer(context);
+  parallelFor(items, threads, [&](size_t item, unsigned worker) {
+    TraceScratch& s = scratch[worker];
+    TracedRun& run = runs[item];
+    const uint32_t py = pyBegin + uint32_t(item / chunks);
+    const uint32_t px0 = uint32_t(item % chunks) * kPixelsPerItem;
+    const uint32_t px1 = std::min(W, px0 + kPixelsPerItem);
+    for (uint32_t px = px0; px < px1; ++px) {
+      tracer.tracePixel(px, py, s);
+      for (uint32_t i = 0; i < n; ++i) {
+        const PassShade* first = &s.passes[size_t(i) * s.stride];
+        const uint64_t facet = s.passCount[i] > 0 && first->hit ? first->facet : 0;
+        run.start.push_back(uint32_t(run.passes.size()));
+        run.count.push_back(s.passCount[i]);
+        run.facetMask.push_back(facetMaskOf(s, n, facet));
+        run.passes.insert(run.passes.end(), first, first + s.passCount[i]);
+        run.maxPasses = std::max(run.maxPasses, s.passCount[i]);
+      }
+    }
+  });
+  for (const TraceScratch& s : scratch)
+    for (int k = 0; k < kRenderRayKinds; ++k) stats.rays[size_t(k)] += s.counters.count[size_t(k)];
+  if (sink) {
+    std::lock_guard<std::mutex> lock(sinkMutex);
+    for (auto& r : recorded) sink->insert(sink->end(), r.begin(), r.end());
+  }
+  if (Status e = device->takeError("slab " + std::to_string(y0) + "-" + std::to_string(y1)); !e.isOk()) return e;
+
+  uint32_t lastPass = 1;
+  for (const TracedRun& run : runs) lastPass = std::max(lastPass, run.maxPasses);
+  std::vector<FillScratch> fillScratch(threads);
+  std::vector<Status> errors(threads);
+  std::atomic<bool> failed{false};
+  for (uint32_t pass = 1; pass <= lastPass; ++pass) {
+    if (Status st = callSlabShaders(y0, y1, firstRow, rows, pass, true, storage); !st.isOk()) return st;
+    parallelFor(items, threads, [&](size_t item, unsigned worker) {
+      if (failed.load(std::memory_order_relaxed)) return;
+      TracedRun& run = runs[item];
+      const uint32_t py = pyBegin + uint32_t(item / chunks);
+      const uint32_t px0 = uint32_t(item % chunks) * kPixelsPerItem;
+      for (size_t k = 0; k < run.count.size(); ++k) {
+        if (run.count[k] < pass) continue;
+        const uint32_t px = px0 + uint32_t(k / n), i = uint32_t(k % n);
+        SubpixelPasses sub;
+        sub.sx = px * S + i % S;
+        sub.sy = int64_t(py) * S + i / S;
+        sub.px = px;
+        sub.py = py;
+        sub.passes = std::span<PassShade>(run.passes.data() + run.start[k], run.count[k]);
+        sub.facetMask = run.facetMask[k];
+        if (Status st = fill->runPass(storage, sub, pass, fillScratch[worker]); !st.isOk()) {
+          errors[worker] = st;
+          failed = true;
+          return;
+        }
+        // The composite takes the pass as the shaders left it (SET_PROPERTY of the shade colour).
+        const PassShade& p = sub.passes[pass - 1];
+        float* fc = &finalColour[(size_t(sub.sy - firstRow) * subW + sub.sx) * 4];
+        if (pass == 1) fc[0] = 1;
+        fc[1] += p.shade.x * p.weight;
+        fc[2] += p.shade.y * p.weight;
+        fc[3] += p.shade.z * p.weight;
+      }
+    });
+    for (const Status& e : errors)
+      if (!e.isOk()) return e;
+    const uint32_t number = pass | (pass == lastPass ? EI_PASS_LAST : 0u);
+    if (Status st = callSlabShaders(y0, y1, firstRow, rows, number, false, storage); !st.isOk()) return st;
+  }
+  return Status::ok();
+}
+
+Status FrameRenderer::Impl::loadShaders() {
+  std::vector<ShaderSpec> specs;
+  if (!settings.layers.empty()) specs.push_back(standardShaderSpec(settings));
+  specs.insert(specs.end(), settings.shaders.begin(), settings.shaders.end());
+  ShaderSearchPath path;
+  path.directories = settings.shaderPath;
+  for (const ShaderSpec& spec : specs) {
+    Result<std::unique_ptr<LayerShader>> loaded = LayerShader::load(spec, path);
+    if (!loaded.ok()) return loaded.status();
+    shaders.push_back(std::move(loaded).value());
+    if (Status st = shaders.back()->initLayers(registry); !st.isOk()) return st;
+  }
+  return Status::ok();
+}
+
+const LayerShader* FrameRenderer::Impl::creatorOf(uint32_t id) const {
+  for (const auto& shader : shaders)
+    for (uint32_t own : shader->layerIds())
+      if (own == id) return shader.get();
+  return nullptr;
+}
+
+// What the host can render of the layers the shaders created (docs/shader-api.md, "Layers in a
+// render"): one line naming the shader and the layer when it cannot.
+Status FrameRenderer::Impl::checkLayers() const {
+  for (const RegisteredLayer& l : registry.layers()) {
+    const LayerDescription& d = l.description;
+    const LayerShader* shader = creatorOf(l.id);
+    const std::string where = (shader ? shader->label() + ": " : std::string()) + "layer '" + d.name + "' (id " +
+                              std::to_string(l.id) + "): ";
+    if ((d.flags & kLayerFlagProcess) && !(shader && shader->processes()))
+      return Status::invalidArgument(where + "LFLAG_PROCESS needs a shader exporting EIShaderProcLayers (shaderProcLayersFlag)");
+    if (l.elementBytes == 0) continue;
+    if (d.content == LayerContent::kPixelMask) {
+      if (d.dataType != LayerDataType::kCustom || l.elementBytes != 8)
+        return Status::invalidArgument(where + "the pixel mask is LDATA_CUSTOM of 8 bytes (64 bits)");
+    } else if (d.content != LayerContent::kCustom && d.dataType == LayerDataType::kCustom) {
+      return Status::invalidArgument(where + "standard content " + layerContentName(d.content) +
+                                     " needs LDATA_ARGBS8, LDATA_RGB8 or LDATA_ARGB_REAL");
+    } else if (d.dataType == LayerDataType::kCustom && (d.flags & kLayerFlagLayer) &&
+               !(d.flags & kLayerFlagProcess) && !l.isParent) {
+      return Status::invalidArgument(where + "LDATA_CUSTOM data cannot be written to the PSD: clear LFLAG_LAYER "
+                                     "or use LDATA_ARGBS8, LDATA_RGB8 or LDATA_ARGB_REAL");
+    }
+  }
+  return Status::ok();
+}
+
 FrameRenderer::FrameRenderer(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
 FrameRenderer::~FrameRenderer() = default;
 
@@ -429,37 +715,45 @@ Result<std::unique_ptr<FrameRenderer>> FrameRenderer::create(const Scene& scene,
     if (it == sc.cameras.end()) return Status::invalidArgument("camera '" + settings.camera + "': no camera of that name in the scene");
     impl->cameraIndex = uint32_t(it - sc.cameras.begin());
   }
-  // Standard layers in spec order; with groups by kind, each kind under its group layer (a layer
-  // without pixel data that the others name as parent: a PSD group).
-  uint32_t groupId = 0;
-  bool inDataGroup = false;
-  for (LayerContent c : settings.layers) {
-    if (settings.groups == LayerGrouping::kByKind && (groupId == 0 || (isDataContent(c) && !inDataGroup))) {
-      inDataGroup = isDataContent(c);
-      Result<uint32_t> g = impl->registry.create(standardGroupDescription(inDataGroup ? "Data" : "Shading"));
-      if (!g.ok()) return g.status();
-      groupId = g.value();
-      impl->resolveRule.push_back(LayerResolve::kFilter);
-    }
-    LayerDescription d = standardLayerDescription(c);
-    d.parentId = groupId;
-    Result<uint32_t> id = impl->registry.create(d);
-    if (!id.ok()) return id.status();
-    impl->resolveRule.push_back(standardLayerResolve(c));
+  // The layers: the standard shader's (settings.layers), then the job's shaders' (InitLayers).
+  if (Status st = impl->loadShaders(); !st.isOk()) return st;
+  if (Status st = impl->checkLayers(); !st.isOk()) return st;
+  Impl& m = *impl;
+  const auto& layers = m.registry.layers();
+  std::vector<const LayerShader*> fillShaders;
+  for (const auto& shader : m.shaders) {
+    m.shaderMode = m.shaderMode || shader->fills() || shader->slabs();
+    if (shader->fills()) fillShaders.push_back(shader.get());
+  }
+  for (const RegisteredLayer& l : layers) {
+    const LayerDescription& d = l.description;
+    const bool process = (d.flags & kLayerFlagProcess) != 0;
+    m.resolveRule.push_back(standardLayerResolve(d.content));
+    m.written.push_back((d.flags & kLayerFlagLayer) && l.elementBytes > 0 && !process && !l.isParent ? 1 : 0);
+    // The per-pixel path fills standard contents stored as floats only (and the pixel mask).
+    if (l.elementBytes > 0 && !process &&
+        (d.content == LayerContent::kCustom ||
+         (d.dataType != LayerDataType::kArgbReal && d.content != LayerContent::kPixelMask)))
+      m.shaderMode = true;
   }
   // A box filter of one pixel reads exactly the pixel's own sub-pixels: every layer is then
-  // resolved while its pixel is traced, and no sub-pixel is stored (docs/rendering.md).
+  // resolved while its pixel is traced, and no sub-pixel is stored (docs/rendering.md) — unless
+  // shaders take part, which need every layer's sub-pixels (spec §3.3).
   const bool boxOfOnePixel = settings.filter.kind() == PixelFilterKind::kBox && settings.filter.width() == 1.0f;
-  impl->directComposite = boxOfOnePixel;
-  for (size_t li = 0; li < impl->resolveRule.size(); ++li)
-    impl->stored.push_back(impl->resolveRule[li] == LayerResolve::kFilter && !boxOfOnePixel);
-  for (const RegisteredLayer& l : impl->registry.layers()) {
-    const std::pair<int32_t, int32_t> r{l.description.passFirst, l.description.passLast};
-    auto it = std::find(impl->ranges.begin(), impl->ranges.end(), r);
-    if (it == impl->ranges.end()) it = impl->ranges.insert(impl->ranges.end(), r);
-    impl->rangeOf.push_back(uint32_t(it - impl->ranges.begin()));
+  m.directComposite = boxOfOnePixel && !m.shaderMode;
+  for (size_t li = 0; li < layers.size(); ++li) {
+    const bool process = (layers[li].description.flags & kLayerFlagProcess) != 0;
+    m.stored.push_back(m.shaderMode ? layers[li].elementBytes > 0 && !process
+                                    : m.written[li] && m.resolveRule[li] == LayerResolve::kFilter && !boxOfOnePixel);
   }
-  for (const auto& r : impl->ranges) impl->passOneIn.push_back(passInRange(r.first, r.second, 1) ? 1 : 0);
+  for (const RegisteredLayer& l : layers) {
+    const std::pair<int32_t, int32_t> r{l.description.passFirst, l.description.passLast};
+    auto it = std::find(m.ranges.begin(), m.ranges.end(), r);
+    if (it == m.ranges.end()) it = m.ranges.insert(m.ranges.end(), r);
+    m.rangeOf.push_back(uint32_t(it - m.ranges.begin()));
+  }
+  for (const auto& r : m.ranges) m.passOneIn.push_back(passInRange(r.first, r.second, 1) ? 1 : 0);
+  if (m.shaderMode) m.fill = std::make_unique<LayerFill>(m.registry, m.stored, fillShaders);
   EmbreeDeviceOptions dev;
   dev.threads = settings.threads;
   Result<std::shared_ptr<EmbreeDevice>> device = EmbreeDevice::process(dev);
@@ -482,6 +776,7 @@ Result<std::unique_ptr<FrameRenderer>> FrameRenderer::create(const Scene& scene,
     // cache), and at most kMaxAutoSlabRows rows so that progress moves.
     const size_t subW = size_t(settings.width) * uint32_t(settings.subpixels);
     size_t perSubpixelRow = impl->directComposite ? 0 : subW * 16;
+    if (impl->shaderMode) perSubpixelRow += subW * 2 * sizeof(PassShade);  // the slab's passes
     for (size_t li = 0; li < impl->stored.size(); ++li)
       if (impl->stored[li]) perSubpixelRow += subW * impl->registry.layers()[li].elementBytes;
     const size_t perPixelRow = std::max<size_t>(perSubpixelRow * uint32_t(settings.subpixels), 1);
@@ -501,5 +796,53 @@ std::string FrameRenderer::isa() const { return impl_->device->isa(); }
 const std::vector<std::string>& FrameRenderer::warnings() const { return impl_->warnings; }
 void FrameRenderer::recordRays(std::vector<RecordedRay>* sink) { impl_->sink = sink; }
 Result<SlabResult> FrameRenderer::renderSlab(uint32_t y0, uint32_t y1) { return impl_->renderSlab(y0, y1); }
+
+void FrameRenderer::setOutputPath(const std::string& psdPath) {
+  std::error_code ec;
+  const std::filesystem::path absolute = std::filesystem::absolute(psdPath, ec);
+  impl_->psdPath = ec ? psdPath : absolute.lexically_normal().string();
+}
+
+Result<std::vector<EncodedLayerChannels>> FrameRenderer::renderProcessedLayers(
+    const std::function<bool()>& cancelled,
+    const std::function<void(const std::string&, uint32_t, uint32_t)>& status) {
+  const Impl& m = *impl_;
+  const RenderSettings& rs = m.settings;
+  const auto& layers = m.registry.layers();
+  std::vector<EncodedLayerChannels> out(layers.size());
+  for (size_t li = 0; li < layers.size(); ++li) {
+    if (!(layers[li].description.flags & kLayerFlagProcess)) continue;
+    // checkLayers made sure a process layer's creator has the Proc feature.
+    LayerShader* shader = const_cast<LayerShader*>(m.creatorOf(layers[li].id));
+    ProcGeometry geometry;
+    geometry.width = rs.width;
+    geometry.height = rs.height;
+    geometry.subpixels = rs.subpixels;
+    geometry.filter = rs.filter;
+    geometry.perspective = !m.context.orthographic;
+    geometry.transparency = rs.passes > 1;
+    ProcControl control;
+    control.cancelled = cancelled;
+    control.progress = status;
+    Result<std::vector<float>> pixels = renderProcLayer(*shader, layers[li].id, geometry, control);
+    if (!pixels.ok()) return pixels.status();
+    if (!(layers[li].description.flags & kLayerFlagLayer)) continue;  // rendered, not written
+    LayerEncodeFormat format;
+    format.depth = rs.depth;
+    format.transfer = contentTransfer(layers[li].description.content, rs.transfer);
+    format.compression = m.compression;
+    Result<EncodedLayerChannels> enc = encodeLayerRows(pixels.value().data(), int(rs.width), 0, int(rs.height), format);
+    if (!enc.ok()) return enc.status();
+    out[li] = std::move(enc).value();
+  }
+  return out;
+}
+
+Status FrameRenderer::finishShaders() {
+  Status first;
+  for (auto& shader : impl_->shaders)
+    if (Status st = shader->cleanup(); !st.isOk() && first.isOk()) first = st;
+  return first;
+}
 
 }  // namespace slabfarm

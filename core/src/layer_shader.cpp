@@ -315,12 +315,46 @@ Status LayerShader::initLayers(LayerRegistry& registry) {
   return Status::ok();
 }
 
+// The result of one call into a shader, as the frame's error when it failed.
+static Status entryResult(const LayerShader& shader, const char* entry, bool returned, SInt32 rc) {
+  if (!returned) return Status::invalidArgument(shader.label() + ": " + entry + " threw an exception");
+  if (rc != 0) return Status::invalidArgument(shader.label() + ": " + entry + " returned " + std::to_string(rc));
+  return Status::ok();
+}
+
+Status LayerShader::fillLayers(EIShaderShadeRec& rec) const {
+  rec.shaderData = shaderData_;
+  SInt32 rc = 0;
+  const bool returned = callShader([&] { return fillLayers_(&rec); }, rc);
+  if (returned && rc == 0) return Status::ok();  // the hot path: no message built
+  return entryResult(*this, EI_SYMBOL_SHADER_FILL_LAYERS, returned, rc);
+}
+
+Status LayerShader::slabLayers(EIShaderSlabLayersRec& rec) {
+  rec.shaderData = shaderData_;
+  SInt32 rc = 0;
+  const bool returned = callShader([&] { return slabLayers_(&rec); }, rc);
+  return entryResult(*this, EI_SYMBOL_SHADER_SLAB_LAYERS, returned, rc);
+}
+
+Status LayerShader::procLayers(EIShaderProcLayersRec& rec) {
+  rec.shaderData = shaderData_;
+  SInt32 rc = 0;
+  const bool returned = callShader([&] { return procLayers_(&rec); }, rc);
+  return entryResult(*this, EI_SYMBOL_SHADER_PROC_LAYERS, returned, rc);
+}
+
+Status LayerShader::cleanup() {
+  if (!initialized_) return Status::ok();
+  initialized_ = false;
+  SInt32 rc = 0;
+  const bool returned = callShader([&] { return cleanup_(shaderData_); }, rc);
+  return entryResult(*this, EI_SYMBOL_SHADER_CLEANUP, returned, rc);
+}
+
 LayerShader::~LayerShader() {
-  if (initialized_) {
-    SInt32 rc = 0;
-    // Nothing can report a failed Cleanup from a destructor; the frame's result stands.
-    (void)callShader([&] { return cleanup_(shaderData_); }, rc);
-  }
+  // Nothing can report a failed Cleanup from a destructor; callers that can, call cleanup().
+  (void)cleanup();
   if (handle_ != nullptr) dlclose(handle_);  // last: the shader's code lives in it
 }
 

@@ -483,6 +483,50 @@ Status applyRenderSetting(RenderSettings& s, std::string_view name, std::string_
   return bad("unknown setting '" + std::string(name) + "'");
 }
 
+// A [[shader]] table: name (a bundled or searched name, or a path relative to the job file)
+// and params (a table whose values reach the shader as text, in file order).
+Status parseShaderTable(const toml::table& table, const std::filesystem::path& baseDir,
+                        RenderSettings& settings, const JobErrors& errors) {
+  ShaderSpec spec;
+  uint32_t line = lineOf(table);
+  for (const auto& [key, node] : entriesInFileOrder(table)) {
+    const std::string k(key->str());
+    const std::string where = "shader." + k;
+    if (k == "name") {
+      const auto* v = node->as_string();
+      if (v == nullptr || v->get().empty()) return errors.value(*node, where, "must be a shader name or path");
+      spec.nameOrPath = shaderSpecIsPath(v->get()) ? resolved(baseDir, v->get()).string() : v->get();
+      line = lineOf(*key);
+    } else if (k == "params") {
+      const auto* params = node->as_table();
+      if (params == nullptr) return errors.value(*node, where, "must be a table (params = { key = value })");
+      for (const auto& [pk, pv] : entriesInFileOrder(*params)) {
+        const std::string pname(pk->str());
+        std::string text;
+        if (const auto* str = pv->as_string()) text = str->get();
+        else if (const auto* i = pv->as_integer()) text = std::to_string(i->get());
+        else if (const auto* f = pv->as_floating_point()) text = valueText(*f);
+        else if (const auto* b = pv->as_boolean()) text = b->get() ? "true" : "false";
+        else return errors.value(*pv, "shader.params." + pname, "must be a string, number or true/false");
+        if (text.find(',') != std::string::npos || pname.find_first_of(",=:") != std::string::npos)
+          return errors.value(*pv, "shader.params." + pname, "keys and values must not contain ',' (nor keys '=' or ':')");
+        spec.params.emplace_back(pname, text);
+      }
+    } else {
+      return errors.at(lineOf(*key), "unknown key shader." + k + " (a [[shader]] has name and params)");
+    }
+  }
+  if (spec.nameOrPath.empty()) return errors.at(line, "[[shader]] without name");
+  // Through the same parser as --shader, so the same rules (repeated keys, empty keys) apply.
+  std::string text = spec.nameOrPath;
+  for (size_t i = 0; i < spec.params.size(); ++i)
+    text += (i == 0 ? ":" : ",") + spec.params[i].first + "=" + spec.params[i].second;
+  Result<ShaderSpec> parsed = parseShaderSpec(text);
+  if (!parsed.ok()) return errors.at(line, parsed.status().message());
+  settings.shaders.push_back(std::move(parsed).value());
+  return Status::ok();
+}
+
 Result<RenderJob> parseRenderJob(std::string_view text, const std::string& name,
                                  const std::filesystem::path& baseDir) {
   const JobErrors errors(name);
@@ -524,9 +568,19 @@ Result<RenderJob> parseRenderJob(std::string_view text, const std::string& name,
       if (t == nullptr) return errors.value(*node, k, "must be a table ([render])");
       if (Status st = parseRenderTable(*t, job.settings, errors); !st.isOk()) return st;
     } else if (k == "shader") {
-      // Reserved for the layer-shader issue: [[shader]] tables will load shader plug-ins.
-      return errors.at(lineOf(*key),
-                       "[[shader]] tables (layer shaders) are not supported by this build yet");
+      const auto* list = node->as_array();
+      if (list == nullptr || !list->is_array_of_tables())
+        return errors.at(lineOf(*key), "shader must be [[shader]] tables (name = \"glow\", params = {...})");
+      for (const toml::node& item : *list)
+        if (Status st = parseShaderTable(*item.as_table(), baseDir, job.settings, errors); !st.isOk()) return st;
+    } else if (k == "shader_path") {
+      const auto* list = node->as_array();
+      if (list == nullptr) return errors.value(*node, k, "must be a list of folders");
+      for (const toml::node& item : *list) {
+        const auto* dir = item.as_string();
+        if (dir == nullptr || dir->get().empty()) return errors.value(item, k, "must be a folder name");
+        job.settings.shaderPath.push_back(resolved(baseDir, dir->get()).string());
+      }
     } else if (findRenderKey(k) != nullptr) {
       return errors.at(lineOf(*key),
                        "unknown key " + k + " (render settings go in the [render] table)");

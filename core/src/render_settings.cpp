@@ -171,6 +171,16 @@ Status checkRenderSetting(const RenderSettings& s, std::string_view name) {
   return Status::invalidArgument("unknown setting '" + std::string(name) + "'");
 }
 
+ShaderSpec standardShaderSpec(const RenderSettings& settings) {
+  ShaderSpec spec;
+  spec.nameOrPath = "standard";
+  std::string contents;
+  for (LayerContent c : settings.layers) contents += (contents.empty() ? "" : "+") + std::string(layerContentName(c));
+  spec.params.emplace_back("contents", contents);
+  if (settings.groups == LayerGrouping::kByKind) spec.params.emplace_back("groups", "kind");
+  return spec;
+}
+
 std::vector<LayerContent> defaultLayers() {
   std::vector<LayerContent> layers;
   for (int c = int(LayerContent::kDiffuse); c <= int(LayerContent::kShadeColor); ++c)

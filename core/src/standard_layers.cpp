@@ -6,50 +6,6 @@
 #include "slabfarm/layer_encoding.h"
 
 namespace slabfarm {
-namespace {
-
-}  // namespace
-
-LayerDescription standardLayerDescription(LayerContent content) {
-  LayerDescription d;
-  d.flags = kLayerFlagLayer;
-  d.content = content;
-  d.dataType = LayerDataType::kArgbReal;
-  d.blendKey = standardBlendKey(content);
-  d.name = std::string(standardLayerName(content));
-  d.creator = 0x53544E44;  // 'STND': the host
-  float def[4] = {1, 0, 0, 0};
-  switch (content) {
-    case LayerContent::kTransparency: d.passFirst = 2; d.passLast = 0; break;
-    case LayerContent::kShadeColor: d.passFirst = 0; d.passLast = 0; break;
-    case LayerContent::kCoverage: case LayerContent::kMotionBlur: break;
-    case LayerContent::kGroupId: case LayerContent::kUv: def[0] = 0; break;
-    case LayerContent::kPixelMask:
-      d.dataType = LayerDataType::kCustom;
-      d.dataSize = 8;
-      break;
-    default: d.passFirst = 1; d.passLast = 1; break;
-  }
-  if (isDataContent(content)) d.passFirst = d.passLast = 0;
-  // Shade colour and the data layers are normal-mode and opaque: visible, they would cover the
-  // layers below and Photoshop would not show the final image (DESIGN.md §7). Written hidden.
-  if (isDataContent(content) || content == LayerContent::kShadeColor) d.flags |= kLayerFlagHidden;
-  if (d.dataType == LayerDataType::kArgbReal) std::memcpy(d.defaultValue.data(), def, sizeof def);
-  return d;
-}
-
-LayerDescription standardGroupDescription(const std::string& name) {
-  LayerDescription d;
-  d.flags = kLayerFlagLayer;
-  d.dataType = LayerDataType::kCustom;
-  d.dataSize = 0;
-  d.content = LayerContent::kCustom;
-  d.blendKey = kBlendPassThrough;
-  d.name = name;
-  d.creator = 0x53544E44;  // 'STND': the host
-  return d;
-}
-
 LayerResolve standardLayerResolve(LayerContent content) {
   switch (content) {
     case LayerContent::kCoverage: case LayerContent::kUv: case LayerContent::kMotionBlur:

@@ -1,6 +1,7 @@
-// Standard layers: the host's own layers for the LCONTENT_* contents — how they are registered
-// (name, mode, data type, pass range, default) and how a sub-pixel's passes fill them
-// (docs/rendering.md, "Passes and layers").
+// Standard layers: how a sub-pixel's passes fill the LCONTENT_* contents the host computes, and
+// how their sub-pixels become pixels (docs/rendering.md, "Passes and layers"). The layers
+// themselves are created by shaders: the bundled `standard` shader (shaders/standard.c) makes
+// the ones a job's `layers` setting names.
 //
 // Fill rules, for the passes p inside the layer's layerTransRange:
 //   diffuse                         the first surface's colour (a base the lights multiply)
@@ -24,10 +25,6 @@
 #include "subpixel_tracer.h"
 
 namespace slabfarm {
-
-// The description of the standard layer for `content` (name, blend key, type, pass range,
-// default: colour layers opaque black, data layers their "nothing here" value).
-LayerDescription standardLayerDescription(LayerContent content);
 
 // What the passes of one sub-pixel inside one pass range give every standard content (the fill
 // rules above), or the sum of that over several sub-pixels. Computed once per distinct range,
@@ -53,9 +50,6 @@ void standardLayerArgb(LayerContent content, const RangeContents& contents, floa
 inline uint64_t pixelMaskElement(const RangeContents& contents, uint64_t facetMask) {
   return contents.hits > 0 ? facetMask : 0;
 }
-
-// A group layer of the host's (no pixel data; becomes a pass-through PSD group).
-LayerDescription standardGroupDescription(const std::string& name);
 
 // How a standard layer's sub-pixels become pixels.
 enum class LayerResolve {

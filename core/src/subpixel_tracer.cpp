@@ -204,6 +204,10 @@ void SubpixelTracer::walkPasses(Ray ray, RayHit hit, RayKind kind, uint32_t dept
       p = PassShade{};
       p.weight = through;
       p.reflBm = p.shade = environment(ray.direction);
+      if (surfaceData) {
+        p.surface.viewDirection = ray.direction * -1.0f;
+        p.surface.time = time;
+      }
       onPass(p);
       return;
     }
@@ -226,14 +230,21 @@ void SubpixelTracer::walkPasses(Ray ray, RayHit hit, RayKind kind, uint32_t dept
       p.reflBm = p.reflBm * keep;
       p.refraction = p.refraction * keep;
       p.fog = scene.fog.color * fogF;
-      p.shade = p.diffuse * p.lights + p.ambient + p.specular + p.luminance + p.reflection +
-                p.reflBm + p.refraction + p.fog;
+      p.shade = passShadeColour(p);
       if (surfaceData) {
         p.groupId = scene.nodes[hit.node].objectId;
         p.uv = sf.uv;
         p.uvNatural = sf.naturalUv ? 1.0f : 0.0f;
         p.motion = motionOf(hit, sf.position);
         p.facet = ((uint64_t(hit.node) << 40) ^ (uint64_t(hit.mesh) << 32) ^ hit.triangle) + 1;
+        p.surface.position = sf.position;
+        p.surface.normal = sf.normal;
+        p.surface.geometricNormal = sf.geometric;
+        p.surface.viewDirection = ray.direction * -1.0f;
+        p.surface.depth = travelled;
+        p.surface.time = time;
+        p.surface.material = scene.meshes[hit.mesh].material;
+        p.surface.triangle = hit.triangle;
       }
       onPass(p);
       through *= 1 - a;

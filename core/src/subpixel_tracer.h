@@ -42,7 +42,22 @@ struct PassShade {
   float uvNatural = 0;
   Vec2 motion{0, 0};   // film pixels moved from shutter open to close
   uint64_t facet = 0;  // 0 = none; else identifies (node, mesh, triangle)
+  // What a layer shader's EIShaderShadeRec describes (primary passes only).
+  struct Surface {
+    Vec3 position{0, 0, 0}, normal{0, 0, 0}, geometricNormal{0, 0, 0};
+    Vec3 viewDirection{0, 0, 0};  // unit, from the surface towards the camera
+    float depth = 0;              // distance along the primary ray to this surface
+    float time = 0;               // shutter time 0..1
+    uint32_t material = 0, triangle = 0;
+  } surface;
 };
+
+// A pass's shade colour from its colour properties (DESIGN.md §5; the properties are already
+// fog-attenuated, `fog` is f * fogColor).
+inline Vec3 passShadeColour(const PassShade& p) {
+  return p.diffuse * p.lights + p.ambient + p.specular + p.luminance + p.reflection + p.reflBm +
+         p.refraction + p.fog;
+}
 
 // Everything of one frame the tracer reads.
 struct FrameContext {

@@ -50,3 +50,16 @@ endforeach()
 add_dependencies(slabfarm_unit_tests abi_shader_in_c)
 target_compile_definitions(slabfarm_unit_tests PRIVATE
   "SLABFARM_TEST_SHADER_DIR=\"$<TARGET_FILE_DIR:abi_shader_in_c>\"")
+
+# proc_test_shader: the Proc phase's test plug-in (tests/abi/proc_test_shader.c, used by
+# tests/unit/proc_layer_render_test.cpp), beside the others in SLABFARM_TEST_SHADER_DIR.
+add_library(abi_proc_test_shader MODULE proc_test_shader.c)
+target_include_directories(abi_proc_test_shader PRIVATE ${PROJECT_SOURCE_DIR}/core/include)
+set_target_properties(abi_proc_test_shader PROPERTIES
+  C_STANDARD 99 C_STANDARD_REQUIRED ON C_EXTENSIONS OFF
+  C_VISIBILITY_PRESET hidden
+  PREFIX "" OUTPUT_NAME proc_test_shader)
+target_compile_options(abi_proc_test_shader PRIVATE -pedantic -Wall -Wextra -Wshadow
+                                                    -Wstrict-prototypes -Werror)
+target_link_options(abi_proc_test_shader PRIVATE -Wl,--no-undefined)
+add_dependencies(slabfarm_unit_tests abi_proc_test_shader)

@@ -351,11 +351,34 @@ TEST(RenderJobFile, UnknownKeysNameTheKeyAndLine) {
             "job.toml:3: unknown key passes (render settings go in the [render] table)");
 }
 
-TEST(RenderJobFile, ShaderTablesAreRejectedForNow) {
+TEST(RenderJobFile, ShaderTablesApplyShadersInFileOrder) {
+  const RenderJob job = jobOk(
+      "demo = true\nshader_path = [\"plugins\", \"/opt/shaders\"]\n\n"
+      "[[shader]]\nname = \"glow\"\nparams = { threshold = 0.5, radius = 6, label = \"a=b\", on = true }\n\n"
+      "[[shader]]\nname = \"lib/my.so\"\n",
+      "/jobs");
+  ASSERT_EQ(job.settings.shaders.size(), 2u);
+  EXPECT_EQ(job.settings.shaders[0].nameOrPath, "glow");
+  const std::vector<std::pair<std::string, std::string>> params = {
+      {"threshold", "0.5"}, {"radius", "6"}, {"label", "a=b"}, {"on", "true"}};
+  EXPECT_EQ(job.settings.shaders[0].params, params);
+  EXPECT_EQ(job.settings.shaders[1].nameOrPath, "/jobs/lib/my.so");  // a path: from the job's folder
+  EXPECT_TRUE(job.settings.shaders[1].params.empty());
+  const std::vector<std::string> path = {"/jobs/plugins", "/opt/shaders"};
+  EXPECT_EQ(job.settings.shaderPath, path);
+}
+
+TEST(RenderJobFile, BadShaderTablesNameTheLine) {
   EXPECT_EQ(jobError("demo = true\n\n[[shader]]\nfile = \"glow.so\"\n"),
-            "job.toml:3: [[shader]] tables (layer shaders) are not supported by this build yet");
+            "job.toml:4: unknown key shader.file (a [[shader]] has name and params)");
   EXPECT_EQ(jobError("shader = \"glow.so\"\n"),
-            "job.toml:1: [[shader]] tables (layer shaders) are not supported by this build yet");
+            "job.toml:1: shader must be [[shader]] tables (name = \"glow\", params = {...})");
+  EXPECT_EQ(jobError("[[shader]]\nparams = { a = 1 }\n"), "job.toml:1: [[shader]] without name");
+  EXPECT_EQ(jobError("[[shader]]\nname = \"glow\"\nparams = { a = [1] }\n"),
+            "job.toml:3: shader.params.a = [1]: must be a string, number or true/false");
+  EXPECT_EQ(jobError("[[shader]]\nname = \"glow\"\nparams = { a = \"x,y\" }\n"),
+            "job.toml:3: shader.params.a = \"x,y\": keys and values must not contain ',' (nor keys '=' or ':')");
+  EXPECT_EQ(jobError("shader_path = \"dir\"\n"), "job.toml:1: shader_path = \"dir\": must be a list of folders");
 }
 
 TEST(RenderJobFile, WrongTypesNameKeyAndValue) {

@@ -1,15 +1,17 @@
 // FrameRenderer: renders the frames of one scene as a sequence of slabs in this process — the
-// "Camera" of the Multi-Layers document. For each slab it traces every sub-pixel (Phong
-// transparency passes, reflection/refraction, fog, environment), gives the standard layers
-// their sub-pixel values, anti-aliases every layer into final pixels (per pixel while tracing
-// for the box filter and data layers, through sub-pixel storage for wider filters) and encodes
-// them as PSD channel rows (a SlabResult). assembleFrame turns a frame's slab results into the
-// PsdDocument (docs/rendering.md).
+// "Camera" of the Multi-Layers document. It loads the job's layer shaders (the bundled
+// `standard` one for settings.layers first) and runs their InitLayers. For each slab it traces
+// every sub-pixel (Phong transparency passes, reflection/refraction, fog, environment), gives
+// the standard layers their sub-pixel values, runs the shaders' SlabLayers and FillLayers per
+// pass, anti-aliases every layer into final pixels (per pixel while tracing for the box filter
+// and data layers, through sub-pixel storage otherwise) and encodes them as PSD channel rows (a
+// SlabResult). assembleFrame turns a frame's slab results into the PsdDocument;
+// renderProcessedLayers runs the Proc phase (docs/rendering.md, docs/shader-api.md).
 //
 // Every output byte is a function of (scene, settings, frame) only: not of the slab split, the
 // thread count or the order slabs are rendered in (DESIGN.md §5; a test holds it).
-// Ownership: a FrameRenderer owns its ray scene, texture system and layer registry; it keeps a
-// copy of the Scene. SlabResults own their encoded rows.
+// Ownership: a FrameRenderer owns its ray scene, texture system, layer registry and the loaded
+// shaders; it keeps a copy of the Scene. SlabResults own their encoded rows.
 // Thread contract: one caller at a time per FrameRenderer (setFrame, renderSlab); renderSlab
 // uses settings.threads worker threads internally. Separate FrameRenderers may run at once.
 #pragma once
@@ -62,8 +64,9 @@ struct SlabResult {
 
 class FrameRenderer {
  public:
-  // Validates the settings, picks the camera, builds the ray scene for frame settings.frameFirst
-  // and the standard layers of settings.layers. Errors name the setting or the scene.
+  // Validates the settings, picks the camera, builds the ray scene for frame settings.frameFirst,
+  // loads the shaders (standard for settings.layers, then settings.shaders) and runs their
+  // InitLayers. Errors name the setting, the scene or the shader.
   static Result<std::unique_ptr<FrameRenderer>> create(const Scene& scene,
                                                        const RenderSettings& settings);
   ~FrameRenderer();
@@ -83,8 +86,22 @@ class FrameRenderer {
   // Non-fatal problems found while setting up (unreadable textures, ...), one line each.
   const std::vector<std::string>& warnings() const;
 
+  // The PSD file the current frame goes to: the shaders' shaderFullPSDName (made absolute).
+  void setOutputPath(const std::string& psdPath);
+
   // Renders pixel rows [y0, y1) of the current frame. REQUIRES y0 < y1 <= height.
   Result<SlabResult> renderSlab(uint32_t y0, uint32_t y1);
+
+  // The Proc phase of the current frame (spec §6): one EIShaderProcLayers render per
+  // LFLAG_PROCESS layer, anti-aliased and encoded like the other layers; by registry index,
+  // empty for the other layers. `cancelled` is polled at every line the shader writes;
+  // `status` gets the shader's status string and its progress.
+  Result<std::vector<EncodedLayerChannels>> renderProcessedLayers(
+      const std::function<bool()>& cancelled = {},
+      const std::function<void(const std::string& status, uint32_t lines, uint32_t total)>& status = {});
+
+  // Calls every shader's EIShaderCleanup (the end of the job); the first non-zero return.
+  Status finishShaders();
 
   // While set, every ray cast is appended to `sink` (benchmark use; single-threaded renders
   // append in a fixed order, multi-threaded ones in any order). nullptr stops recording.
@@ -96,11 +113,13 @@ class FrameRenderer {
   std::unique_ptr<Impl> impl_;
 };
 
-// The frame's PSD document from its slab results (any order; they must tile [0, height)).
-// Layers in creation order with their standard names and modes (DESIGN.md §7); data layers
-// in their visible encoding at 8/16 bits. The results' rows are moved out.
+// The frame's PSD document from its slab results (any order; they must tile [0, height)) and
+// the Proc phase's layers (by registry index, as renderProcessedLayers gives them; empty when
+// there are none). Layers in creation order with their names and modes (DESIGN.md §7); data
+// layers in their visible encoding at 8/16 bits. The rows are moved out.
 Result<PsdDocument> assembleFrame(const LayerRegistry& layers, const RenderSettings& settings,
-                                  std::vector<SlabResult> slabs);
+                                  std::vector<SlabResult> slabs,
+                                  std::vector<EncodedLayerChannels> processed = {});
 
 // Progress of an in-process render: slabs done of the frame's total.
 using RenderProgress = std::function<void(int32_t frame, uint32_t slabsDone, uint32_t slabsTotal)>;
@@ -114,13 +133,17 @@ struct RenderedFrame {
 // Lines for the render log ("warning: ..." for problems, never errors; plain facts otherwise).
 using RenderLog = std::function<void(const std::string& line)>;
 
-// The in-process path (`--workers 0`): every frame of settings, slab by slab, each written to
-// frameOutputPath(outputPattern, frame, ...) through writePsd (temporary name + rename).
-// `log` gets the renderer's warnings and its Embree ISA before the first frame.
+// The in-process path (`--workers 0`): every frame of settings, slab by slab, then its Proc
+// phase, each written to frameOutputPath(outputPattern, frame, ...) through writePsd (temporary
+// name + rename: a failed or cancelled frame leaves no PSD). `log` gets the renderer's warnings
+// and its Embree ISA before the first frame, and the Proc phase's status lines. `cancelled` is
+// polled between slabs and by the Proc phase; when it says so the render stops with a
+// kCancelled status.
 Result<std::vector<RenderedFrame>> renderFramesInProcess(const Scene& scene,
                                                          const RenderSettings& settings,
                                                          const std::string& outputPattern,
                                                          const RenderProgress& progress = {},
-                                                         const RenderLog& log = {});
+                                                         const RenderLog& log = {},
+                                                         const std::function<bool()>& cancelled = {});
 
 }  // namespace slabfarm

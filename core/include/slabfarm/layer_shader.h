@@ -1,15 +1,17 @@
 // LayerShader: one loaded layer-shader plug-in instance (a shared library implementing
 // ei/EILayers.h), from dlopen to dlclose: load() finds the file, checks its entry points,
 // API version and feature bits, and calls EIShaderInformation and EIShaderInitialize;
-// initLayers() runs EIShaderInitLayers against a LayerRegistry; the destructor calls
-// EIShaderCleanup (only after a successful Initialize) and then dlclose. The render-phase calls
-// (FillLayers, SlabLayers, ProcLayers) are not here yet. docs/shader-api.md, "The host: loading
-// and InitLayers", has the search order, the errors and the validation rules.
+// initLayers() runs EIShaderInitLayers against a LayerRegistry; fillLayers/slabLayers/
+// procLayers make the render-phase calls (the records and callbacks are the caller's: the
+// renderer and the Proc phase); cleanup() (or the destructor) calls EIShaderCleanup, only after
+// a successful Initialize, and the destructor then dlclose. docs/shader-api.md has the search
+// order, the errors and the validation rules.
 //
 // Ownership: the instance owns the library handle and the shader's private data (through the
 // shader's Cleanup). Layers it creates belong to the registry.
-// Thread contract: one thread at a time per instance (the API's serial calls); initLayers
-// uses a thread_local context, so different instances may run InitLayers on different threads.
+// Thread contract: one thread at a time per instance (the API's serial calls), except
+// fillLayers, which render threads call concurrently (the API's one concurrent entry point);
+// initLayers uses a thread_local context, so instances on different threads do not interfere.
 #pragma once
 
 #include <memory>
@@ -71,6 +73,22 @@ class LayerShader {
   // Ids of the layers this instance created, in creation order.
   const std::vector<uint32_t>& layerIds() const { return layerIds_; }
 
+  bool fills() const { return (info_.shaderFeaturesFlag & shaderFillLayersFlag) != 0; }
+  bool slabs() const { return (info_.shaderFeaturesFlag & shaderSlabLayersFlag) != 0; }
+  bool processes() const { return (info_.shaderFeaturesFlag & shaderProcLayersFlag) != 0; }
+  // The shader's private data (from Initialize), which every record's shaderData carries.
+  void* shaderData() const { return shaderData_; }
+
+  // The render-phase entry points. Each sets rec.shaderData and calls the shader; a non-zero
+  // return (or an exception out of a C++ plug-in) is "shader 'NAME' (FILE): EIShaderX returned
+  // N". REQUIRES the matching feature (fills(), slabs(), processes()).
+  Status fillLayers(EIShaderShadeRec& rec) const;  // concurrent
+  Status slabLayers(EIShaderSlabLayersRec& rec);
+  Status procLayers(EIShaderProcLayersRec& rec);
+  // Calls EIShaderCleanup now (once; the destructor does it otherwise): a non-zero return fails
+  // the render that used the shader.
+  Status cleanup();
+
   // "shader 'NAME' (FILE)": the prefix of every message about this instance.
   std::string label() const;
 
@@ -87,7 +105,7 @@ class LayerShader {
   EIShaderSlabLayersEntry slabLayers_ = nullptr;
   EIShaderProcLayersEntry procLayers_ = nullptr;
   void* shaderData_ = nullptr;
-  bool initialized_ = false;      // Initialize returned 0: Cleanup is owed
+  bool initialized_ = false;      // Initialize returned 0 and Cleanup has not run yet
   bool layersInitialized_ = false;
   std::vector<uint32_t> layerIds_;
 };

@@ -14,6 +14,7 @@
 
 #include "slabfarm/layer_encoding.h"
 #include "slabfarm/layer_registry.h"
+#include "slabfarm/layer_shader.h"
 #include "slabfarm/pixel_filter.h"
 #include "slabfarm/psd_writer.h"
 #include "slabfarm/status.h"
@@ -48,7 +49,15 @@ struct RenderSettings {
   uint32_t threads = 0;                // render threads; 0 = one per core
   uint64_t seed = 0;                   // of the sample sequence
   std::string camera;                  // camera name; empty = the scene's first camera
+  // Layer shaders applied after the standard layers (which are the bundled `standard` shader
+  // made from `layers` and `groups`), in order; names are looked up in shaderPath first.
+  std::vector<ShaderSpec> shaders;
+  std::vector<std::string> shaderPath;
 };
+
+// The bundled `standard` shader's spec that creates settings.layers grouped as settings.groups
+// (`standard:contents=diffuse+lights+...,groups=kind`; docs/bundled-shaders.md).
+ShaderSpec standardShaderSpec(const RenderSettings& settings);
 
 // Limits shared by validateRenderSettings and the job-file / flag parsers (render_job.h).
 inline constexpr uint32_t kMaxImageSide = kPsbMaxSide;  // 300000: PSB's limit

@@ -19,6 +19,7 @@ enum class StatusCode {
   kIoError,          // the file system refused (permission, disk full, missing file)
   kCorrupt,          // an input file does not follow its format
   kUnsupported,      // a valid input this build does not handle
+  kCancelled,        // the user (or the job's owner) cancelled the work
 };
 
 class Status {
@@ -29,6 +30,7 @@ class Status {
   static Status ioError(std::string m) { return Status(StatusCode::kIoError, std::move(m)); }
   static Status corrupt(std::string m) { return Status(StatusCode::kCorrupt, std::move(m)); }
   static Status unsupported(std::string m) { return Status(StatusCode::kUnsupported, std::move(m)); }
+  static Status cancelled(std::string m) { return Status(StatusCode::kCancelled, std::move(m)); }
 
   bool isOk() const { return code_ == StatusCode::kOk; }
   StatusCode code() const { return code_; }
