@@ -90,6 +90,10 @@ struct FrameRenderer::Impl {
 
   Status setFrame(int32_t f);
   Result<SlabResult> renderSlab(uint32_t y0, uint32_t y1);
+  // After a slab's tracing: the threads' ray counts into stats, recorded rays into the sink, and
+  // any error Embree reported.
+  Status finishTrace(const std::vector<TraceScratch>& scratch, std::vector<std::vector<RecordedRay>>& recorded,
+                     RenderStatistics& stats, uint32_t y0, uint32_t y1);
   Status loadShaders();
   const LayerShader* creatorOf(uint32_t id) const;  // the shader that created layer `id`
   Status checkLayers() const;
@@ -405,13 +409,7 @@ Result<SlabResult> FrameRenderer::Impl::renderSlab(uint32_t y0, uint32_t y1) {
       }
     }
   });
-  for (const TraceScratch& s : scratch)
-    for (int k = 0; k < kRenderRayKinds; ++k) stats.rays[size_t(k)] += s.counters.count[size_t(k)];
-  if (sink) {
-    std::lock_guard<std::mutex> lock(sinkMutex);
-    for (auto& r : recorded) sink->insert(sink->end(), r.begin(), r.end());
-  }
-  if (Status e = device->takeError("slab " + std::to_string(y0) + "-" + std::to_string(y1)); !e.isOk()) return e;
+  if (Status e = finishTrace(scratch, recorded, stats, y0, y1); !e.isOk()) return e;
   for (const auto& w : touched)
     for (size_t li = 0; li < layerCount; ++li) anyWritten[li] |= w[li];
   }  // the per-pixel path
@@ -517,6 +515,19 @@ Result<SlabResult> FrameRenderer::Impl::renderSlab(uint32_t y0, uint32_t y1) {
   return result;
 }
 
+Status FrameRenderer::Impl::finishTrace(const std::vector<TraceScratch>& scratch,
+                                        std::vector<std::vector<RecordedRay>>& recorded, RenderStatistics& stats,
+                                        uint32_t y0, uint32_t y1) {
+  for (const TraceScratch& s : scratch)
+    for (int k = 0; k < kRenderRayKinds; ++k) stats.rays[size_t(k)] += s.counters.count[size_t(k)];
+  if (sink) {
+    std::lock_guard<std::mutex> lock(sinkMutex);
+    for (auto& r : recorded) sink->insert(sink->end(), r.begin(), r.end());
+  }
+  if (Status e = device->takeError("slab " + std::to_string(y0) + "-" + std::to_string(y1)); !e.isOk()) return e;
+  return Status::ok();
+}
+
 Status FrameRenderer::Impl::callSlabShaders(uint32_t y0, uint32_t y1, int64_t firstRow, uint32_t rows,
                                             uint32_t pass, bool start, SlabLayerStorage& storage) {
   const RenderSettings& rs = settings;
@@ -599,13 +610,7 @@ Status FrameRenderer::Impl::traceWithShaders(uint32_t y0, uint32_t y1, uint32_t 
       }
     }
   });
-  for (const TraceScratch& s : scratch)
-    for (int k = 0; k < kRenderRayKinds; ++k) stats.rays[size_t(k)] += s.counters.count[size_t(k)];
-  if (sink) {
-    std::lock_guard<std::mutex> lock(sinkMutex);
-    for (auto& r : recorded) sink->insert(sink->end(), r.begin(), r.end());
-  }
-  if (Status e = device->takeError("slab " + std::to_string(y0) + "-" + std::to_string(y1)); !e.isOk()) return e;
+  if (Status e = finishTrace(scratch, recorded, stats, y0, y1); !e.isOk()) return e;
 
   uint32_t lastPass = 1;
   for (const TracedRun& run : runs) lastPass = std::max(lastPass, run.maxPasses);

@@ -2,6 +2,8 @@
 // HostLayerShade.
 #include "layer_fill.h"
 
+#include "current_call.h"
+
 #include <algorithm>
 #include <cstring>
 #include <exception>
@@ -209,16 +211,6 @@ SInt32 hostLayerShade(SInt32 command, UInt32 id, ARGB_Real* color) {
   }
 }
 
-class FillCallGuard {
- public:
-  explicit FillCallGuard(FillCall* call) : previous_(tFillCall) { tFillCall = call; }
-  ~FillCallGuard() { tFillCall = previous_; }
-  FillCallGuard(const FillCallGuard&) = delete;
-  FillCallGuard& operator=(const FillCallGuard&) = delete;
-
- private:
-  FillCall* previous_;
-};
 
 }  // namespace
 
@@ -324,7 +316,7 @@ Status LayerFill::runPass(SlabLayerStorage& storage, const SubpixelPasses& sub, 
     call.shader = sh.shader;
     Status st;
     {
-      FillCallGuard guard(&call);
+      CurrentCall<FillCall> current(tFillCall, &call);
       st = sh.shader->fillLayers(rec);
     }
     if (!call.error.empty()) return Status::invalidArgument(call.error);

@@ -2,6 +2,8 @@
 // calls, and the InitLayers callbacks.
 #include "slabfarm/layer_shader.h"
 
+#include "current_call.h"
+
 #include <dlfcn.h>
 
 #include <algorithm>
@@ -106,16 +108,6 @@ SInt32 hostLayerEnum(UInt32 index, EI_LayerInfoPtr out) {
 
 // Sets the thread's current call for the guard's lifetime (restoring the previous one, so a
 // host that runs one InitLayers inside another's callback, which it does not, stays sound).
-class CurrentCallGuard {
- public:
-  explicit CurrentCallGuard(InitLayersCall* call) : previous_(tCurrentCall) { tCurrentCall = call; }
-  ~CurrentCallGuard() { tCurrentCall = previous_; }
-  CurrentCallGuard(const CurrentCallGuard&) = delete;
-  CurrentCallGuard& operator=(const CurrentCallGuard&) = delete;
-
- private:
-  InitLayersCall* previous_;
-};
 
 // A shader's C entry point must not throw, but one written in C++ might; the exception stops
 // here instead of unwinding through the host.
@@ -304,7 +296,7 @@ Status LayerShader::initLayers(LayerRegistry& registry) {
   SInt32 rc = 0;
   bool returned;
   {
-    CurrentCallGuard guard(&call);
+    CurrentCall<InitLayersCall> current(tCurrentCall, &call);
     returned = callShader([&] { return initLayers_(&rec); }, rc);
   }
   // A bad record is the more useful message, and fails the call even if the shader went on.

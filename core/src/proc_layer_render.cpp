@@ -2,6 +2,8 @@
 // HostLayersWriteSlabLineProc callback, and the banded resolve of the lines it collected.
 #include "proc_layer_render.h"
 
+#include "current_call.h"
+
 #include <algorithm>
 #include <array>
 #include <cstring>
@@ -38,16 +40,6 @@ struct ProcCall {
 };
 thread_local ProcCall* tCurrentProcCall = nullptr;
 
-class ProcCallGuard {
- public:
-  explicit ProcCallGuard(ProcCall* call) : previous_(tCurrentProcCall) { tCurrentProcCall = call; }
-  ~ProcCallGuard() { tCurrentProcCall = previous_; }
-  ProcCallGuard(const ProcCallGuard&) = delete;
-  ProcCallGuard& operator=(const ProcCallGuard&) = delete;
-
- private:
-  ProcCall* previous_;
-};
 
 const char* const kCallback = "HostLayersWriteSlabLineProc";
 
@@ -224,7 +216,7 @@ Result<std::vector<float>> renderProcLayer(LayerShader& shader, uint32_t layerId
 
   Status returned;
   {
-    ProcCallGuard guard(&call);
+    CurrentCall<ProcCall> current(tCurrentProcCall, &call);
     returned = shader.procLayers(rec);
   }
   // A bad line or a cancellation fails the render whatever the shader returned: a layer must
