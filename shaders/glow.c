@@ -58,7 +58,34 @@ typedef struct {
   char psdPath[4096];
   L_Rect frame;            /* shadeRect: the frame in sub-pixels */
   int scale;               /* S: sub-pixels per pixel along each axis */
+  /* Temp files written and not yet read by ProcLayers: when the render is cancelled or fails
+   * before its Proc phase, Cleanup removes them. */
+  char **pending;
+  size_t pendingCount;
 } GlowData;
+
+/* Forgets the pending temp files; removes them too when `remove_files`. */
+static void dropPending(GlowData *data, int remove_files) {
+  size_t i;
+  for (i = 0; i < data->pendingCount; ++i) {
+    if (remove_files) remove(data->pending[i]);
+    free(data->pending[i]);
+  }
+  free(data->pending);
+  data->pending = NULL;
+  data->pendingCount = 0;
+}
+
+/* Remembers a temp file just written; 0 when out of memory. */
+static int addPending(GlowData *data, const char *path) {
+  char **grown = (char **)realloc(data->pending, (data->pendingCount + 1) * sizeof(char *));
+  if (grown == NULL) return 0;
+  data->pending = grown;
+  data->pending[data->pendingCount] = (char *)malloc(strlen(path) + 1);
+  if (data->pending[data->pendingCount] == NULL) return 0;
+  strcpy(data->pending[data->pendingCount++], path);
+  return 1;
+}
 
 static void setPStr(uchar *out, size_t capacity, const char *text) {
   size_t n = strlen(text);
@@ -116,6 +143,7 @@ EI_SHADER_EXPORT SInt32 EIShaderInitialize(EIShaderInitializePtr rec) {
 }
 
 EI_SHADER_EXPORT SInt32 EIShaderCleanup(void *shaderData) {
+  if (shaderData != NULL) dropPending((GlowData *)shaderData, 1);
   free(shaderData);
   return EI_ERR_NONE;
 }
@@ -269,6 +297,10 @@ EI_SHADER_EXPORT SInt32 EIShaderSlabLayers(EIShaderSlabLayersRec *theHostSlabPtr
   if (error == EI_ERR_NONE) {
     snprintf(path, sizeof path, "%s.glow.%08ld.tmp", data->psdPath, (long)rect.top);
     error = writeTempFile(path, elements, rect.width, rect.top, rect.height);
+    if (error == EI_ERR_NONE && !addPending(data, path)) {
+      remove(path);
+      error = EI_ERR_NO_MEMORY;
+    }
   }
   free(elements);
   return error;
@@ -470,6 +502,7 @@ EI_SHADER_EXPORT SInt32 EIShaderProcLayers(EIShaderProcLayersRec *theHostProcPtr
     free(files[i]);
   }
   free(files);
+  dropPending(data, 0); /* removed just now with the others */
   free(frame);
   free(rowSeen);
   return error;

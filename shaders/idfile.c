@@ -4,7 +4,8 @@
  * layer it does not write to the PSD (flags 0): the host still fills it (here the group id of
  * each sub-pixel's first surface). When a slab is done (the end call of its last pass), the
  * shader reads the slab's own sub-pixels back and writes a file of its own: per pixel, the id
- * most of its S*S sub-pixels show (ties: the smallest), as a 16-bit binary PGM
+ * most of its S*S sub-pixels show (ties: the first in row-major order, as the host's
+ * Group ID layer), as a 16-bit binary PGM
  *   `<PSD path without its extension>.ids.<first pixel row, 5 digits>.pgm`
  * covering the slab's rows only. In network rendering these per-slab files are what the
  * workers send to the master (DESIGN.md §4); the folder then holds one file per slab.
@@ -80,18 +81,15 @@ static UInt32 elementId(const uchar *element) {
   return e.r >= 0.5f && e.r < 4294967296.0f ? (UInt32)(e.r + 0.5f) : 0u;
 }
 
-/* The id most of the `count` ids hold; ties go to the smallest. Sorts `ids` (at most 64). */
-static UInt32 majorityId(UInt32 *ids, int count) {
-  int i, j, run = 1, bestRun = 0;
+/* The id most of the `count` ids (the pixel's sub-pixels, row-major) hold; ties go to the one
+ * seen first — the rule of the host's Group ID layer, so the file and the PSD agree. */
+static UInt32 majorityId(const UInt32 *ids, int count) {
+  int i, j, bestCount = 0;
   UInt32 best = 0;
-  for (i = 1; i < count; ++i) { /* insertion sort: tiny arrays */
-    UInt32 v = ids[i];
-    for (j = i; j > 0 && ids[j - 1] > v; --j) ids[j] = ids[j - 1];
-    ids[j] = v;
-  }
-  for (i = 0; i < count; i += run) {
-    for (run = 1; i + run < count && ids[i + run] == ids[i]; ++run) {}
-    if (run > bestRun) bestRun = run, best = ids[i]; /* strict: the first (smallest) wins */
+  for (i = 0; i < count; ++i) {
+    int n = 0;
+    for (j = 0; j < count; ++j) n += ids[j] == ids[i];
+    if (n > bestCount) bestCount = n, best = ids[i]; /* strict: the first seen wins a tie */
   }
   return best;
 }

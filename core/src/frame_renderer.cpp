@@ -184,6 +184,14 @@ static bool opaqueLayer(LayerResolve rule, LayerContent content) {
          content == LayerContent::kCoverage || content == LayerContent::kMotionBlur;
 }
 
+// A shader's own layer holds straight colour with its alpha (a depth of 8 where a surface is,
+// alpha 0 elsewhere): it is filtered premultiplied and divided by the filtered alpha, so an edge
+// pixel keeps the value (8, at alpha 1/4) instead of a blend with the nothing beside it (2).
+static bool straightAlpha(const RegisteredLayer& layer) { return layer.description.content == LayerContent::kCustom; }
+static void unpremultiply(float argb[4]) {
+  for (int c = 1; c < 4; ++c) argb[c] = argb[0] > 0 ? argb[c] / argb[0] : 0.0f;
+}
+
 // The sub-pixels of a pixel (bits, row-major inside it) whose first surface is `facet`.
 static uint64_t facetMaskOf(const TraceScratch& s, uint32_t n, uint64_t facet) {
   uint64_t mask = 0;
@@ -424,7 +432,7 @@ Result<SlabResult> FrameRenderer::Impl::renderSlab(uint32_t y0, uint32_t y1) {
   std::vector<size_t> toConvert;
   for (size_t li = 0; li < layerCount; ++li) {
     if (!stored[li] || !written[li] || resolveRule[li] == LayerResolve::kMaskShare) continue;
-    if (layers[li].description.dataType == LayerDataType::kArgbReal)
+    if (layers[li].description.dataType == LayerDataType::kArgbReal && !straightAlpha(layers[li]))
       floats[li] = reinterpret_cast<const float*>(storage.layerBytes(li).data());
     else
       toConvert.push_back(li);
@@ -434,7 +442,13 @@ Result<SlabResult> FrameRenderer::Impl::renderSlab(uint32_t y0, uint32_t y1) {
     const size_t count = size_t(subW) * rows;
     converted[li].resize(count * 4);
     const uint8_t* e = storage.layerBytes(li).data();
-    for (size_t i = 0; i < count; ++i) elementToArgb(layers[li], e + i * layers[li].elementBytes, &converted[li][i * 4]);
+    const bool premultiply = straightAlpha(layers[li]);
+    for (size_t i = 0; i < count; ++i) {
+      float* argb = &converted[li][i * 4];
+      elementToArgb(layers[li], e + i * layers[li].elementBytes, argb);
+      if (premultiply)
+        for (int c = 1; c < 4; ++c) argb[c] *= argb[0];
+    }
   });
   for (const size_t li : toConvert) floats[li] = converted[li].data();
   std::vector<Status> errors(planes);
@@ -456,6 +470,7 @@ Result<SlabResult> FrameRenderer::Impl::renderSlab(uint32_t y0, uint32_t y1) {
       for (uint32_t x = 0; x < W; ++x) {
         float argb[4];
         resolveOwnSubpixels(resolveRule[li], floats[li], storage, li, S, x, y, argb);
+        if (straightAlpha(layers[li])) unpremultiply(argb);
         storeResolvedPixel(argb, opaque, out + 4 * x);
       }
     } else {
@@ -468,8 +483,10 @@ Result<SlabResult> FrameRenderer::Impl::renderSlab(uint32_t y0, uint32_t y1) {
         errors[li] = st;
         return;
       }
+      const bool divide = !composite && straightAlpha(layers[li]);
       for (uint32_t x = 0; x < W; ++x) {
-        const float argb[4] = {out[4 * x], out[4 * x + 1], out[4 * x + 2], out[4 * x + 3]};
+        float argb[4] = {out[4 * x], out[4 * x + 1], out[4 * x + 2], out[4 * x + 3]};
+        if (divide) unpremultiply(argb);
         storeResolvedPixel(argb, opaque, out + 4 * x);
       }
     }

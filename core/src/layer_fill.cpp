@@ -290,17 +290,18 @@ Status LayerFill::runPass(SlabLayerStorage& storage, const SubpixelPasses& sub, 
   call.pass = pass;
   call.scratch = &s;
   const PassShade& p = sub.passes[pass - 1];
-  EIShaderShadeRec rec;
-  std::memset(&rec, 0, sizeof rec);
-  rec.passNumber = pass;
-  rec.subPixelX = int32_t(sub.sx);
-  rec.subPixelY = int32_t(sub.sy);
-  rec.pixelX = int32_t(sub.px);
-  rec.pixelY = int32_t(sub.py);
-  rec.HostLayerShade = &hostLayerShade;
   for (const ShaderRanges& sh : shaders_) {
     if (!shaderActive(sh, pass)) continue;
-    // Filled again for every shader: a shader may have written into the record.
+    // A fresh record for every shader: one that wrote into its record (the API forbids it)
+    // must not change what the next one sees.
+    EIShaderShadeRec rec;
+    std::memset(&rec, 0, sizeof rec);
+    rec.passNumber = pass;
+    rec.subPixelX = int32_t(sub.sx);
+    rec.subPixelY = int32_t(sub.sy);
+    rec.pixelX = int32_t(sub.px);
+    rec.pixelY = int32_t(sub.py);
+    rec.HostLayerShade = &hostLayerShade;
     rec.hit = p.hit ? 1 : 0;
     rec.time = p.surface.time;
     rec.position = {p.surface.position.x, p.surface.position.y, p.surface.position.z};

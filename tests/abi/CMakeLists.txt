@@ -2,26 +2,36 @@
 # the header must be C99 and a plug-in written in plain C must build against it alone.
 # Both include core/include only for the ei/ folder; a C file cannot use the C++ headers there.
 
+# The flags of every C file here. -Werror always (not only with SLABFARM_WERROR): a warning here
+# is the test failing.
+set(SLABFARM_ABI_C_FLAGS -pedantic -Wall -Wextra -Wshadow -Wstrict-prototypes -Werror)
+
 # c99_compile: every name of the API used from strict C99; an object library, nothing links it.
 add_library(abi_c99_compile OBJECT c99_compile.c)
 target_include_directories(abi_c99_compile PRIVATE ${PROJECT_SOURCE_DIR}/core/include)
 set_target_properties(abi_c99_compile PROPERTIES C_STANDARD 99 C_STANDARD_REQUIRED ON
                                                  C_EXTENSIONS OFF)
-# -Werror always (not only with SLABFARM_WERROR): a warning here is the test failing.
-target_compile_options(abi_c99_compile PRIVATE -pedantic -Wall -Wextra -Wshadow
-                                               -Wstrict-prototypes -Werror)
+target_compile_options(abi_c99_compile PRIVATE ${SLABFARM_ABI_C_FLAGS})
 
-# shader_in_c: a complete layer shader in C, loaded by the host's tests. Hidden visibility by
-# default, so the entry points are exported only through EILayers.h (EI_SHADER_EXPORT).
-add_library(abi_shader_in_c MODULE shader_in_c.c)
-target_include_directories(abi_shader_in_c PRIVATE ${PROJECT_SOURCE_DIR}/core/include)
-set_target_properties(abi_shader_in_c PROPERTIES
-  C_STANDARD 99 C_STANDARD_REQUIRED ON C_EXTENSIONS OFF
-  C_VISIBILITY_PRESET hidden
-  PREFIX "" OUTPUT_NAME shader_in_c)
-target_compile_options(abi_shader_in_c PRIVATE -pedantic -Wall -Wextra -Wshadow
-                                               -Wstrict-prototypes -Werror)
-target_link_options(abi_shader_in_c PRIVATE -Wl,--no-undefined)
+# A test plug-in: a strict C99 MODULE named OUTPUT.so in lib/ (the folder the unit tests find
+# through SLABFARM_TEST_SHADER_DIR). Hidden visibility by default, so the entry points are
+# exported only through EILayers.h (EI_SHADER_EXPORT); it may use only libc (and libm) and what
+# the host passes it (--no-undefined; pthread and nanosleep are in glibc itself).
+function(slabfarm_test_plugin target source output)
+  add_library(${target} MODULE ${source})
+  target_include_directories(${target} PRIVATE ${PROJECT_SOURCE_DIR}/core/include)
+  set_target_properties(${target} PROPERTIES
+    C_STANDARD 99 C_STANDARD_REQUIRED ON C_EXTENSIONS OFF
+    C_VISIBILITY_PRESET hidden
+    PREFIX "" OUTPUT_NAME ${output})
+  target_compile_options(${target} PRIVATE ${SLABFARM_ABI_C_FLAGS})
+  target_link_options(${target} PRIVATE -Wl,--no-undefined)
+  target_link_libraries(${target} PRIVATE m)
+  add_dependencies(slabfarm_unit_tests ${target})
+endfunction()
+
+# shader_in_c: a complete layer shader in C, loaded by the host's tests.
+slabfarm_test_plugin(abi_shader_in_c shader_in_c.c shader_in_c)
 
 # The plug-in exports exactly its four entry points (and nothing else of its own).
 add_test(NAME abi_shader_exports
@@ -29,37 +39,19 @@ add_test(NAME abi_shader_exports
                  "-DEXPECTED=EIShaderCleanup;EIShaderInformation;EIShaderInitLayers;EIShaderInitialize"
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/check_exports.cmake)
 
-# The loader's test plug-ins (tests/abi/test_shader.c, one variant each), beside shader_in_c in
-# lib/; the unit tests find that folder through SLABFARM_TEST_SHADER_DIR.
+# The loader's test plug-ins (tests/abi/test_shader.c, one variant each).
 set(SLABFARM_TEST_SHADER_VARIANTS ok wrong_major no_init_layers flag_no_symbol unknown_feature
-                                  init_fails init_layers_fails bad_data_type bad_parent)
+                                  init_fails init_layers_fails bad_data_type bad_parent info_fails)
 foreach(variant IN LISTS SLABFARM_TEST_SHADER_VARIANTS)
   string(TOUPPER "${variant}" upper)
-  add_library(abi_test_shader_${variant} MODULE test_shader.c)
-  target_include_directories(abi_test_shader_${variant} PRIVATE ${PROJECT_SOURCE_DIR}/core/include)
+  slabfarm_test_plugin(abi_test_shader_${variant} test_shader.c test_shader_${variant})
   target_compile_definitions(abi_test_shader_${variant} PRIVATE TEST_VARIANT=TEST_${upper})
-  set_target_properties(abi_test_shader_${variant} PROPERTIES
-    C_STANDARD 99 C_STANDARD_REQUIRED ON C_EXTENSIONS OFF
-    C_VISIBILITY_PRESET hidden
-    PREFIX "" OUTPUT_NAME test_shader_${variant})
-  target_compile_options(abi_test_shader_${variant} PRIVATE -pedantic -Wall -Wextra -Wshadow
-                                                            -Wstrict-prototypes -Werror)
-  target_link_options(abi_test_shader_${variant} PRIVATE -Wl,--no-undefined)
-  add_dependencies(slabfarm_unit_tests abi_test_shader_${variant})
 endforeach()
-add_dependencies(slabfarm_unit_tests abi_shader_in_c)
+
+# proc_test_shader: the Proc phase's test plug-in (tests/unit/proc_layer_render_test.cpp).
+slabfarm_test_plugin(abi_proc_test_shader proc_test_shader.c proc_test_shader)
+# fill_test_shader: the render phase's probe plug-in (tests/unit/layer_fill_test.cpp).
+slabfarm_test_plugin(abi_fill_test_shader fill_test_shader.c fill_test_shader)
+
 target_compile_definitions(slabfarm_unit_tests PRIVATE
   "SLABFARM_TEST_SHADER_DIR=\"$<TARGET_FILE_DIR:abi_shader_in_c>\"")
-
-# proc_test_shader: the Proc phase's test plug-in (tests/abi/proc_test_shader.c, used by
-# tests/unit/proc_layer_render_test.cpp), beside the others in SLABFARM_TEST_SHADER_DIR.
-add_library(abi_proc_test_shader MODULE proc_test_shader.c)
-target_include_directories(abi_proc_test_shader PRIVATE ${PROJECT_SOURCE_DIR}/core/include)
-set_target_properties(abi_proc_test_shader PROPERTIES
-  C_STANDARD 99 C_STANDARD_REQUIRED ON C_EXTENSIONS OFF
-  C_VISIBILITY_PRESET hidden
-  PREFIX "" OUTPUT_NAME proc_test_shader)
-target_compile_options(abi_proc_test_shader PRIVATE -pedantic -Wall -Wextra -Wshadow
-                                                    -Wstrict-prototypes -Werror)
-target_link_options(abi_proc_test_shader PRIVATE -Wl,--no-undefined)
-add_dependencies(slabfarm_unit_tests abi_proc_test_shader)

@@ -10,6 +10,7 @@
  *   TEST_INIT_LAYERS_FAILS EIShaderInitLayers returns -7
  *   TEST_BAD_DATA_TYPE    creates a layer of data type 9 and ignores the error code
  *   TEST_BAD_PARENT       creates a layer whose parent 999 does not exist
+ *   TEST_INFO_FAILS       EIShaderInformation returns 4
  * What happened is appended to the file named by the parameter "log" (one event a line:
  * "param k=v", "enum INDEX ID FLAGS TYPE CONTENT NAME", "enum_end INDEX RC", "create RC ID",
  * "late RC_CREATE RC_ENUM", "cleanup"), so the test sees the host's calls from the inside. */
@@ -28,6 +29,7 @@
 #define TEST_INIT_LAYERS_FAILS 6
 #define TEST_BAD_DATA_TYPE 7
 #define TEST_BAD_PARENT 8
+#define TEST_INFO_FAILS 9
 
 #ifndef TEST_VARIANT
 #error "TEST_VARIANT must be defined"
@@ -59,7 +61,7 @@ EI_SHADER_EXPORT SInt32 EIShaderInformation(EIShaderInfoPtr info) {
   info->shaderName[0] = 11;
   memcpy(info->shaderName + 1, "test shader", 11);
   info->shaderVersion = 3;
-  return EI_ERR_NONE;
+  return TEST_VARIANT == TEST_INFO_FAILS ? 4 : EI_ERR_NONE;
 }
 
 EI_SHADER_EXPORT SInt32 EIShaderInitialize(EIShaderInitializePtr rec) {

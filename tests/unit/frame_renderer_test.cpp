@@ -2,6 +2,7 @@
 // pass combination of DESIGN.md §5, slab-split invariance of the slab results, and the
 // standard layers' names and modes.
 #include "slabfarm/frame_renderer.h"
+#include "test_support.h"
 
 #include <gtest/gtest.h>
 
@@ -22,33 +23,6 @@ fs::path tempPath(const std::string& name) {
   const fs::path dir = fs::path(testing::TempDir()) / "frame_renderer_test";
   fs::create_directories(dir);
   return dir / name;
-}
-
-// Every layer's RGBA (floats, 32-bit documents) by layer name, plus "composite" (RGB, a = 1).
-std::map<std::string, std::vector<float>> readLayers(const fs::path& file, size_t pixels) {
-  std::map<std::string, std::vector<float>> out;
-  Result<PsdFile> f = PsdFile::open(file);
-  EXPECT_TRUE(f.ok()) << f.status().message();
-  if (!f.ok()) return out;
-  const PsdInfo& info = f.value().info();
-  for (size_t li = 0; li < info.layers.size(); ++li) {
-    Result<std::vector<PsdPlane>> planes = decodePsdLayer(f.value(), li);
-    EXPECT_TRUE(planes.ok()) << planes.status().message();
-    std::vector<float> rgba(pixels * 4, 0.0f);
-    for (const PsdPlane& p : planes.value()) {
-      const int c = p.channelId == -1 ? 3 : p.channelId;
-      if (c < 0 || c > 3) continue;
-      for (size_t i = 0; i < pixels; ++i) rgba[i * 4 + size_t(c)] = p.normalized(i);
-    }
-    out[info.layers[li].name] = std::move(rgba);
-  }
-  Result<std::vector<PsdPlane>> comp = decodePsdComposite(f.value());
-  EXPECT_TRUE(comp.ok()) << comp.status().message();
-  std::vector<float> rgba(pixels * 4, 1.0f);
-  for (size_t c = 0; c < 3 && c < comp.value().size(); ++c)
-    for (size_t i = 0; i < pixels; ++i) rgba[i * 4 + c] = comp.value()[c].normalized(i);
-  out["composite"] = std::move(rgba);
-  return out;
 }
 
 RenderSettings linearSettings(uint32_t w, uint32_t h) {
@@ -118,7 +92,7 @@ TEST(FrameRenderer, HalfRedOverOpaqueBlueGivesHalfAndHalf) {
   const fs::path out = tempPath("red_over_blue.psd");
   Result<std::vector<RenderedFrame>> r = renderFramesInProcess(scene, s, out.string());
   ASSERT_TRUE(r.ok()) << r.status().message();
-  auto layers = readLayers(out, 64);
+  auto layers = testing_support::readPsdLayers(out, 64);
   for (size_t i = 0; i < 64; ++i) {
     EXPECT_NEAR(layers["composite"][i * 4 + 0], 0.5f, 1e-6f);
     EXPECT_NEAR(layers["composite"][i * 4 + 1], 0.0f, 1e-6f);
@@ -139,7 +113,7 @@ TEST(FrameRenderer, PassLimitOneMakesTheFirstSurfaceOpaque) {
   s.passes = 1;
   const fs::path out = tempPath("one_pass.psd");
   ASSERT_TRUE(renderFramesInProcess(scene, s, out.string()).ok());
-  auto layers = readLayers(out, 16);
+  auto layers = testing_support::readPsdLayers(out, 16);
   EXPECT_NEAR(layers["composite"][0], 1.0f, 1e-6f);
   EXPECT_NEAR(layers["composite"][2], 0.0f, 1e-6f);
   EXPECT_EQ(layers["Transparency"][2], 0.0f);
@@ -163,7 +137,7 @@ TEST(FrameRenderer, ColourLayersAddUpToTheFinalImageOnTheDemo) {
   const fs::path out = tempPath("identity.psd");
   Result<std::vector<RenderedFrame>> r = renderFramesInProcess(makeDemoScene(), s, out.string());
   ASSERT_TRUE(r.ok()) << r.status().message();
-  auto L = readLayers(out, 64 * 36);
+  auto L = testing_support::readPsdLayers(out, 64 * 36);
   double worst = 0;
   for (size_t i = 0; i < 64 * 36; ++i) {
     const Vec3 sum = layerSum(L, i);

@@ -2,6 +2,7 @@
 // each refusal, parameters, InitLayers through the real callbacks, Enum, bad records, Cleanup.
 // The plug-ins are tests/abi/shader_in_c.c and the variants of tests/abi/test_shader.c, built
 // into SLABFARM_TEST_SHADER_DIR; test_shader logs what the host did to a file ("log" param).
+#include "test_support.h"
 #include "slabfarm/layer_shader.h"
 
 #include <gtest/gtest.h>
@@ -41,14 +42,6 @@ class ShaderPathEnv {
   std::optional<std::string> old_;
 };
 
-// Only the test folder, nothing from the environment or the build's bundled shaders.
-ShaderSearchPath testPath() {
-  ShaderSearchPath p;
-  p.directories = {kDir};
-  p.builtInDirectory.clear();
-  return p;
-}
-
 class LayerShaderTest : public ::testing::Test {
  protected:
   void SetUp() override {
@@ -65,7 +58,7 @@ class LayerShaderTest : public ::testing::Test {
     ShaderSpec spec;
     spec.nameOrPath = "test_shader_" + variant;
     spec.params = {{"log", log_}};
-    return LayerShader::load(spec, testPath());
+    return LayerShader::load(spec, testing_support::testShaderPath());
   }
   std::string loadError(const std::string& variant) {
     auto shader = loadTest(variant);
@@ -142,7 +135,7 @@ TEST(ShaderSearch, FlagsThenEnvironmentThenBuiltIn) {
 
 TEST_F(LayerShaderTest, LoadsByNameFromTheSearchPath) {
   ShaderPathEnv env(nullptr);
-  ShaderSearchPath p = testPath();
+  ShaderSearchPath p = testing_support::testShaderPath();
   p.directories.insert(p.directories.begin(), (dir_ / "empty").string());  // searched first
   auto shader = LayerShader::load({"shader_in_c", {}}, p);
   ASSERT_TRUE(shader.ok()) << shader.status().message();
@@ -173,7 +166,7 @@ TEST_F(LayerShaderTest, LoadsByPath) {
   EXPECT_EQ(shader.value()->name(), "shader_in_c");  // the file's stem
 
   // A path is not searched: the same name relative to nowhere is not found.
-  auto missing = LayerShader::load({(dir_ / "shader_in_c.so").string(), {}}, testPath());
+  auto missing = LayerShader::load({(dir_ / "shader_in_c.so").string(), {}}, testing_support::testShaderPath());
   ASSERT_FALSE(missing.ok());
   EXPECT_EQ(missing.status().message(),
             "shader 'shader_in_c' (" + (dir_ / "shader_in_c.so").string() + "): no such file");
@@ -192,14 +185,14 @@ TEST_F(LayerShaderTest, NotFoundListsTheFoldersSearched) {
 }
 
 TEST_F(LayerShaderTest, EmptySpecIsRefused) {
-  EXPECT_EQ(LayerShader::load({"", {}}, testPath()).status().message(),
+  EXPECT_EQ(LayerShader::load({"", {}}, testing_support::testShaderPath()).status().message(),
             "shader '': no name or path");
 }
 
 TEST_F(LayerShaderTest, RefusesWhatDlopenRefuses) {
   const std::string junk = (dir_ / "junk.so").string();
   std::ofstream(junk) << "not an ELF file";
-  auto shader = LayerShader::load({junk, {}}, testPath());
+  auto shader = LayerShader::load({junk, {}}, testing_support::testShaderPath());
   ASSERT_FALSE(shader.ok());
   EXPECT_EQ(shader.status().message().rfind("shader 'junk' (" + junk + "): dlopen failed: ", 0), 0u)
       << shader.status().message();
@@ -222,6 +215,12 @@ TEST_F(LayerShaderTest, RefusesEachBadPlugIn) {
   EXPECT_TRUE(logLines().empty());
 }
 
+TEST_F(LayerShaderTest, FailedInformationIsReported) {
+  EXPECT_EQ(loadError("info_fails"), "shader 'test_shader_info_fails' (" + file("info_fails") +
+                                         "): EIShaderInformation returned 4");
+  EXPECT_FALSE(logHas("cleanup"));
+}
+
 TEST_F(LayerShaderTest, FailedInitializeIsReportedAndNotCleanedUp) {
   EXPECT_EQ(loadError("init_fails"), "shader 'test_shader_init_fails' (" + file("init_fails") +
                                          "): EIShaderInitialize returned 5");
@@ -233,7 +232,7 @@ TEST_F(LayerShaderTest, ParametersAndFileNameReachInitialize) {
   ShaderSpec spec;
   spec.nameOrPath = "test_shader_ok";
   spec.params = {{"log", log_}, {"radius", "3"}, {"mode", "a=b"}};
-  auto shader = LayerShader::load(spec, testPath());
+  auto shader = LayerShader::load(spec, testing_support::testShaderPath());
   ASSERT_TRUE(shader.ok()) << shader.status().message();
   const std::vector<std::string> lines = logLines();
   ASSERT_GE(lines.size(), 4u);
@@ -246,7 +245,7 @@ TEST_F(LayerShaderTest, ParametersAndFileNameReachInitialize) {
 TEST_F(LayerShaderTest, ShaderInCCreatesItsLayerWithTheRightFields) {
   auto spec = parseShaderSpec("shader_in_c:name=Glanz,hidden=1");
   ASSERT_TRUE(spec.ok());
-  auto shader = LayerShader::load(spec.value(), testPath());
+  auto shader = LayerShader::load(spec.value(), testing_support::testShaderPath());
   ASSERT_TRUE(shader.ok()) << shader.status().message();
   LayerRegistry registry;
   ASSERT_TRUE(registry.create(LayerDescription{}).ok());  // a layer before it: ids go on
@@ -266,7 +265,7 @@ TEST_F(LayerShaderTest, ShaderInCCreatesItsLayerWithTheRightFields) {
   EXPECT_EQ(layer.description.parentId, 0u);
 
   // Its own parameter check: an unknown key fails Initialize with its code 1.
-  auto bad = LayerShader::load(parseShaderSpec("shader_in_c:colour=red").value(), testPath());
+  auto bad = LayerShader::load(parseShaderSpec("shader_in_c:colour=red").value(), testing_support::testShaderPath());
   ASSERT_FALSE(bad.ok());
   EXPECT_EQ(bad.status().message(), "shader 'shader_in_c' (" + kDir + "/shader_in_c.so" +
                                         "): EIShaderInitialize returned 1");

@@ -14,6 +14,7 @@
 #include <string>
 #include <vector>
 
+#include "test_support.h"
 #include "slabfarm/layer_registry.h"
 #include "slabfarm/slab_resolve.h"
 
@@ -25,13 +26,6 @@ namespace slabfarm {
 namespace {
 
 namespace fs = std::filesystem;
-
-ShaderSearchPath testPath() {
-  ShaderSearchPath p;
-  p.directories = {SLABFARM_TEST_SHADER_DIR};
-  p.builtInDirectory.clear();
-  return p;
-}
 
 ProcGeometry geometry(uint32_t width, uint32_t height, int subpixels,
                       PixelFilter filter = PixelFilter()) {
@@ -67,7 +61,7 @@ class ProcLayerRenderTest : public ::testing::Test {
     spec.nameOrPath = name;
     spec.params = {{"log", log_}};
     if (!mode.empty()) spec.params.emplace_back("mode", mode);
-    auto shader = LayerShader::load(spec, testPath());
+    auto shader = LayerShader::load(spec, testing_support::testShaderPath());
     EXPECT_TRUE(shader.ok()) << shader.status().message();
     if (!shader.ok()) return nullptr;
     const Status st = shader.value()->initLayers(registry_);
@@ -373,7 +367,7 @@ TEST_F(ProcLayerRenderTest, TheCallbackOutsideACallReturnsBadState) {
 TEST_F(ProcLayerRenderTest, RefusesWithoutTheFeatureTheLayerOrAGoodGeometry) {
   {
     ShaderSpec spec{"test_shader_ok", {{"log", log_}}};
-    auto plain = LayerShader::load(spec, testPath());  // no shaderProcLayersFlag
+    auto plain = LayerShader::load(spec, testing_support::testShaderPath());  // no shaderProcLayersFlag
     ASSERT_TRUE(plain.ok()) << plain.status().message();
     ASSERT_TRUE(plain.value()->initLayers(registry_).isOk());
     const uint32_t id = plain.value()->layerIds().at(0);
