@@ -145,6 +145,7 @@ Status FrameRenderer::Impl::setFrame(int32_t f) {
   for (const Light& l : scene.lights) c.lightWorld.push_back(c.worldOpen[l.node]);
   const float aspect = float(rs.width) / float(rs.height);
   c.orthographic = cam.projection == Projection::kOrthographic;
+  c.shadeRecords = shaderMode;
   c.pixelFootprint = c.orthographic ? 2 * cam.ymag / float(rs.height)
                                     : 2 * std::tan(cam.verticalFov(aspect) / 2) / float(rs.height);
   return Status::ok();

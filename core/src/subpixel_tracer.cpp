@@ -204,7 +204,7 @@ void SubpixelTracer::walkPasses(Ray ray, RayHit hit, RayKind kind, uint32_t dept
       p = PassShade{};
       p.weight = through;
       p.reflBm = p.shade = environment(ray.direction);
-      if (surfaceData) {
+      if (surfaceData && f_.shadeRecords) {
         p.surface.viewDirection = ray.direction * -1.0f;
         p.surface.time = time;
       }
@@ -237,6 +237,8 @@ void SubpixelTracer::walkPasses(Ray ray, RayHit hit, RayKind kind, uint32_t dept
         p.uvNatural = sf.naturalUv ? 1.0f : 0.0f;
         p.motion = motionOf(hit, sf.position);
         p.facet = ((uint64_t(hit.node) << 40) ^ (uint64_t(hit.mesh) << 32) ^ hit.triangle) + 1;
+      }
+      if (surfaceData && f_.shadeRecords) {
         p.surface.position = sf.position;
         p.surface.normal = sf.normal;
         p.surface.geometricNormal = sf.geometric;

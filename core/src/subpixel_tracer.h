@@ -74,6 +74,7 @@ struct FrameContext {
   std::vector<Mat4> lightWorld;             // by Scene::lights index, at shutter open
   float pixelFootprint = 0;  // world size of a pixel at distance 1 (perspective) or absolute
   bool orthographic = false;
+  bool shadeRecords = false;  // fill PassShade::surface (layer shaders read it; else skipped)
 };
 
 // Per-thread working memory and counters.
