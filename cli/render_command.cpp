@@ -180,9 +180,13 @@ int runRender(const Options& o) {
   RenderJob job;
   job.settings.layers = defaultLayers();
   if (o.demo && o.job.empty()) {
-    // The demo shows off every standard layer, motion blur included (docs/demo-scene.md).
+    // The demo shows off every standard layer, motion blur included, and the bundled
+    // post-process shader, glow, unless --layers or --shader choose the layers
+    // (docs/demo-scene.md).
     job.settings.layers = allStandardLayers();
     job.settings.shutter = kDemoShutter;
+    if (o.shaders.empty() && o.given.at("layers")->count() == 0)
+      job.settings.shaders.push_back(ShaderSpec{"glow", {}});
   }
   if (!o.job.empty()) {
     Result<RenderJob> loaded = loadRenderJob(o.job);

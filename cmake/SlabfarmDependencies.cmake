@@ -37,3 +37,10 @@ find_package(embree 3 CONFIG REQUIRED)
 # compiled libtomlplusplus.so (TOML_HEADER_ONLY=0) instead of instantiating the parser in every
 # object that includes it. Built with exceptions: render_job.cpp catches toml::parse_error.
 find_package(tomlplusplus 3 CONFIG REQUIRED)
+
+# The farm (proto/, master/, worker/): ZeroMQ through cppzmq, protobuf for the message headers,
+# libsodium for SHA-256 (content-addressed scene bundles, shader identities).
+find_package(cppzmq CONFIG REQUIRED)
+find_package(Protobuf 3.21 REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(SODIUM REQUIRED IMPORTED_TARGET libsodium)

@@ -17,13 +17,16 @@
  * glows), radius=R (pixels, default 4: the gaussian's sigma; 0 = no blur), gain=G (default 1).
  * An unknown key or a bad value fails EIShaderInitialize with one of the codes below.
  *
- * Temp file `<PSD path>.glow.<first sub-pixel row, 8 digits>.tmp` (written as `.part`, then
+ * Temp file `<PSD path>.glow<source layer id>.<first sub-pixel row, 8 digits>.tmp` (written as `.part`, then
  * renamed, so a half-written file is never read): a 20-byte header, the magic "SFGLOW01" then
  * little-endian UInt32 width, first row, rows (sub-pixels); then rows * width * (r, g, b) as
  * little-endian IEEE floats, row by row.
  *
- * Private data: one GlowData. FillLayers (concurrent) only reads it; SlabLayers and ProcLayers
- * (serial) write the PSD path and the frame geometry, so no lock is needed. */
+ * ProcLayers finds the files through its record's shaderFullPSDName (API 1.1,
+ * shaderProcPSDNameFlag): on a farm it runs on the master, which saw no SlabLayers call.
+ *
+ * Private data: one GlowData. FillLayers (concurrent) only reads it; SlabLayers (serial) adds
+ * the temp files it wrote to a list that Cleanup removes if ProcLayers never read them. */
 #define _POSIX_C_SOURCE 200809L /* opendir, readdir */
 
 #include <ei/EILayers.h>
@@ -39,10 +42,10 @@ enum {
   kErrUnknownParam = 1, /* a key this shader does not know */
   kErrBadNumber = 2,    /* threshold, radius or gain: not a number in its range */
   kErrGeometry = 3,     /* the rectangles do not fit together (or S is not 1..8) */
-  kErrPathTooLong = 4,  /* the PSD path does not fit psdPath */
+  kErrPathTooLong = 4,  /* the PSD path is 4096 bytes or longer */
   kErrWriteFile = 5,    /* a temp file could not be written */
   kErrWrongLayer = 6,   /* ProcLayers for a layer that is not "Glow" */
-  kErrNoSlabs = 7,      /* ProcLayers before any slab ended in this process */
+  kErrNoPSDName = 7,    /* ProcLayers without a PSD name (shaderFullPSDName empty) */
   kErrListFolder = 8,   /* the PSD's folder could not be listed */
   kErrBadTempFile = 9,  /* a temp file is malformed or does not fit the frame */
   kErrMissingRows = 10  /* the temp files miss some rows of the frame, or hold one twice */
@@ -54,10 +57,6 @@ static const char kMagic[8] = {'S', 'F', 'G', 'L', 'O', 'W', '0', '1'};
 typedef struct {
   float threshold, radius, gain;
   UInt32 sourceID, glowID; /* from HostLayerCreateProc */
-  /* From the last SlabLayers call: the Proc record has no PSD name (see the docs). */
-  char psdPath[4096];
-  L_Rect frame;            /* shadeRect: the frame in sub-pixels */
-  int scale;               /* S: sub-pixels per pixel along each axis */
   /* Temp files written and not yet read by ProcLayers: when the render is cancelled or fails
    * before its Proc phase, Cleanup removes them. */
   char **pending;
@@ -107,7 +106,10 @@ static int parseNumber(const char *text, double low, double high, float *out) {
 
 EI_SHADER_EXPORT SInt32 EIShaderInformation(EIShaderInfoPtr info) {
   info->apiVersion = EI_LAYERS_API_VERSION;
-  info->shaderFeaturesFlag = shaderFillLayersFlag | shaderSlabLayersFlag | shaderProcLayersFlag;
+  /* shaderProcPSDNameFlag (API 1.1): ProcLayers reads the PSD's name from its record, because
+   * on a farm it runs on the master, which never saw this shader's SlabLayers calls. */
+  info->shaderFeaturesFlag =
+      shaderFillLayersFlag | shaderSlabLayersFlag | shaderProcLayersFlag | shaderProcPSDNameFlag;
   setPStr(info->shaderName, 63, "glow");
   info->shaderVersion = 1;
   return EI_ERR_NONE;
@@ -281,10 +283,7 @@ EI_SHADER_EXPORT SInt32 EIShaderSlabLayers(EIShaderSlabLayersRec *theHostSlabPtr
       theHostSlabPtr->shadeRect.height != image->height * s || own->top < image->top ||
       own->height < 0 || own->top + own->height > image->top + image->height)
     return kErrGeometry;
-  if (strlen(theHostSlabPtr->shaderFullPSDName) >= sizeof data->psdPath) return kErrPathTooLong;
-  strcpy(data->psdPath, theHostSlabPtr->shaderFullPSDName); /* for ProcLayers */
-  data->frame = theHostSlabPtr->shadeRect;
-  data->scale = s;
+  if (strlen(theHostSlabPtr->shaderFullPSDName) >= 4096) return kErrPathTooLong;
   if (own->height == 0) return EI_ERR_NONE;
   /* The slab's OWN rows, in sub-pixels: its guard rows belong to its neighbours' files. */
   rect.left = theHostSlabPtr->shadeRect.left;
@@ -295,7 +294,9 @@ EI_SHADER_EXPORT SInt32 EIShaderSlabLayers(EIShaderSlabLayersRec *theHostSlabPtr
   if (elements == NULL) return EI_ERR_NO_MEMORY;
   error = theHostSlabPtr->HostLayersReadProc(&rect, 1, &data->sourceID, elements);
   if (error == EI_ERR_NONE) {
-    snprintf(path, sizeof path, "%s.glow.%08ld.tmp", data->psdPath, (long)rect.top);
+    /* The source layer's id in the name: two glow instances in one job keep their files apart. */
+    snprintf(path, sizeof path, "%s.glow%lu.%08ld.tmp", theHostSlabPtr->shaderFullPSDName,
+             (unsigned long)data->sourceID, (long)rect.top);
     error = writeTempFile(path, elements, rect.width, rect.top, rect.height);
     if (error == EI_ERR_NONE && !addPending(data, path)) {
       remove(path);
@@ -439,6 +440,7 @@ static SInt32 writeLines(EIShaderProcLayersRec *rec, const float *frame, float g
 EI_SHADER_EXPORT SInt32 EIShaderProcLayers(EIShaderProcLayersRec *theHostProcPtr) {
   GlowData *data = (GlowData *)theHostProcPtr->shaderData;
   const L_Rect *rect = &theHostProcPtr->shadeSlabRect; /* the whole frame, in sub-pixels */
+  const char *psd = theHostProcPtr->shaderFullPSDName; /* API 1.1 */
   char folder[4096], prefix[4096 + 8], path[8192];
   const char *slash;
   float *frame = NULL;
@@ -451,21 +453,21 @@ EI_SHADER_EXPORT SInt32 EIShaderProcLayers(EIShaderProcLayersRec *theHostProcPtr
   struct dirent *entry;
   if (theHostProcPtr->shaderLayerID != data->glowID) return kErrWrongLayer;
   setPStr(theHostProcPtr->shaderStatusString, 255, "glow: blurring");
-  if (data->psdPath[0] == '\0') return kErrNoSlabs;
-  if (s == 0 || s != data->scale || rect->width != data->frame.width ||
-      rect->height != data->frame.height || rect->top != data->frame.top || rect->width <= 0 ||
-      rect->height <= 0)
+  if (psd == NULL || psd[0] == '\0') return kErrNoPSDName;
+  if (strlen(psd) >= sizeof folder) return kErrPathTooLong;
+  if (s == 0 || rect->width <= 0 || rect->height <= 0 || rect->width % s != 0 ||
+      rect->height % s != 0)
     return kErrGeometry;
   /* The PSD's folder and the temp files' name prefix. */
-  slash = strrchr(data->psdPath, '/');
+  slash = strrchr(psd, '/');
   if (slash == NULL) {
     strcpy(folder, ".");
-    snprintf(prefix, sizeof prefix, "%s.glow.", data->psdPath);
+    snprintf(prefix, sizeof prefix, "%s.glow%lu.", psd, (unsigned long)data->sourceID);
   } else {
-    size_t n = slash == data->psdPath ? 1 : (size_t)(slash - data->psdPath);
-    memcpy(folder, data->psdPath, n);
+    size_t n = slash == psd ? 1 : (size_t)(slash - psd);
+    memcpy(folder, psd, n);
     folder[n] = '\0';
-    snprintf(prefix, sizeof prefix, "%s.glow.", slash + 1);
+    snprintf(prefix, sizeof prefix, "%s.glow%lu.", slash + 1, (unsigned long)data->sourceID);
   }
   frame = (float *)calloc((size_t)rect->width * (size_t)rect->height * 3, sizeof(float));
   rowSeen = (uchar *)calloc((size_t)rect->height, 1);

@@ -11,6 +11,13 @@ gtest_discover_tests(slabfarm_unit_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT
 # The C API's own tests: EILayers.h as C99, a plug-in written in C (tests/abi/CMakeLists.txt).
 add_subdirectory(abi)
 
+# The farm's own test binaries, one per folder they test (proto/, master/, worker/).
+foreach(part proto master worker)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${part}/CMakeLists.txt)
+    add_subdirectory(${part})
+  endif()
+endforeach()
+
 # psdgen: writes a PSD from a JSON description (tests/tools/psdgen.cpp), for the Python tests.
 add_executable(psdgen ${CMAKE_CURRENT_SOURCE_DIR}/tools/psdgen.cpp)
 target_link_libraries(psdgen PRIVATE slabfarm_core nlohmann_json::nlohmann_json)

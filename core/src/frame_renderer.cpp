@@ -20,6 +20,7 @@
 #include "ray_scene.h"
 #include "slabfarm/slab_layer_storage.h"
 #include "slab_layer_access.h"
+#include "slabfarm/shader_set.h"
 #include "slabfarm/slab_resolve.h"
 #include "standard_layers.h"
 #include "subpixel_tracer.h"
@@ -65,8 +66,9 @@ struct FrameRenderer::Impl {
   std::shared_ptr<EmbreeDevice> device;
   std::unique_ptr<RayScene> rays;
   std::unique_ptr<TextureSampler> textures;
-  std::vector<std::unique_ptr<LayerShader>> shaders;  // in the job's order, standard first
-  LayerRegistry registry;
+  std::unique_ptr<ShaderSet> shaderSet;  // the job's shaders and their layers
+  const LayerRegistry* registryPtr = nullptr;  // shaderSet's
+  const LayerRegistry& registry() const { return *registryPtr; }
   std::vector<LayerResolve> resolveRule;  // by registry index
   std::vector<char> stored;               // by registry index: sub-pixels kept in the slab
   std::vector<char> written;              // by registry index: pixels rendered into the PSD
@@ -94,9 +96,6 @@ struct FrameRenderer::Impl {
   // any error Embree reported.
   Status finishTrace(const std::vector<TraceScratch>& scratch, std::vector<std::vector<RecordedRay>>& recorded,
                      RenderStatistics& stats, uint32_t y0, uint32_t y1);
-  Status loadShaders();
-  const LayerShader* creatorOf(uint32_t id) const;  // the shader that created layer `id`
-  Status checkLayers() const;
   // Shader mode's trace of a slab: every sub-pixel traced, then pass by pass SlabLayers(start),
   // the standard layers and FillLayers per sub-pixel, the composite, SlabLayers(end).
   Status traceWithShaders(uint32_t y0, uint32_t y1, uint32_t pyBegin, uint32_t pyEnd, int64_t firstRow,
@@ -268,7 +267,7 @@ Result<SlabResult> FrameRenderer::Impl::renderSlab(uint32_t y0, uint32_t y1) {
   const uint32_t subW = W * S;
   const uint32_t n = S * S;
   const unsigned threads = resolveThreadCount(rs.threads);
-  const auto& layers = registry.layers();
+  const auto& layers = registry().layers();
   const size_t layerCount = layers.size();
   // Layers resolved by the job's filter need their sub-pixels (and, for wide filters, a guard
   // band); the rest are resolved per pixel while tracing.
@@ -291,7 +290,7 @@ Result<SlabResult> FrameRenderer::Impl::renderSlab(uint32_t y0, uint32_t y1) {
 
   // 1. Trace every pixel; fill the stored layers' sub-pixels and resolve the others.
   auto t0 = std::chrono::steady_clock::now();
-  SlabLayerStorage storage(registry, subW, firstRow, anyStored ? rows : 0, stored);
+  SlabLayerStorage storage(registry(), subW, firstRow, anyStored ? rows : 0, stored);
   const size_t planes = layerCount + 1;  // the last is the composite
   std::vector<std::vector<float>> pixels(planes);
   for (size_t li = 0; li < planes; ++li)
@@ -551,7 +550,7 @@ Status FrameRenderer::Impl::callSlabShaders(uint32_t y0, uint32_t y1, int64_t fi
   const RenderSettings& rs = settings;
   const int32_t S = rs.subpixels;
   const L_Rect slabRect{0, int32_t(firstRow), int32_t(rs.width) * S, int32_t(rows)};
-  for (const std::unique_ptr<LayerShader>& shader : shaders) {
+  for (const std::unique_ptr<LayerShader>& shader : shaderSet->shaders()) {
     if (!shader->slabs()) continue;
     EIShaderSlabLayersRec rec;
     std::memset(&rec, 0, sizeof rec);
@@ -573,7 +572,7 @@ Status FrameRenderer::Impl::callSlabShaders(uint32_t y0, uint32_t y1, int64_t fi
     rec.shaderFileName = file.data();
     rec.HostLayersReadProc = &hostLayersRead;
     rec.HostLayersWriteProc = &hostLayersWrite;
-    SlabLayerAccess access(registry, storage, slabRect, shader->label());
+    SlabLayerAccess access(registry(), storage, slabRect, shader->label());
     Status st;
     {
       auto scope = access.bind();
@@ -674,54 +673,6 @@ Status FrameRenderer::Impl::traceWithShaders(uint32_t y0, uint32_t y1, uint32_t 
   return Status::ok();
 }
 
-Status FrameRenderer::Impl::loadShaders() {
-  std::vector<ShaderSpec> specs;
-  if (!settings.layers.empty()) specs.push_back(standardShaderSpec(settings));
-  specs.insert(specs.end(), settings.shaders.begin(), settings.shaders.end());
-  ShaderSearchPath path;
-  path.directories = settings.shaderPath;
-  for (const ShaderSpec& spec : specs) {
-    Result<std::unique_ptr<LayerShader>> loaded = LayerShader::load(spec, path);
-    if (!loaded.ok()) return loaded.status();
-    shaders.push_back(std::move(loaded).value());
-    if (Status st = shaders.back()->initLayers(registry); !st.isOk()) return st;
-  }
-  return Status::ok();
-}
-
-const LayerShader* FrameRenderer::Impl::creatorOf(uint32_t id) const {
-  for (const auto& shader : shaders)
-    for (uint32_t own : shader->layerIds())
-      if (own == id) return shader.get();
-  return nullptr;
-}
-
-// What the host can render of the layers the shaders created (docs/shader-api.md, "Layers in a
-// render"): one line naming the shader and the layer when it cannot.
-Status FrameRenderer::Impl::checkLayers() const {
-  for (const RegisteredLayer& l : registry.layers()) {
-    const LayerDescription& d = l.description;
-    const LayerShader* shader = creatorOf(l.id);
-    const std::string where = (shader ? shader->label() + ": " : std::string()) + "layer '" + d.name + "' (id " +
-                              std::to_string(l.id) + "): ";
-    if ((d.flags & kLayerFlagProcess) && !(shader && shader->processes()))
-      return Status::invalidArgument(where + "LFLAG_PROCESS needs a shader exporting EIShaderProcLayers (shaderProcLayersFlag)");
-    if (l.elementBytes == 0) continue;
-    if (d.content == LayerContent::kPixelMask) {
-      if (d.dataType != LayerDataType::kCustom || l.elementBytes != 8)
-        return Status::invalidArgument(where + "the pixel mask is LDATA_CUSTOM of 8 bytes (64 bits)");
-    } else if (d.content != LayerContent::kCustom && d.dataType == LayerDataType::kCustom) {
-      return Status::invalidArgument(where + "standard content " + layerContentName(d.content) +
-                                     " needs LDATA_ARGBS8, LDATA_RGB8 or LDATA_ARGB_REAL");
-    } else if (d.dataType == LayerDataType::kCustom && (d.flags & kLayerFlagLayer) &&
-               !(d.flags & kLayerFlagProcess) && !l.isParent) {
-      return Status::invalidArgument(where + "LDATA_CUSTOM data cannot be written to the PSD: clear LFLAG_LAYER "
-                                     "or use LDATA_ARGBS8, LDATA_RGB8 or LDATA_ARGB_REAL");
-    }
-  }
-  return Status::ok();
-}
-
 FrameRenderer::FrameRenderer(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
 FrameRenderer::~FrameRenderer() = default;
 
@@ -739,12 +690,14 @@ Result<std::unique_ptr<FrameRenderer>> FrameRenderer::create(const Scene& scene,
     impl->cameraIndex = uint32_t(it - sc.cameras.begin());
   }
   // The layers: the standard shader's (settings.layers), then the job's shaders' (InitLayers).
-  if (Status st = impl->loadShaders(); !st.isOk()) return st;
-  if (Status st = impl->checkLayers(); !st.isOk()) return st;
+  Result<std::unique_ptr<ShaderSet>> shaderSet = ShaderSet::load(settings);
+  if (!shaderSet.ok()) return shaderSet.status();
+  impl->shaderSet = std::move(shaderSet).value();
+  impl->registryPtr = &impl->shaderSet->registry();
   Impl& m = *impl;
-  const auto& layers = m.registry.layers();
+  const auto& layers = m.registry().layers();
   std::vector<const LayerShader*> fillShaders;
-  for (const auto& shader : m.shaders) {
+  for (const auto& shader : m.shaderSet->shaders()) {
     m.shaderMode = m.shaderMode || shader->fills() || shader->slabs();
     if (shader->fills()) fillShaders.push_back(shader.get());
   }
@@ -776,7 +729,7 @@ Result<std::unique_ptr<FrameRenderer>> FrameRenderer::create(const Scene& scene,
     m.rangeOf.push_back(uint32_t(it - m.ranges.begin()));
   }
   for (const auto& r : m.ranges) m.passOneIn.push_back(passInRange(r.first, r.second, 1) ? 1 : 0);
-  if (m.shaderMode) m.fill = std::make_unique<LayerFill>(m.registry, m.stored, fillShaders);
+  if (m.shaderMode) m.fill = std::make_unique<LayerFill>(m.registry(), m.stored, fillShaders);
   EmbreeDeviceOptions dev;
   dev.threads = settings.threads;
   Result<std::shared_ptr<EmbreeDevice>> device = EmbreeDevice::process(dev);
@@ -801,7 +754,7 @@ Result<std::unique_ptr<FrameRenderer>> FrameRenderer::create(const Scene& scene,
     size_t perSubpixelRow = impl->directComposite ? 0 : subW * 16;
     if (impl->shaderMode) perSubpixelRow += subW * 2 * sizeof(PassShade);  // the slab's passes
     for (size_t li = 0; li < impl->stored.size(); ++li)
-      if (impl->stored[li]) perSubpixelRow += subW * impl->registry.layers()[li].elementBytes;
+      if (impl->stored[li]) perSubpixelRow += subW * impl->registry().layers()[li].elementBytes;
     const size_t perPixelRow = std::max<size_t>(perSubpixelRow * uint32_t(settings.subpixels), 1);
     impl->slabRows = uint32_t(std::clamp<size_t>(kSlabMemoryBudget / perPixelRow, 1,
                                                  std::min<size_t>(kMaxAutoSlabRows, settings.height)));
@@ -813,7 +766,7 @@ Result<std::unique_ptr<FrameRenderer>> FrameRenderer::create(const Scene& scene,
 Status FrameRenderer::setFrame(int32_t frame) { return impl_->setFrame(frame); }
 int32_t FrameRenderer::frame() const { return impl_->frame; }
 const RenderSettings& FrameRenderer::settings() const { return impl_->settings; }
-const LayerRegistry& FrameRenderer::layers() const { return impl_->registry; }
+const LayerRegistry& FrameRenderer::layers() const { return impl_->registry(); }
 uint32_t FrameRenderer::slabRows() const { return impl_->slabRows; }
 std::string FrameRenderer::isa() const { return impl_->device->isa(); }
 const std::vector<std::string>& FrameRenderer::warnings() const { return impl_->warnings; }
@@ -829,43 +782,14 @@ void FrameRenderer::setOutputPath(const std::string& psdPath) {
 Result<std::vector<EncodedLayerChannels>> FrameRenderer::renderProcessedLayers(
     const std::function<bool()>& cancelled,
     const std::function<void(const std::string&, uint32_t, uint32_t)>& status) {
-  const Impl& m = *impl_;
-  const RenderSettings& rs = m.settings;
-  const auto& layers = m.registry.layers();
-  std::vector<EncodedLayerChannels> out(layers.size());
-  for (size_t li = 0; li < layers.size(); ++li) {
-    if (!(layers[li].description.flags & kLayerFlagProcess)) continue;
-    // checkLayers made sure a process layer's creator has the Proc feature.
-    LayerShader* shader = const_cast<LayerShader*>(m.creatorOf(layers[li].id));
-    ProcGeometry geometry;
-    geometry.width = rs.width;
-    geometry.height = rs.height;
-    geometry.subpixels = rs.subpixels;
-    geometry.filter = rs.filter;
-    geometry.perspective = !m.context.orthographic;
-    geometry.transparency = rs.passes > 1;
-    ProcControl control;
-    control.cancelled = cancelled;
-    control.progress = status;
-    Result<std::vector<float>> pixels = renderProcLayer(*shader, layers[li].id, geometry, control);
-    if (!pixels.ok()) return pixels.status();
-    if (!(layers[li].description.flags & kLayerFlagLayer)) continue;  // rendered, not written
-    LayerEncodeFormat format;
-    format.depth = rs.depth;
-    format.transfer = contentTransfer(layers[li].description.content, rs.transfer);
-    format.compression = m.compression;
-    Result<EncodedLayerChannels> enc = encodeLayerRows(pixels.value().data(), int(rs.width), 0, int(rs.height), format);
-    if (!enc.ok()) return enc.status();
-    out[li] = std::move(enc).value();
-  }
-  return out;
+  ProcFrame frame;
+  frame.psdPath = impl_->psdPath;
+  frame.perspective = !impl_->context.orthographic;
+  frame.cancelled = cancelled;
+  frame.status = status;
+  return impl_->shaderSet->processFrame(frame);
 }
 
-Status FrameRenderer::finishShaders() {
-  Status first;
-  for (auto& shader : impl_->shaders)
-    if (Status st = shader->cleanup(); !st.isOk() && first.isOk()) first = st;
-  return first;
-}
+Status FrameRenderer::finishShaders() { return impl_->shaderSet->finish(); }
 
 }  // namespace slabfarm

@@ -246,7 +246,8 @@ Result<std::unique_ptr<LayerShader>> LayerShader::load(const ShaderSpec& spec,
     return fail("built for API " + versionText(version) + ", this host is " +
                 versionText(EI_LAYERS_API_VERSION));
   const uint32_t features = shader->info_.shaderFeaturesFlag;
-  constexpr uint32_t kKnownFeatures = shaderFillLayersFlag | shaderSlabLayersFlag | shaderProcLayersFlag;
+  constexpr uint32_t kKnownFeatures =
+      shaderFillLayersFlag | shaderSlabLayersFlag | shaderProcLayersFlag | shaderProcPSDNameFlag;
   if (features & ~kKnownFeatures)
     return fail("feature bits " + hex(features & ~kKnownFeatures) + " unknown to this host (API " +
                 versionText(EI_LAYERS_API_VERSION) + ")");
@@ -257,6 +258,8 @@ Result<std::unique_ptr<LayerShader>> LayerShader::load(const ShaderSpec& spec,
   for (const auto& o : optional)
     if ((features & o.flag) && !o.found)
       return fail(std::string("sets ") + o.flagName + " but does not export " + o.symbolName);
+  if ((features & shaderProcPSDNameFlag) && !(features & shaderProcLayersFlag))
+    return fail("sets shaderProcPSDNameFlag without shaderProcLayersFlag");
   // The display name is informational: a bad one is replaced, not refused.
   const size_t nameLength = std::min<size_t>(shader->info_.shaderName[0], 63);
   shader->displayName_.assign(reinterpret_cast<const char*>(shader->info_.shaderName + 1), nameLength);

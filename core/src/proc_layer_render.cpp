@@ -197,6 +197,8 @@ Result<std::vector<float>> renderProcLayer(LayerShader& shader, uint32_t layerId
   rec.shaderLayerID = layerId;
   rec.shaderTransparency = geometry.transparency ? 1 : 0;
   rec.HostLayersWriteSlabLineProc = &hostWriteSlabLine;
+  std::string psdName = geometry.psdPath;  // a copy: the API's string is not const
+  rec.shaderFullPSDName = psdName.data();
 
   ProcCall call;
   call.shader = &shader;

@@ -29,6 +29,7 @@ struct ProcGeometry {
   PixelFilter filter;              // the job's anti-aliasing filter
   bool perspective = true;
   bool transparency = false;  // shaderTransparency: the job allows Phong passes > 1
+  std::string psdPath;        // shaderFullPSDName (API 1.1): the frame's output PSD
 };
 
 struct ProcControl {

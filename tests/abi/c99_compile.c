@@ -42,8 +42,9 @@ C_ASSERT(shade, sizeof(EIShaderShadeRec) == 152 &&
                     offsetof(EIShaderShadeRec, HostLayerShade) == 112);
 C_ASSERT(slab, sizeof(EIShaderSlabLayersRec) == 144 &&
                    offsetof(EIShaderSlabLayersRec, HostLayersWriteProc) == 136);
-C_ASSERT(proc, sizeof(EIShaderProcLayersRec) == 368 &&
-                   offsetof(EIShaderProcLayersRec, HostLayersWriteSlabLineProc) == 360);
+C_ASSERT(proc, sizeof(EIShaderProcLayersRec) == 376 &&
+                   offsetof(EIShaderProcLayersRec, HostLayersWriteSlabLineProc) == 360 &&
+                   offsetof(EIShaderProcLayersRec, shaderFullPSDName) == 368);
 C_ASSERT(info, sizeof(EIShaderInfoRec) == 108 && offsetof(EIShaderInfoRec, reserved) == 76);
 C_ASSERT(param, sizeof(EIShaderParam) == 16);
 C_ASSERT(initialize, sizeof(EIShaderInitializeRec) == 64 &&
@@ -69,7 +70,7 @@ C_ASSERT(ptr_initialize, sizeof(*(EIShaderInitializePtr)0) == sizeof(EIShaderIni
 
 /* Every constant, in the type of the field it goes into. */
 static const UInt32 kFeatureFlags[] = {shaderFillLayersFlag, shaderSlabLayersFlag,
-                                       shaderProcLayersFlag};
+                                       shaderProcLayersFlag, shaderProcPSDNameFlag};
 static const UInt32 kLayerFlags[] = {LFLAG_LAYER, LFLAG_PROCESS, LFLAG_HIDDEN};
 static const UInt32 kDataTypes[] = {LDATA_CUSTOM, LDATA_ARGBS8, LDATA_RGB8, LDATA_ARGB_REAL};
 static const SInt32 kContents[] = {

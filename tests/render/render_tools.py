@@ -34,7 +34,7 @@ DEFAULT_LAYERS = COLOUR_LAYERS + ["Coverage"]
 # The layers whose sum, with Diffuse * Lights, is the final colour (DESIGN.md §5).
 ADDITIVE_LAYERS = ["Luminance", "Specular", "Ambient", "Reflection", "Reflection Bitmap",
                    "Refraction", "Transparency", "Fog"]
-BLEND_KEYS = {"Diffuse": b"norm", "Lights": b"mul ", "Shade Color": b"norm",
+BLEND_KEYS = {"Diffuse": b"norm", "Lights": b"mul ", "Shade Color": b"norm", "Glow": b"lddg",
               **{n: b"lddg" for n in ADDITIVE_LAYERS}, **{n: b"norm" for n in DATA_LAYERS}}
 
 

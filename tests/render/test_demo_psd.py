@@ -54,9 +54,10 @@ def _doc_from_file(wk: psd_walk.Walk, names: list[str]) -> Doc:
 
 
 # (--layers value or None for none given, the layers expected). `--demo` alone renders
-# every layer (docs/render-settings.md: the demo's defaults are --layers all, --shutter 0.5).
+# every layer (docs/render-settings.md: the demo's defaults are --layers all, --shutter 0.5)
+# and, with neither --layers nor --shader given, the bundled glow's post-processed "Glow".
 CASES = {"default": ("default", DEFAULT_LAYERS), "all": ("all", ALL_LAYERS),
-         "demo-defaults": (None, ALL_LAYERS)}
+         "demo-defaults": (None, ALL_LAYERS + ["Glow"])}
 
 
 @pytest.mark.parametrize("case", list(CASES))
@@ -90,9 +91,9 @@ def test_groups_by_kind_are_psd_groups_for_psd_tools(slabfarm_bin, tmp_path):
     render(slabfarm_bin, None, flat, "--size", f"{W}x{H}")
     psd = open_psd_tools(grouped)
     top = list(psd)
-    assert [l.name for l in top] == ["Shading", "Data"]
-    assert all(l.is_group() for l in top)
-    assert [l.blend_mode.name for l in top] == ["PASS_THROUGH", "PASS_THROUGH"]
+    assert [l.name for l in top] == ["Shading", "Data", "Glow"]  # the demo's glow: not grouped
+    assert [l.is_group() for l in top] == [True, True, False]
+    assert [l.blend_mode.name for l in top] == ["PASS_THROUGH", "PASS_THROUGH", "LINEAR_DODGE"]
     colour = [n for n in ALL_LAYERS if n not in ("Coverage", "Group ID", "UV", "Pixel Mask", "Motion Blur")]
     assert [l.name for l in top[0]] == colour
     assert [l.name for l in top[1]] == ["Coverage", "Group ID", "UV", "Pixel Mask", "Motion Blur"]

@@ -97,7 +97,7 @@ def shader_dir(slabfarm_bin) -> Path:
 def _leftovers(folder: Path) -> list[str]:
     """glow's temp files and any half-written file (.part) in the folder."""
     return sorted(p.name for p in folder.iterdir()
-                  if re.search(r"\.glow\.\d+\.tmp$", p.name) or p.name.endswith(".part"))
+                  if re.search(r"\.glow\d+\.\d+\.tmp$", p.name) or p.name.endswith(".part"))
 
 
 PGM_COMMENT = re.compile(rb"# slabfarm idfile: group ids, rows (\d+)\.\.(\d+) of (\d+)x(\d+)\n")
@@ -484,7 +484,7 @@ def test_ctrl_c_in_the_glow_proc_phase(slabfarm_bin, tmp_path):
             break
     else:
         pytest.fail(f"the render ended before its slabs were done:\n{''.join(seen)}")
-    assert list(tmp_path.glob("big.psd.glow.*.tmp")), "the slabs wrote no glow temp files"
+    assert list(tmp_path.glob("big.psd.glow*.*.tmp")), "the slabs wrote no glow temp files"
     proc.send_signal(signal.SIGINT)
     rc, stdout, rest = _finish(proc)
     err = "".join(seen) + rest
@@ -503,7 +503,7 @@ def test_ctrl_c_during_the_slabs_leaves_no_glow_temp_files(slabfarm_bin, tmp_pat
     proc = _start(slabfarm_bin, scene, out, "--shader", "glow:radius=1", "--slab-rows", 4,
                   "--subpixels", 4)
     deadline = time.monotonic() + 60
-    while not list(tmp_path.glob("big.psd.glow.*.tmp")):
+    while not list(tmp_path.glob("big.psd.glow*.*.tmp")):
         if proc.poll() is not None or time.monotonic() > deadline:
             proc.kill()
             pytest.fail("no glow temp file appeared while the slabs rendered")

@@ -205,7 +205,7 @@ TEST(EiLayout, ShaderSlabLayersRec) {
 
 TEST(EiLayout, ShaderProcLayersRec) {
   if (!EI_ABI_PINNED) GTEST_SKIP() << "layout pinned for x86-64 Linux only";
-  EXPECT_EQ(sizeof(EIShaderProcLayersRec), 368u);
+  EXPECT_EQ(sizeof(EIShaderProcLayersRec), 376u);
   EXPECT_FIELD(EIShaderProcLayersRec, shaderData, 0, 8);
   EXPECT_FIELD(EIShaderProcLayersRec, shadeRect, 8, 16);
   EXPECT_FIELD(EIShaderProcLayersRec, shadeSlabRect, 24, 16);
@@ -221,6 +221,7 @@ TEST(EiLayout, ShaderProcLayersRec) {
   EXPECT_FIELD(EIShaderProcLayersRec, shaderTransparency, 100, 4);
   EXPECT_FIELD(EIShaderProcLayersRec, shaderStatusString, 104, 256);
   EXPECT_FIELD(EIShaderProcLayersRec, HostLayersWriteSlabLineProc, 360, 8);
+  EXPECT_FIELD(EIShaderProcLayersRec, shaderFullPSDName, 368, 8);  // API 1.1
 }
 
 TEST(EiLayout, ShaderInfoAndInitializeRecs) {
@@ -247,19 +248,20 @@ TEST(EiLayout, ShaderInfoAndInitializeRecs) {
 
 TEST(EiConstants, Version) {
   EXPECT_EQ(EI_LAYERS_API_VERSION_MAJOR, 1);
-  EXPECT_EQ(EI_LAYERS_API_VERSION_MINOR, 0);
-  EXPECT_EQ(EI_LAYERS_API_VERSION, 0x00010000u);
+  EXPECT_EQ(EI_LAYERS_API_VERSION_MINOR, 1);
+  EXPECT_EQ(EI_LAYERS_API_VERSION, 0x00010001u);
   EXPECT_EQ(EI_LAYERS_API_MAKE_VERSION(2, 3), 0x00020003u);
   EXPECT_EQ(EI_LAYERS_API_MAJOR(0x00020003u), 2u);
   EXPECT_EQ(EI_LAYERS_API_MINOR(0x00020003u), 3u);
   EXPECT_EQ(EI_LAYERS_API_MAJOR(EI_LAYERS_API_VERSION), 1u);
-  EXPECT_EQ(EI_LAYERS_API_MINOR(EI_LAYERS_API_VERSION), 0u);
+  EXPECT_EQ(EI_LAYERS_API_MINOR(EI_LAYERS_API_VERSION), 1u);
 }
 
 TEST(EiConstants, FlagsTypesContentsCommands) {
   EXPECT_EQ(shaderFillLayersFlag, 0x1u);
   EXPECT_EQ(shaderSlabLayersFlag, 0x2u);
   EXPECT_EQ(shaderProcLayersFlag, 0x4u);
+  EXPECT_EQ(shaderProcPSDNameFlag, 0x8u);
   EXPECT_EQ(LFLAG_LAYER, 0x1u);
   EXPECT_EQ(LFLAG_PROCESS, 0x2u);
   EXPECT_EQ(LFLAG_HIDDEN, 0x4u);

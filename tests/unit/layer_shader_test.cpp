@@ -201,7 +201,7 @@ TEST_F(LayerShaderTest, RefusesWhatDlopenRefuses) {
 TEST_F(LayerShaderTest, RefusesEachBadPlugIn) {
   EXPECT_EQ(loadError("wrong_major"),
             "shader 'test_shader_wrong_major' (" + file("wrong_major") +
-                "): built for API 2.0, this host is 1.0");
+                "): built for API 2.0, this host is 1.1");
   EXPECT_EQ(loadError("no_init_layers"),
             "shader 'test_shader_no_init_layers' (" + file("no_init_layers") +
                 "): does not export EIShaderInitLayers (required)");
@@ -210,7 +210,7 @@ TEST_F(LayerShaderTest, RefusesEachBadPlugIn) {
                 "): sets shaderFillLayersFlag but does not export EIShaderFillLayers");
   EXPECT_EQ(loadError("unknown_feature"),
             "shader 'test_shader_unknown_feature' (" + file("unknown_feature") +
-                "): feature bits 0x100 unknown to this host (API 1.0)");
+                "): feature bits 0x100 unknown to this host (API 1.1)");
   // None of them got as far as Initialize.
   EXPECT_TRUE(logLines().empty());
 }

@@ -35,6 +35,9 @@
  * optional entry points with new feature bits, meanings for reserved fields; anything else
  * is a new major version, and published values are never changed or reused):
  *   1.0  first version: the document's API plus DESIGN.md §4.
+ *   1.1  EIShaderProcLayersRec.shaderFullPSDName (appended) and shaderProcPSDNameFlag: the Proc
+ *        phase runs where the frame is assembled (on a farm, the master), which never saw the
+ *        SlabLayers calls that told the shader its PSD's name.
  */
 #ifndef EI_LAYERS_H
 #define EI_LAYERS_H
@@ -47,7 +50,7 @@
  * any minor of its major loads (a newer minor's plug-in that relies on an addition says so
  * through a feature bit the host does not know, which the host refuses by name). */
 #define EI_LAYERS_API_VERSION_MAJOR 1
-#define EI_LAYERS_API_VERSION_MINOR 0
+#define EI_LAYERS_API_VERSION_MINOR 1
 /* Plain unsigned arithmetic, no casts, so these also work in #if. */
 #define EI_LAYERS_API_MAKE_VERSION(major, minor) \
   ((((major) & 0xFFFFu) << 16) | ((minor) & 0xFFFFu))
@@ -118,6 +121,10 @@ typedef struct { float x, y, z; } EIVector;
 #define shaderFillLayersFlag 0x00000001u  /* called after each sub-pixel's shading */
 #define shaderSlabLayersFlag 0x00000002u  /* called before and after every render pass */
 #define shaderProcLayersFlag 0x00000004u  /* called for post-processing */
+/* API 1.1: the shader reads EIShaderProcLayersRec.shaderFullPSDName (needs shaderProcLayersFlag).
+ * A 1.0 host does not know the bit and refuses the plug-in by name instead of handing it a
+ * record without the field. */
+#define shaderProcPSDNameFlag 0x00000008u
 
 /* ---- Layer flags (layerFlag) --------------------------------------------------------------
  * The document's "Layers Flags" list is missing from the scan; DESIGN.md §4 names these.
@@ -329,6 +336,10 @@ typedef struct {
   SInt32 shaderTransparency;  /* 1 if there is phong transparency */
   PStr255 shaderStatusString; /* in/out: the shader sets it at the start; shown in job status */
   EILayersWriteSlabLineProc HostLayersWriteSlabLineProc; /* The write callback */
+  /* API 1.1 (appended; read it only with shaderProcPSDNameFlag set): the full name of the
+   * output PSD file (C string), as in EIShaderSlabLayersRec. Files the shader's SlabLayers
+   * calls wrote beside it (on a farm, on the workers) lie beside it now. */
+  char *shaderFullPSDName;
 } EIShaderProcLayersRec, *EIShaderProcLayersPtr;
 
 /* ---- Plug-in information and life cycle (DESIGN.md §4) ------------------------------------
