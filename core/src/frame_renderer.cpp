@@ -43,6 +43,11 @@ inline float canonical(float v) { return v + 0.0f; }
 
 }  // namespace
 
+bool slabCarriesLayer(const RegisteredLayer& l) {
+  return (l.description.flags & kLayerFlagLayer) && l.elementBytes > 0 && !(l.description.flags & kLayerFlagProcess) &&
+         !l.isParent;
+}
+
 const char* renderRayKindName(int kind) {
   static const char* const kNames[kRenderRayKinds] = {"primary", "shadow", "reflection", "refraction"};
   return kind >= 0 && kind < kRenderRayKinds ? kNames[kind] : "unknown";
@@ -705,7 +710,7 @@ Result<std::unique_ptr<FrameRenderer>> FrameRenderer::create(const Scene& scene,
     const LayerDescription& d = l.description;
     const bool process = (d.flags & kLayerFlagProcess) != 0;
     m.resolveRule.push_back(standardLayerResolve(d.content));
-    m.written.push_back((d.flags & kLayerFlagLayer) && l.elementBytes > 0 && !process && !l.isParent ? 1 : 0);
+    m.written.push_back(slabCarriesLayer(l) ? 1 : 0);
     // The per-pixel path fills standard contents stored as floats only (and the pixel mask).
     if (l.elementBytes > 0 && !process &&
         (d.content == LayerContent::kCustom ||

@@ -53,6 +53,10 @@ struct RenderStatistics {
   RenderStatistics& operator+=(const RenderStatistics& other);
 };
 
+// Whether a slab result carries rows for this layer: written (LFLAG_LAYER), with pixel data, not
+// post-processed (those come from the Proc phase) and not a group.
+bool slabCarriesLayer(const RegisteredLayer& layer);
+
 // One slab's output: pixel rows [y0, y1) of every written layer plus the composite, encoded.
 struct SlabResult {
   int32_t frame = 0;

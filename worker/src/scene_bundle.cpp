@@ -1,0 +1,278 @@
+// Scene bundles: packing, index reading, unpacking (scene_bundle.h).
+#include "scene_bundle.h"
+
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <cstring>
+#include <fstream>
+#include <map>
+
+#include "relative_name.h"
+#include "scene_references.h"
+#include "slabfarm/scene.h"
+
+namespace slabfarm::worker {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+constexpr char kMagic[8] = {'S', 'F', 'B', 'U', 'N', 'D', 'L', 'E'};
+
+// Little-endian integers into bytes already sized (growing a vector byte by byte makes GCC 12
+// report false -Wstringop-overflow warnings at -O3).
+void putU32(uint8_t* at, uint32_t v) {
+  for (int i = 0; i < 4; ++i) at[i] = uint8_t(v >> (8 * i));
+}
+void putU64(uint8_t* at, uint64_t v) {
+  for (int i = 0; i < 8; ++i) at[i] = uint8_t(v >> (8 * i));
+}
+
+// The deepest folder holding both (absolute, lexically normal paths).
+fs::path commonFolder(const fs::path& a, const fs::path& b) {
+  fs::path out;
+  for (auto ia = a.begin(), ib = b.begin(); ia != a.end() && ib != b.end() && *ia == *ib; ++ia, ++ib) out /= *ia;
+  return out;
+}
+
+Status appendFile(const fs::path& file, uint64_t maxBytes, std::vector<uint8_t>& out) {
+  std::ifstream in(file, std::ios::binary);
+  if (!in) return Status::ioError(file.string() + ": cannot open: " + std::strerror(errno));
+  char buffer[1 << 16];
+  while (in) {
+    in.read(buffer, sizeof buffer);
+    const auto n = size_t(in.gcount());
+    if (out.size() + n > maxBytes)
+      return Status::invalidArgument(file.string() + ": the scene bundle would exceed " +
+                                     std::to_string(maxBytes) + " bytes");
+    out.insert(out.end(), buffer, buffer + n);
+  }
+  if (in.bad()) return Status::ioError(file.string() + ": read failed");
+  return Status::ok();
+}
+
+// Reads little-endian integers off the archive, reporting where it ran out.
+class Cursor {
+ public:
+  explicit Cursor(std::span<const uint8_t> bytes) : bytes_(bytes) {}
+  bool has(uint64_t n) const { return n <= bytes_.size() - pos_; }
+  uint64_t pos() const { return pos_; }
+  uint64_t left() const { return bytes_.size() - pos_; }
+  uint32_t u32() {
+    uint32_t v = 0;
+    for (int i = 0; i < 4; ++i) v |= uint32_t(bytes_[pos_ + size_t(i)]) << (8 * i);
+    pos_ += 4;
+    return v;
+  }
+  uint64_t u64() {
+    uint64_t v = 0;
+    for (int i = 0; i < 8; ++i) v |= uint64_t(bytes_[pos_ + size_t(i)]) << (8 * i);
+    pos_ += 8;
+    return v;
+  }
+  std::string text(size_t n) {
+    std::string s(reinterpret_cast<const char*>(bytes_.data() + pos_), n);
+    pos_ += n;
+    return s;
+  }
+  void skip(uint64_t n) { pos_ += n; }
+
+ private:
+  std::span<const uint8_t> bytes_;
+  uint64_t pos_ = 0;
+};
+
+Status bundleError(const std::string& what) { return Status::corrupt("scene bundle: " + what); }
+
+// mkdir of every component of `relative` below `dir`; an existing component must be a real
+// folder (lstat: a link there would lead the files elsewhere).
+Status makeFolders(const fs::path& dir, const fs::path& relative) {
+  fs::path p = dir;
+  for (const fs::path& part : relative) {
+    p /= part;
+    if (::mkdir(p.c_str(), 0755) == 0) continue;
+    if (errno != EEXIST) return Status::ioError(p.string() + ": cannot create: " + std::strerror(errno));
+    struct stat st{};
+    if (::lstat(p.c_str(), &st) != 0 || !S_ISDIR(st.st_mode))
+      return Status::ioError(p.string() + ": exists and is not a folder");
+  }
+  return Status::ok();
+}
+
+Status writeExclusive(const fs::path& file, const uint8_t* data, uint64_t size) {
+  const int fd = ::open(file.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC, 0644);
+  if (fd < 0) return Status::ioError(file.string() + ": cannot create: " + std::strerror(errno));
+  uint64_t done = 0;
+  while (done < size) {
+    const ssize_t n = ::write(fd, data + done, size_t(std::min<uint64_t>(size - done, uint64_t(1) << 30)));
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) {
+      const int e = errno;
+      ::close(fd);
+      return Status::ioError(file.string() + ": write failed: " + std::strerror(e));
+    }
+    done += uint64_t(n);
+  }
+  if (::close(fd) != 0) return Status::ioError(file.string() + ": write failed: " + std::strerror(errno));
+  return Status::ok();
+}
+
+}  // namespace
+
+std::vector<uint8_t> bundleHeaderBytes(uint32_t entryCount) {
+  std::vector<uint8_t> out(16);
+  std::memcpy(out.data(), kMagic, 8);
+  putU32(out.data() + 8, kSceneBundleVersion);
+  putU32(out.data() + 12, entryCount);
+  return out;
+}
+
+std::vector<uint8_t> bundleEntryHeaderBytes(const std::string& name, uint64_t size) {
+  std::vector<uint8_t> out(4 + name.size() + 8);
+  putU32(out.data(), uint32_t(name.size()));
+  std::memcpy(out.data() + 4, name.data(), name.size());
+  putU64(out.data() + 4 + name.size(), size);
+  return out;
+}
+
+Result<SceneBundle> makeSceneBundle(const fs::path& scenePath, const BundleLimits& limits) {
+  std::error_code ec;
+  const fs::path scene = fs::absolute(scenePath, ec).lexically_normal();
+  if (ec) return Status::ioError(scenePath.string() + ": " + ec.message());
+  Result<Scene> loaded = loadScene(scene);
+  if (!loaded.ok()) return loaded.status();
+  Result<SceneReferences> refs = sceneReferences(scene, loaded.value());
+  if (!refs.ok()) return refs.status();
+
+  SceneBundle bundle;
+  std::vector<fs::path> files;
+  fs::path root = scene.parent_path();
+  for (const SceneReference& r : refs.value().files) {
+    const fs::file_status st = fs::status(r.file, ec);
+    if (!fs::exists(st)) {
+      bundle.warnings.push_back(scene.filename().string() + ": " + r.what + ": " + r.file.string() +
+                                " not found; left out of the scene bundle");
+      continue;
+    }
+    if (!fs::is_regular_file(st))
+      return Status::invalidArgument(scene.string() + ": " + r.what + ": " + r.file.string() + " is not a regular file");
+    files.push_back(r.file);
+    root = commonFolder(root, r.file.parent_path());
+  }
+  if (files.size() + 1 > limits.maxEntries)
+    return Status::invalidArgument(scene.string() + ": " + std::to_string(files.size() + 1) +
+                                   " files, more than a scene bundle's " + std::to_string(limits.maxEntries));
+
+  auto nameOf = [&](const fs::path& file) -> Result<std::string> {
+    const std::string name = file.lexically_relative(root).generic_string();
+    if (Status s = checkRelativeName(name); !s.isOk())
+      return s.withContext(file.string() + ": cannot go in a scene bundle");
+    return name;
+  };
+  Result<std::string> sceneName = nameOf(scene);
+  if (!sceneName.ok()) return sceneName.status();
+  bundle.sceneName = sceneName.value();
+  std::vector<std::pair<std::string, fs::path>> entries;
+  for (const fs::path& f : files) {
+    Result<std::string> n = nameOf(f);
+    if (!n.ok()) return n.status();
+    entries.emplace_back(n.value(), f);
+  }
+  std::sort(entries.begin(), entries.end());
+  entries.insert(entries.begin(), {bundle.sceneName, scene});
+
+  bundle.bytes = bundleHeaderBytes(uint32_t(entries.size()));
+  for (const auto& [name, file] : entries) {
+    const size_t sizeAt = bundle.bytes.size() + 4 + name.size();
+    const std::vector<uint8_t> header = bundleEntryHeaderBytes(name, 0);
+    bundle.bytes.insert(bundle.bytes.end(), header.begin(), header.end());
+    const size_t dataAt = bundle.bytes.size();
+    if (Status s = appendFile(file, limits.maxBytes, bundle.bytes); !s.isOk()) return s;
+    // The size is known once the file is read (it is read once: no size/contents race).
+    putU64(bundle.bytes.data() + sizeAt, bundle.bytes.size() - dataAt);
+  }
+  if (bundle.bytes.size() > limits.maxBytes)
+    return Status::invalidArgument(scene.string() + ": the scene bundle would exceed " +
+                                   std::to_string(limits.maxBytes) + " bytes");
+  bundle.sha256 = sha256Of(bundle.bytes);
+  return bundle;
+}
+
+Result<std::vector<BundleEntry>> readBundleIndex(std::span<const uint8_t> bytes, const BundleLimits& limits) {
+  if (bytes.size() > limits.maxBytes)
+    return bundleError(std::to_string(bytes.size()) + " bytes, more than the cap of " + std::to_string(limits.maxBytes));
+  Cursor c(bytes);
+  if (!c.has(16) || std::memcmp(bytes.data(), kMagic, 8) != 0) return bundleError("not a slabfarm scene bundle (no SFBUNDLE header)");
+  c.skip(8);
+  const uint32_t version = c.u32();
+  if (version != kSceneBundleVersion)
+    return bundleError("format version " + std::to_string(version) + " (this build reads " +
+                       std::to_string(kSceneBundleVersion) + ")");
+  const uint32_t count = c.u32();
+  if (count == 0) return bundleError("no entries (the scene file is the first)");
+  if (count > limits.maxEntries)
+    return bundleError(std::to_string(count) + " entries, more than the cap of " + std::to_string(limits.maxEntries));
+
+  std::vector<BundleEntry> entries;
+  std::map<std::string, uint32_t> files, folders;  // name -> entry number (1-based)
+  for (uint32_t i = 1; i <= count; ++i) {
+    const std::string where = "entry " + std::to_string(i) + " of " + std::to_string(count);
+    auto truncated = [&] { return bundleError(where + ": truncated at byte " + std::to_string(c.pos())); };
+    if (!c.has(4)) return truncated();
+    const uint32_t nameBytes = c.u32();
+    if (nameBytes > kMaxRelativeNameBytes)
+      return bundleError(where + ": a name of " + std::to_string(nameBytes) + " bytes (at most " +
+                         std::to_string(kMaxRelativeNameBytes) + ")");
+    if (!c.has(nameBytes)) return truncated();
+    BundleEntry e;
+    e.name = c.text(nameBytes);
+    if (Status s = checkRelativeName(e.name); !s.isOk()) return bundleError(where + ": " + s.message());
+    if (auto f = files.find(e.name); f != files.end())
+      return bundleError(where + ": name " + quotedName(e.name) + " repeats entry " + std::to_string(f->second));
+    if (auto f = folders.find(e.name); f != folders.end())
+      return bundleError(where + ": name " + quotedName(e.name) + " is a folder of entry " + std::to_string(f->second));
+    for (size_t slash = e.name.find('/'); slash != std::string::npos; slash = e.name.find('/', slash + 1)) {
+      const std::string folder = e.name.substr(0, slash);
+      if (auto f = files.find(folder); f != files.end())
+        return bundleError(where + ": name " + quotedName(e.name) + " goes below entry " + std::to_string(f->second) +
+                           ", a file");
+      folders.emplace(folder, i);
+    }
+    files.emplace(e.name, i);
+    if (!c.has(8)) return truncated();
+    e.size = c.u64();
+    e.offset = c.pos();
+    if (!c.has(e.size))
+      return bundleError(where + " " + quotedName(e.name) + ": " + std::to_string(e.size) + " bytes, only " +
+                         std::to_string(c.left()) + " left (truncated)");
+    c.skip(e.size);
+    entries.push_back(std::move(e));
+  }
+  if (c.left() != 0) return bundleError(std::to_string(c.left()) + " bytes after the last entry");
+  return entries;
+}
+
+Result<fs::path> unpackSceneBundle(std::span<const uint8_t> bytes, const Sha256& expected, const fs::path& dir,
+                                   const BundleLimits& limits) {
+  const Sha256 actual = sha256Of(bytes);
+  if (actual != expected)
+    return bundleError("sha256 " + shortHex(actual) + ".., expected " + shortHex(expected) +
+                       ".. (damaged or not the bundle asked for)");
+  Result<std::vector<BundleEntry>> index = readBundleIndex(bytes, limits);
+  if (!index.ok()) return index.status();
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (ec) return Status::ioError(dir.string() + ": cannot create: " + ec.message());
+  for (const BundleEntry& e : index.value()) {
+    const fs::path relative(e.name);
+    if (Status s = makeFolders(dir, relative.parent_path()); !s.isOk()) return s;
+    if (Status s = writeExclusive(dir / relative, bytes.data() + e.offset, e.size); !s.isOk()) return s;
+  }
+  return dir / fs::path(index.value().front().name);
+}
+
+}  // namespace slabfarm::worker
