@@ -11,6 +11,8 @@ set_target_properties(slabfarm_core PROPERTIES POSITION_INDEPENDENT_CODE ON)
 slabfarm_warnings(slabfarm_core)
 # Ray casting: Embree 3 stays out of the public headers (docs/ray-tracing.md).
 target_link_libraries(slabfarm_core PRIVATE embree)
+# SHA-256 (slabfarm/sha256.h: content-addressed scene bundles, shader identities) by libsodium.
+target_link_libraries(slabfarm_core PRIVATE PkgConfig::SODIUM)
 # Job files: toml++ stays out of the public headers (render_job.h takes and returns plain types).
 target_link_libraries(slabfarm_core PRIVATE tomlplusplus::tomlplusplus)
 # Layer shaders (layer_shader.cpp): dlopen, and the bundled shaders' folder as the built-in

@@ -11,7 +11,7 @@
 #include <fstream>
 #include <vector>
 
-#include "relative_name.h"
+#include "slabfarm/relative_name.h"
 
 namespace slabfarm::worker {
 

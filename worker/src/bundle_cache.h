@@ -25,7 +25,7 @@
 #include <string>
 
 #include "scene_bundle.h"
-#include "sha256.h"
+#include "slabfarm/sha256.h"
 #include "slabfarm/status.h"
 
 namespace slabfarm::worker {

@@ -11,7 +11,7 @@
 #include <fstream>
 #include <map>
 
-#include "relative_name.h"
+#include "slabfarm/relative_name.h"
 #include "scene_references.h"
 #include "slabfarm/scene.h"
 

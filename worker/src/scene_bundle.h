@@ -20,7 +20,7 @@
 #include <string>
 #include <vector>
 
-#include "sha256.h"
+#include "slabfarm/sha256.h"
 #include "slabfarm/status.h"
 
 namespace slabfarm::worker {

@@ -9,7 +9,7 @@
 #include <nlohmann/json.hpp>
 #include <set>
 
-#include "relative_name.h"
+#include "slabfarm/relative_name.h"
 
 namespace slabfarm::worker {
 

@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-#include "sha256.h"
+#include "slabfarm/sha256.h"
 #include "slabfarm/layer_shader.h"
 #include "slabfarm/status.h"
 

@@ -3,7 +3,7 @@
 
 #include <algorithm>
 
-#include "relative_name.h"
+#include "slabfarm/relative_name.h"
 #include "slabfarm/scene.h"
 
 namespace slabfarm::worker {

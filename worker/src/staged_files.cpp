@@ -9,7 +9,7 @@
 #include <cerrno>
 #include <cstring>
 
-#include "relative_name.h"
+#include "slabfarm/relative_name.h"
 
 namespace slabfarm::worker {
 

@@ -10,7 +10,7 @@
 
 #include "slabfarm/status.h"
 
-namespace slabfarm::worker {
+namespace slabfarm {
 
 // The longest relative name accepted (bytes) and the longest single component (NAME_MAX).
 inline constexpr size_t kMaxRelativeNameBytes = 1024;
@@ -25,4 +25,4 @@ Status checkRelativeName(std::string_view name);
 // The name with control bytes shown as '?', in quotes: safe in a one-line message.
 std::string quotedName(std::string_view name);
 
-}  // namespace slabfarm::worker
+}  // namespace slabfarm

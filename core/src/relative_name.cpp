@@ -1,7 +1,7 @@
 // Relative name checks (relative_name.h).
-#include "relative_name.h"
+#include "slabfarm/relative_name.h"
 
-namespace slabfarm::worker {
+namespace slabfarm {
 
 std::string quotedName(std::string_view name) {
   std::string out = "'";
@@ -40,4 +40,4 @@ Status checkRelativeName(std::string_view name) {
   return Status::ok();
 }
 
-}  // namespace slabfarm::worker
+}  // namespace slabfarm

@@ -19,7 +19,7 @@
 
 struct crypto_hash_sha256_state;  // libsodium's, kept out of this header
 
-namespace slabfarm::worker {
+namespace slabfarm {
 
 using Sha256 = std::array<uint8_t, 32>;
 
@@ -52,4 +52,4 @@ class Sha256Stream {
   std::unique_ptr<crypto_hash_sha256_state> state_;
 };
 
-}  // namespace slabfarm::worker
+}  // namespace slabfarm

@@ -1,5 +1,5 @@
 // SHA-256 through libsodium (sha256.h).
-#include "sha256.h"
+#include "slabfarm/sha256.h"
 
 #include <sodium.h>
 
@@ -8,7 +8,7 @@
 #include <fstream>
 #include <vector>
 
-namespace slabfarm::worker {
+namespace slabfarm {
 
 namespace {
 
@@ -96,4 +96,4 @@ Sha256 Sha256Stream::finish() {
   return out;
 }
 
-}  // namespace slabfarm::worker
+}  // namespace slabfarm

@@ -1,9 +1,9 @@
 // Relative names: what a bundle entry or a staged file may be called.
-#include "relative_name.h"
+#include "slabfarm/relative_name.h"
 
 #include <gtest/gtest.h>
 
-namespace slabfarm::worker {
+namespace slabfarm {
 namespace {
 
 TEST(RelativeNameTest, PlainRelativeNamesPass) {
@@ -38,4 +38,4 @@ TEST(RelativeNameTest, EverythingElseIsRefusedWithTheReason) {
 }
 
 }  // namespace
-}  // namespace slabfarm::worker
+}  // namespace slabfarm
