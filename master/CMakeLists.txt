@@ -1,13 +1,16 @@
-# slabfarm_master: the master daemon's parts. So far the scheduler (pure logic: jobs, slabs,
-# workers' liveness and credits; docs/master.md); the socket loop and the assembler join later.
+# slabfarm_master: the master daemon's parts: the scheduler (pure logic: jobs, slabs, workers'
+# liveness and credits; docs/master.md), the bundle store, the job assembler (results -> frames
+# -> Proc -> PSD) and the socket loop (master_server.h).
 # Headers are included by file name ("scheduler.h"): the folder is the target's PUBLIC include
 # directory, for the socket loop, the CLI and tests/master.
 add_library(slabfarm_master STATIC
+  src/bundle_store.cpp
+  src/job_assembler.cpp
+  src/master_server.cpp
   src/job_spec.cpp
   src/job_state.cpp
   src/scheduler.cpp
   src/worker_registry.cpp)
 target_include_directories(slabfarm_master PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
-# Only Status/Result (slabfarm/status.h) so far; the assembler will need the rest of core.
-target_link_libraries(slabfarm_master PUBLIC slabfarm_core)
+target_link_libraries(slabfarm_master PUBLIC slabfarm_core slabfarm_proto)
 slabfarm_warnings(slabfarm_master)

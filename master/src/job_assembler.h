@@ -1,0 +1,80 @@
+// JobAssembler: one job on the master apart from its scheduling — its settings and shaders (a
+// ShaderSet: the same InitLayers as on the workers, for the layer registry and the Proc phase),
+// the slab results accepted for each frame, and the writing of a complete frame: the files the
+// workers' shaders wrote go beside the output, then the Proc phase, then the PSD (temporary
+// name + rename). Results arrive as the wire's header and raw frames; decode() checks them
+// against the job (rows, layers, sizes, file names) before anything is kept.
+//
+// Ownership: owns its ShaderSet and the kept rows. Thread contract: one thread (the master's).
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <functional>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <zmq.hpp>
+
+#include "slabfarm/frame_renderer.h"
+#include "slabfarm/render_settings.h"
+#include "slabfarm/shader_set.h"
+#include "slabfarm/status.h"
+#include "slabfarm/v1/farm.pb.h"
+
+namespace slabfarm::master {
+
+struct ShaderFileData {
+  std::string name;   // relative to the output folder; checked
+  std::string bytes;
+};
+
+struct ReceivedSlab {
+  int32_t frame = 0;
+  uint32_t slabIndex = 0;
+  SlabResult result;
+  std::vector<ShaderFileData> files;
+  bool perspective = true;
+};
+
+struct ShaderFileLimits {
+  uint64_t maxFileBytes = uint64_t(256) << 20;
+  uint32_t maxFiles = 64;  // per slab
+};
+
+class JobAssembler {
+ public:
+  // Loads the job's shaders from `shaderPath` (the master's own) and runs their InitLayers.
+  static Result<std::unique_ptr<JobAssembler>> create(RenderSettings settings, std::string outputPattern,
+                                                      std::vector<std::string> shaderPath);
+
+  const RenderSettings& settings() const { return settings_; }
+  const LayerRegistry& registry() const { return shaders_->registry(); }
+  const std::vector<std::unique_ptr<LayerShader>>& shaders() const { return shaders_->shaders(); }
+  const std::string& outputPattern() const { return pattern_; }
+  std::string outputPath(int32_t frame) const;
+
+  // A worker's result as core types, or why it does not fit this job (one line).
+  Result<ReceivedSlab> decode(const v1::SlabResultHeader& header, std::vector<zmq::message_t>& payload,
+                              uint32_t expectedY0, uint32_t expectedY1) const;
+  void keep(ReceivedSlab slab);
+
+  // Writes frame `frame` from its kept slabs: shader files, Proc phase, PSD. Returns the path.
+  Result<std::string> writeFrame(int32_t frame, const std::function<bool()>& cancelled,
+                                 const std::function<void(const std::string&)>& log);
+  void dropFrame(int32_t frame) { frames_.erase(frame); }
+  // Cleanup of the job's shaders (the job is over).
+  Status finish() { return shaders_->finish(); }
+
+ private:
+  JobAssembler() = default;
+  RenderSettings settings_;
+  std::string pattern_;
+  std::unique_ptr<ShaderSet> shaders_;
+  std::map<int32_t, std::vector<ReceivedSlab>> frames_;
+  ShaderFileLimits fileLimits_;
+};
+
+}  // namespace slabfarm::master

@@ -1,0 +1,246 @@
+// MasterServer over real loopback sockets: a client uploads a bundle and submits a job, a fake
+// worker (this test, rendering with core directly) pulls and returns the slabs, and the master
+// writes a PSD byte-identical to the in-process render; hostile input leaves it serving.
+#include "master_server.h"
+
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <chrono>
+#include <fstream>
+#include <random>
+#include <thread>
+
+#include "slabfarm/demo_scene.h"
+#include "slabfarm/frame_renderer.h"
+#include "slabfarm/proto/wire_codec.h"
+#include "slabfarm/render_job.h"
+#include "slabfarm/sha256.h"
+
+namespace slabfarm::master {
+namespace {
+
+namespace fs = std::filesystem;
+using proto::WireMessage;
+using namespace std::chrono_literals;
+
+fs::path scratch(const std::string& name) {
+  const fs::path dir = fs::path(testing::TempDir()) / ("master_server_test_" + name);
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  return dir;
+}
+
+std::string readFile(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  return std::string(std::istreambuf_iterator<char>(in), {});
+}
+
+// The master on a free loopback port, served by a thread until the test ends.
+class RunningMaster {
+ public:
+  explicit RunningMaster(const fs::path& spool) {
+    MasterOptions o;
+    o.bind = "tcp://127.0.0.1:0";
+    o.spool = spool;
+    o.defaultSlabRows = 5;
+    auto m = MasterServer::bind(o);
+    EXPECT_TRUE(m.ok()) << m.status().message();
+    server_ = std::move(m).value();
+    thread_ = std::thread([this] { status_ = server_->run(stop_); });
+  }
+  ~RunningMaster() {
+    stop_ = true;
+    thread_.join();
+  }
+  std::string endpoint() const { return server_->endpoint(); }
+  Status status() const { return status_; }
+
+ private:
+  std::unique_ptr<MasterServer> server_;
+  std::atomic<bool> stop_{false};
+  Status status_;
+  std::thread thread_;
+};
+
+// A DEALER peer (client or fake worker) with a receive timeout.
+struct Peer {
+  zmq::context_t context{1};
+  zmq::socket_t socket{context, zmq::socket_type::dealer};
+  Peer(const std::string& endpoint, const std::string& id) {
+    EXPECT_TRUE(proto::configureSocket(socket).ok());
+    socket.set(zmq::sockopt::routing_id, id);
+    socket.set(zmq::sockopt::rcvtimeo, 10000);
+    socket.connect(endpoint);
+  }
+  void send(WireMessage&& m) {
+    proto::WireStatus st = proto::send(socket, std::move(m), zmq::send_flags::none);
+    EXPECT_TRUE(st.ok()) << st.error().message;
+  }
+  // The next message whose body is `body` (others, e.g. heartbeats, are skipped).
+  std::optional<WireMessage> next(v1::Envelope::BodyCase body) {
+    for (int i = 0; i < 200; ++i) {
+      std::optional<proto::Received> r = proto::recvFrom(socket);
+      if (!r) return std::nullopt;
+      if (!r->message.ok()) continue;
+      if (r->message.value().envelope.body_case() == body) return std::move(r->message).value();
+    }
+    return std::nullopt;
+  }
+};
+
+const char* kJob =
+    "demo = true\n[render]\nsize = \"24x14\"\nsubpixels = 2\nlayers = \"default\"\nshutter = 0\nthreads = 1\n";
+
+RenderSettings jobSettings() { return parseRenderJob(kJob, "job").value().settings; }
+
+std::string uploadAndSubmit(Peer& client, const fs::path& out) {
+  const std::string bundle = "a scene bundle the master only stores and serves";
+  const Sha256 hash = sha256Of(std::span(reinterpret_cast<const uint8_t*>(bundle.data()), bundle.size()));
+  const std::string hashBytes(hash.begin(), hash.end());
+  WireMessage chunk;
+  chunk.envelope.mutable_bundle_chunk()->set_sha256(hashBytes);
+  chunk.envelope.mutable_bundle_chunk()->set_offset(0);
+  chunk.envelope.mutable_bundle_chunk()->set_total_size(bundle.size());
+  chunk.payload.emplace_back(bundle.data(), bundle.size());
+  client.send(std::move(chunk));
+  WireMessage submit;
+  submit.envelope.set_request_id(7);
+  v1::JobSubmit* s = submit.envelope.mutable_submit();
+  s->set_job_toml(kJob);
+  s->mutable_bundle()->set_sha256(hashBytes);
+  s->mutable_bundle()->set_size(bundle.size());
+  s->set_output_pattern(out.string());
+  client.send(std::move(submit));
+  std::optional<WireMessage> reply = client.next(v1::Envelope::kSubmitted);
+  EXPECT_TRUE(reply) << "no submitted reply";
+  return reply ? reply->envelope.submitted().job_id() : std::string();
+}
+
+void addLayer(v1::EncodedLayer* l, const EncodedLayerChannels& c, std::vector<zmq::message_t>& payload) {
+  for (const EncodedRows* rows : {&c.alpha, &c.red, &c.green, &c.blue}) {
+    v1::EncodedChannel* ch = l->add_channels();
+    ch->set_compression(uint32_t(rows->compression));
+    for (uint32_t n : rows->rowLengths) ch->add_row_lengths(n);
+    payload.emplace_back(rows->bytes.data(), rows->bytes.size());
+  }
+}
+
+// Serves assignments until `slabs` results were sent: renders each with core, as a worker would.
+void fakeWorker(Peer& worker, int slabs) {
+  WireMessage hello;
+  hello.envelope.mutable_hello()->set_worker_id("fake");
+  hello.envelope.mutable_hello()->set_threads(1);
+  hello.envelope.mutable_hello()->set_max_slabs_in_flight(1);
+  worker.send(std::move(hello));
+  RenderSettings settings;
+  std::unique_ptr<FrameRenderer> renderer;
+  for (int k = 0; k < slabs; ++k) {
+    WireMessage ask;
+    ask.envelope.mutable_work_request()->set_credits(1);
+    worker.send(std::move(ask));
+    std::optional<WireMessage> a = worker.next(v1::Envelope::kAssignment);
+    ASSERT_TRUE(a) << "no assignment " << k;
+    const v1::SlabAssignment& as = a->envelope.assignment();
+    if (!renderer) {
+      for (const v1::KeyValue& kv : as.settings().settings())
+        ASSERT_TRUE(applyRenderSetting(settings, kv.key(), kv.value()).isOk()) << kv.key() << " = " << kv.value();
+      renderer = FrameRenderer::create(makeDemoScene(), settings).value();
+    }
+    Result<SlabResult> r = renderer->renderSlab(as.y0(), as.y1());
+    ASSERT_TRUE(r.ok()) << r.status().message();
+    WireMessage result;
+    v1::SlabResultHeader* h = result.envelope.mutable_result();
+    h->set_job_id(as.job_id());
+    h->set_frame(as.frame());
+    h->set_slab_index(as.slab_index());
+    h->set_y0(as.y0());
+    h->set_y1(as.y1());
+    h->set_attempt(as.attempt());
+    h->set_ok(true);
+    h->set_perspective(true);
+    const auto& layers = renderer->layers().layers();
+    for (size_t li = 0; li < layers.size(); ++li) {
+      if (!slabCarriesLayer(layers[li])) continue;
+      v1::EncodedLayer* l = h->add_layers();
+      l->set_registry_index(uint32_t(li));
+      addLayer(l, r.value().layers[li], result.payload);
+    }
+    addLayer(h->mutable_composite(), r.value().composite, result.payload);
+    worker.send(std::move(result));
+  }
+}
+
+TEST(MasterServer, RendersAJobFromAWorkersSlabsIntoTheSamePsdAsInProcess) {
+  const fs::path dir = scratch("job");
+  RunningMaster master(dir / "spool");
+  Peer client(master.endpoint(), "client");
+  Peer worker(master.endpoint(), "worker");
+  const std::string job = uploadAndSubmit(client, dir / "farm.psd");
+  ASSERT_EQ(job, "j1");
+  fakeWorker(worker, 3);  // 14 rows in slabs of 5
+  const auto deadline = std::chrono::steady_clock::now() + 20s;
+  while (!fs::exists(dir / "farm.psd") && std::chrono::steady_clock::now() < deadline) std::this_thread::sleep_for(20ms);
+  ASSERT_TRUE(fs::exists(dir / "farm.psd"));
+  ASSERT_TRUE(renderFramesInProcess(makeDemoScene(), jobSettings(), (dir / "local.psd").string()).ok());
+  EXPECT_EQ(readFile(dir / "farm.psd"), readFile(dir / "local.psd"));
+  // The job's status says done, with its output.
+  WireMessage ask;
+  ask.envelope.mutable_status_request()->set_job_id(job);
+  client.send(std::move(ask));
+  std::optional<WireMessage> status = client.next(v1::Envelope::kStatus);
+  ASSERT_TRUE(status && status->envelope.status().jobs_size() == 1);
+  for (int i = 0; i < 50 && status->envelope.status().jobs(0).state() != v1::JobStatus::DONE; ++i) {
+    std::this_thread::sleep_for(20ms);
+    WireMessage again;
+    again.envelope.mutable_status_request()->set_job_id(job);
+    client.send(std::move(again));
+    status = client.next(v1::Envelope::kStatus);
+    ASSERT_TRUE(status);
+  }
+  EXPECT_EQ(status->envelope.status().jobs(0).state(), v1::JobStatus::DONE);
+  EXPECT_EQ(status->envelope.status().jobs(0).outputs(0), (dir / "farm.psd").string());
+}
+
+TEST(MasterServer, HostileInputLeavesItServing) {
+  const fs::path dir = scratch("hostile");
+  RunningMaster master(dir / "spool");
+  Peer attacker(master.endpoint(), "attacker");
+  std::mt19937 rng(1234);
+  for (int i = 0; i < 300; ++i) {
+    std::vector<zmq::message_t> frames;
+    const int n = 1 + int(rng() % 4);
+    for (int f = 0; f < n; ++f) {
+      std::string bytes(rng() % 200, '\0');
+      for (char& c : bytes) c = char(rng());
+      frames.emplace_back(bytes.data(), bytes.size());
+    }
+    for (size_t f = 0; f < frames.size(); ++f)
+      (void)attacker.socket.send(frames[f], f + 1 < frames.size() ? zmq::send_flags::sndmore : zmq::send_flags::none);
+  }
+  // A wrong protocol version, a result without a hello, a submit without a bundle.
+  v1::Envelope wrong;
+  wrong.set_protocol_version(99);
+  wrong.mutable_status_request();
+  const std::string bytes = wrong.SerializeAsString();
+  (void)attacker.socket.send(zmq::buffer(bytes));
+  WireMessage result;
+  result.envelope.mutable_result()->set_job_id("j9");
+  attacker.send(std::move(result));
+  WireMessage submit;
+  submit.envelope.mutable_submit()->set_job_toml("demo = true\n");
+  attacker.send(std::move(submit));
+  std::optional<WireMessage> refused = attacker.next(v1::Envelope::kError);
+  ASSERT_TRUE(refused);
+  EXPECT_NE(refused->envelope.error().message().find("bundle was not uploaded"), std::string::npos);
+  // Still serving: an honest client gets its answer.
+  Peer client(master.endpoint(), "client");
+  WireMessage ask;
+  ask.envelope.mutable_list_workers();
+  client.send(std::move(ask));
+  EXPECT_TRUE(client.next(v1::Envelope::kWorkers));
+  EXPECT_TRUE(master.status().isOk());
+}
+
+}  // namespace
+}  // namespace slabfarm::master
