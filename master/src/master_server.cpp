@@ -2,6 +2,7 @@
 #include "master_server.h"
 
 #include <algorithm>
+#include <cstdio>
 #include <map>
 #include <set>
 
@@ -24,7 +25,22 @@ using proto::WireMessage;
 constexpr uint64_t kMaxBundleBytes = uint64_t(4) << 30;
 constexpr uint32_t kMaxChunk = 1u << 20;
 
+// Bytes the master moved: every frame of every message in and out (routing ids included), and
+// the layer rows and shader files results carried (what a job must move at least).
+struct WireCounters {
+  uint64_t wire = 0, payload = 0;
+  double assemblySeconds = 0;  // writing frames: shader files, Proc, stitching, PSD
+};
+
+uint64_t messageBytes(const WireMessage& m) {
+  uint64_t n = m.envelope.ByteSizeLong();
+  for (const zmq::message_t& f : m.payload) n += f.size();
+  return n;
+}
+
 struct JobRecord {
+  WireCounters atSubmit;           // the counters when the job was submitted
+  std::chrono::steady_clock::time_point submitted;
   std::unique_ptr<JobAssembler> assembler;
   v1::JobSettings settings;  // what every assignment of the job carries
   v1::BundleRef bundle;
@@ -65,6 +81,7 @@ struct MasterServer::Impl {
   std::map<std::string, std::string> workerOfRoute;
   std::chrono::steady_clock::time_point lastHeartbeat{};
   std::string endpoint;
+  WireCounters counters;
 
   explicit Impl(MasterOptions o) : options(std::move(o)), scheduler(clock, SchedulerConfig{options.deadAfter}) {}
 
@@ -72,6 +89,7 @@ struct MasterServer::Impl {
     if (options.log) options.log(line);
   }
   void send(const std::string& route, WireMessage&& m) {
+    counters.wire += messageBytes(m) + route.size();
     if (proto::WireStatus st = proto::sendTo(socket, route, std::move(m)); !st.ok())
       log("send to " + proto::routingIdText(route) + ": " + st.error().message);
   }
@@ -214,6 +232,7 @@ void MasterServer::Impl::onResult(const std::string& worker, WireMessage&& m) {
     log("result of " + describe(key) + " from " + worker + " refused: " + slab.status().message());
     return;
   }
+  for (const zmq::message_t& f : m.payload) counters.payload += f.size();
   if (scheduler.slabDone(worker, key, h.attempt()) == ReportOutcome::kAccepted) {
     job->second.assembler->keep(std::move(slab).value());
     notifyWatchers(h.job_id(), "");
@@ -308,6 +327,8 @@ void MasterServer::Impl::onSubmit(const std::string& route, const v1::JobSubmit&
   Result<std::string> id = scheduler.submit(spec);
   if (!id.ok()) return refuse(id.status().message());
   record.assembler = std::move(assembler).value();
+  record.atSubmit = counters;
+  record.submitted = std::chrono::steady_clock::now();
   jobs[id.value()] = std::move(record);
   log("job " + id.value() + " submitted: " + std::to_string(spec.frames.size()) + " frames of " +
       std::to_string(spec.frames.empty() ? 0 : spec.frames[0].slabs.size()) + " slabs");
@@ -384,6 +405,17 @@ void MasterServer::Impl::finishJob(const std::string& job) {
   auto it = jobs.find(job);
   if (it == jobs.end() || it->second.finished) return;
   it->second.finished = true;
+  // The job's share of the master's traffic and time (bench/farm reads this line).
+  const WireCounters& c0 = it->second.atSubmit;
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - it->second.submitted).count();
+  char line[256];
+  std::snprintf(line, sizeof line,
+                "job %s traffic: wire %llu bytes, slab payload %llu bytes (x%.4f); assembly %.3f s of %.3f s (%.2f%%)",
+                job.c_str(), (unsigned long long)(counters.wire - c0.wire), (unsigned long long)(counters.payload - c0.payload),
+                counters.payload > c0.payload ? double(counters.wire - c0.wire) / double(counters.payload - c0.payload) : 0.0,
+                counters.assemblySeconds - c0.assemblySeconds, wall,
+                wall > 0 ? 100.0 * (counters.assemblySeconds - c0.assemblySeconds) / wall : 0.0);
+  log(line);
   if (Status st = it->second.assembler->finish(); !st.isOk()) log("job " + job + ": " + st.message());
   for (const std::string& route : it->second.watchers) replyStatus(route, job, 0);
   it->second.watchers.clear();
@@ -402,7 +434,9 @@ void MasterServer::Impl::processEvents() {
       send(route->second, std::move(m));
     } else if (auto* f = std::get_if<FrameComplete>(&event)) {
       JobRecord& job = jobs.at(f->job);
+      const auto t0 = std::chrono::steady_clock::now();
       Result<std::string> written = job.assembler->writeFrame(f->frame, {}, [this](const std::string& l) { log(l); });
+      counters.assemblySeconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       if (written.ok()) {
         job.outputs.push_back(written.value());
         log("job " + f->job + ": wrote " + written.value());
@@ -506,6 +540,7 @@ Status MasterServer::run(const std::atomic<bool>& stop) {
         m.log("dropped a message from " + proto::routingIdText(r->routingId) + ": " + r->message.error().message);
         continue;
       }
+      m.counters.wire += messageBytes(r->message.value()) + r->routingId.size();
       m.handle(r->routingId, std::move(r->message).value());
     }
     m.scheduler.tick();
