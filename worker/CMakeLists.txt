@@ -1,10 +1,13 @@
-# slabfarm_worker: the worker's parts below the socket loop (docs/worker.md): scene bundles and
-# their cache, shader identities, the slab runner over core's FrameRenderer. Its headers use
-# core's types (Status, RenderSettings, SlabResult), so core is a PUBLIC link; libsodium
+# slabfarm_worker: the worker (docs/worker.md): scene bundles and their cache, shader identities,
+# the slab runner over core's FrameRenderer, and the socket loop (worker_daemon.h) speaking the
+# farm protocol through slabfarm_proto. Its headers use core's types (Status, RenderSettings,
+# SlabResult) and the protocol's messages, so core and proto are PUBLIC links; libsodium
 # (SHA-256) and nlohmann_json (glTF references) stay private.
 file(GLOB WORKER_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
 add_library(slabfarm_worker STATIC ${WORKER_SOURCES})
 target_include_directories(slabfarm_worker PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
-target_link_libraries(slabfarm_worker PUBLIC slabfarm_core
+target_link_libraries(slabfarm_worker PUBLIC slabfarm_core slabfarm_proto
                                       PRIVATE PkgConfig::SODIUM nlohmann_json::nlohmann_json)
+# The hello's build id ("slabfarm 0.1.0").
+target_compile_definitions(slabfarm_worker PRIVATE SLABFARM_VERSION="${PROJECT_VERSION}")
 slabfarm_warnings(slabfarm_worker)

@@ -46,6 +46,9 @@ struct SlabTask {
 
 struct SlabOutput {
   SlabResult slab;                      // encoded rows of every written layer and the composite
+  std::vector<uint32_t> carriedLayers;  // registry indices whose rows slab.layers carries
+                                        // (slabCarriesLayer), ascending: what travels
+  bool perspective = true;              // the job's camera (the Proc phase's shadePerspectiveFlag)
   std::vector<StagedFile> files;        // what the shaders wrote, relative to the PSD's folder
   std::vector<std::string> warnings;    // set-up warnings, when this run created the job's renderer
 };

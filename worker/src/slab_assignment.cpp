@@ -1,0 +1,52 @@
+// Reading a SlabAssignment (slab_assignment.h).
+#include "slab_assignment.h"
+
+#include <filesystem>
+
+#include "slabfarm/relative_name.h"
+#include "slabfarm/render_job.h"
+
+namespace slabfarm::worker {
+
+std::string requiredShaderName(const std::string& nameOrPath) {
+  return shaderSpecIsPath(nameOrPath) ? std::filesystem::path(nameOrPath).stem().string() : nameOrPath;
+}
+
+Result<AssignedSlab> readAssignment(const v1::SlabAssignment& a) {
+  AssignedSlab out;
+  const std::optional<Sha256> bundle = sha256FromBytes(a.bundle().sha256());
+  if (!bundle)
+    return Status::invalidArgument("bundle sha256: " + std::to_string(a.bundle().sha256().size()) +
+                                   " bytes, expected 32");
+  out.bundle = *bundle;
+  out.bundleSize = a.bundle().size();
+  out.slabIndex = a.slab_index();
+  out.attempt = a.attempt();
+
+  SlabTask& t = out.task;
+  t.jobId = a.job_id();
+  t.frame = a.frame();
+  t.y0 = a.y0();
+  t.y1 = a.y1();
+  t.outputFileName = a.output_name();
+  // The job's settings over the defaults, one by one, as a job file's [render] table is read.
+  for (const v1::KeyValue& kv : a.settings().settings()) {
+    if (Status s = applyRenderSetting(t.settings, kv.key(), kv.value()); !s.isOk())
+      return s.withContext("setting " + quotedName(kv.key()) + " = " + quotedName(kv.value()));
+  }
+  for (const v1::ShaderUse& use : a.settings().shaders()) {
+    if (use.name().empty()) return Status::invalidArgument("shader: no name");
+    const std::optional<Sha256> sha = sha256FromBytes(use.sha256());
+    if (!sha)
+      return Status::invalidArgument("shader " + quotedName(use.name()) + ": sha256 of " +
+                                     std::to_string(use.sha256().size()) + " bytes, expected 32");
+    ShaderSpec spec;
+    spec.nameOrPath = use.name();
+    for (const v1::KeyValue& kv : use.params()) spec.params.emplace_back(kv.key(), kv.value());
+    t.settings.shaders.push_back(std::move(spec));
+    t.requiredShaders.push_back({requiredShaderName(use.name()), *sha, ""});
+  }
+  return out;
+}
+
+}  // namespace slabfarm::worker

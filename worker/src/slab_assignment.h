@@ -1,0 +1,40 @@
+// SlabAssignment -> what the slab runner takes: the master's message read into core's types.
+// Settings arrive as text keyed by renderSettingNames() and are applied over RenderSettings{}
+// with core's applyRenderSetting (the parser the job file uses, so both ends agree); shaders
+// arrive as names, parameters and the master's SHA-256 of each (docs/worker.md, "The socket
+// loop").
+// Pure functions of the message; thread-safe.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "shader_identity.h"
+#include "slab_runner.h"
+#include "slabfarm/sha256.h"
+#include "slabfarm/status.h"
+#include "slabfarm/v1/farm.pb.h"
+
+namespace slabfarm::worker {
+
+struct AssignedSlab {
+  SlabTask task;            // scenePath and stagingRoot are the caller's to fill
+  Sha256 bundle{};          // BundleRef.sha256
+  uint64_t bundleSize = 0;  // BundleRef.size
+  uint32_t slabIndex = 0;
+  uint32_t attempt = 0;
+};
+
+// The assignment's fields checked and converted. Errors are one line, naming the field:
+// "bundle sha256: 5 bytes, expected 32", "setting 'subpixels' = '9': must be 1..8",
+// "setting 'sparkle' = '1': unknown setting 'sparkle'", "shader 'glow': sha256 of 3 bytes,
+// expected 32", "shader: no name".
+// The task's field rules (job id, rows, output name) are SlabRunner::run's.
+Result<AssignedSlab> readAssignment(const v1::SlabAssignment& assignment);
+
+// The identity a ShaderUse requires: its name as this worker's files are named (a name given
+// as a file, "/studio/glow_v2.so", is the worker's own glow_v2.so, as SlabRunner loads it).
+std::string requiredShaderName(const std::string& nameOrPath);
+
+}  // namespace slabfarm::worker
