@@ -24,6 +24,7 @@ demo: build
 bench: build
 	$(BUILD)/bin/bench_psd_write
 	$(BUILD)/bin/bench_render
+	python3 bench/farm/farm_bench.py --slabfarm $(BUILD)/bin/slabfarm
 
 clean:
 	rm -rf $(BUILD)

@@ -1,5 +1,8 @@
 # The `slabfarm` front end: parses options, wires parts, nothing else.
 file(GLOB CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 add_executable(slabfarm ${CLI_SOURCES})
-target_link_libraries(slabfarm PRIVATE slabfarm_core CLI11::CLI11 nlohmann_json::nlohmann_json)
+# The farm's commands (farm_commands.cpp, local_farm.cpp) run the master, the worker daemon and
+# the client library.
+target_link_libraries(slabfarm PRIVATE slabfarm_core slabfarm_client slabfarm_master slabfarm_worker
+                                       CLI11::CLI11 nlohmann_json::nlohmann_json)
 slabfarm_warnings(slabfarm)

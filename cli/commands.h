@@ -18,6 +18,8 @@ using CommandRun = std::function<int()>;
 void addInspectCommand(CLI::App& app, CommandRun& run);
 void addSampleCommand(CLI::App& app, CommandRun& run);
 void addRenderCommand(CLI::App& app, CommandRun& run);
+// master, worker, submit, status, cancel, workers (farm_commands.cpp).
+void addFarmCommands(CLI::App& app, CommandRun& run);
 
 // Prints "slabfarm: error: <message>" on stderr and returns exit code 1.
 int reportError(const Status& status);

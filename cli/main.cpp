@@ -22,6 +22,7 @@ int main(int argc, char** argv) {
   addInspectCommand(app, run);
   addSampleCommand(app, run);
   addRenderCommand(app, run);
+  addFarmCommands(app, run);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

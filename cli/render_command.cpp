@@ -1,5 +1,6 @@
-// `slabfarm render [SCENE] [--job JOB.toml] [--demo] -o OUT [settings flags]`: renders frames
-// of a scene to layered PSDs in this process (--workers 0; docs/render-settings.md). Thin: the
+// `slabfarm render [SCENE] [--job JOB.toml] [--demo] -o OUT [settings flags] [-j N]`: renders
+// frames of a scene to layered PSDs in this process (--workers 0; docs/render-settings.md), or
+// with -j N through a local farm of N worker processes (local_farm.h). Thin: the
 // job file and the flag values are render_job.h, the rendering frame_renderer.h. Flags
 // override the job file. Exit codes: 0 rendered; 1 the scene or the render failed; 2 the
 // command line, its values or the job file are wrong (nothing but the job file was read).
@@ -17,6 +18,7 @@
 #include <vector>
 
 #include "commands.h"
+#include "local_farm.h"
 #include "slabfarm/demo_scene.h"
 #include "slabfarm/frame_renderer.h"
 #include "slabfarm/render_job.h"
@@ -67,6 +69,9 @@ constexpr SettingFlag kSettingFlags[] = {
     {"seed", "--seed", "N", "seed of the sample sequence"},
     {"camera", "--camera", "NAME", "camera to render through (default: the scene's first)"},
 };
+
+// `-j N` beyond this is a typo, not a machine.
+constexpr int kMaxLocalWorkers = 256;
 
 volatile std::sig_atomic_t gCancelled = 0;
 
@@ -206,18 +211,18 @@ int runRender(const Options& o) {
     job.settings.shaders.push_back(std::move(spec).value());
   }
   job.settings.shaderPath.insert(job.settings.shaderPath.begin(), o.shaderPath.begin(), o.shaderPath.end());
+  // -j N / --workers N (or the job's workers = N): N > 0 renders through a local farm.
   if (o.workersOption->count() > 0) {
-    const bool number = !o.workers.empty() &&
+    const bool number = !o.workers.empty() && o.workers.size() <= 4 &&
                         o.workers.find_first_not_of("0123456789") == std::string::npos;
-    if (!number || o.workers.find_first_not_of('0') != std::string::npos) {
+    if (!number || std::stoi(o.workers) > kMaxLocalWorkers) {
       return usageError("--workers " + o.workers +
-                        (number ? ": only the in-process path (--workers 0) exists in this build"
-                                : ": must be a whole number"));
+                        ": must be a whole number 0.." + std::to_string(kMaxLocalWorkers));
     }
-    job.workers = 0;
-  } else if (job.workers != 0) {
-    return usageError(o.job + ": workers = " + std::to_string(job.workers) +
-                      ": only the in-process path (workers = 0) exists in this build");
+    job.workers = std::stoi(o.workers);
+  } else if (job.workers > kMaxLocalWorkers) {
+    return usageError(o.job + ": workers = " + std::to_string(job.workers) + ": must be 0.." +
+                      std::to_string(kMaxLocalWorkers));
   }
   if (Status st = validateRenderSettings(job.settings); !st.isOk())
     return usageError(st.message());
@@ -243,6 +248,15 @@ int runRender(const Options& o) {
   std::error_code ec;
   if (!folder.empty() && !std::filesystem::is_directory(folder, ec))
     return usageError(pattern + ": folder " + folder.string() + " does not exist");
+
+  // The farm packs the scene file (a bundle) for its worker processes.
+  if (job.workers > 0) {
+    if (o.demo || job.demo)
+      return usageError("the built-in demo renders in this process only (--workers 0), not with " +
+                        std::to_string(job.workers) + " workers");
+    return renderWithLocalFarm(job, o.scene.empty() ? job.scene : std::filesystem::path(o.scene),
+                               pattern, job.workers);
+  }
 
   // 3. The scene.
   Scene scene;
@@ -317,7 +331,9 @@ void addRenderCommand(CLI::App& app, CommandRun& run) {
       ->allow_extra_args(false)
       ->take_all();
   o->workersOption = cmd->add_option(
-      "--workers", o->workers, "0: render in this process (the only path in this build)")
+      "-j,--workers", o->workers,
+      "0: render in this process (the default); N: start a master and N worker processes on "
+      "loopback and render through them (docs/farm.md)")
       ->type_name("N");
   cmd->footer(
       "Exactly one of SCENE, --demo or the job file's scene/demo. Relative paths in a job file "

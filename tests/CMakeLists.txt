@@ -12,7 +12,7 @@ gtest_discover_tests(slabfarm_unit_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT
 add_subdirectory(abi)
 
 # The farm's own test binaries, one per folder they test (proto/, master/, worker/).
-foreach(part proto master worker)
+foreach(part proto master worker farm)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${part}/CMakeLists.txt)
     add_subdirectory(${part})
   endif()

@@ -39,6 +39,8 @@ Status BundleStore::putChunk(const BundleHash& hash, uint64_t offset, uint64_t t
   if (offset + size > total) return Status::invalidArgument(name + ": chunk past the bundle's end");
   const fs::path part = dir_ / (toHex(hash) + ".part");
   std::error_code ec;
+  // A new upload (offset 0) replaces whatever an interrupted one left.
+  if (offset == 0) fs::remove(part, ec);
   const uint64_t have = fs::exists(part, ec) ? fs::file_size(part, ec) : 0;
   if (offset != have)
     return Status::invalidArgument(name + ": chunk at " + std::to_string(offset) + ", expected " + std::to_string(have));

@@ -79,6 +79,7 @@ struct MasterServer::Impl {
   std::map<std::string, JobRecord> jobs;
   std::map<std::string, std::string> routeOfWorker;  // worker id -> routing id
   std::map<std::string, std::string> workerOfRoute;
+  std::map<std::string, v1::WorkerHello> helloOf;  // worker id -> its latest hello
   std::chrono::steady_clock::time_point lastHeartbeat{};
   std::string endpoint;
   WireCounters counters;
@@ -90,8 +91,7 @@ struct MasterServer::Impl {
   }
   void send(const std::string& route, WireMessage&& m) {
     counters.wire += messageBytes(m) + route.size();
-    if (proto::WireStatus st = proto::sendTo(socket, route, std::move(m)); !st.ok())
-      log("send to " + proto::routingIdText(route) + ": " + st.error().message);
+    if (proto::WireStatus st = proto::sendTo(socket, route, std::move(m)); !st.ok()) log(st.error().message);
   }
   void sendError(const std::string& route, v1::ErrorReply::Code code, const std::string& text, uint64_t request) {
     WireMessage m;
@@ -204,6 +204,7 @@ void MasterServer::Impl::onHello(const std::string& route, const v1::WorkerHello
   }
   if (auto old = routeOfWorker.find(info.id); old != routeOfWorker.end()) workerOfRoute.erase(old->second);
   routeOfWorker[info.id] = route;
+  helloOf[info.id] = h;
   workerOfRoute[route] = info.id;
   log("worker " + info.id + " joined (" + std::to_string(info.threads) + " threads, " +
       std::to_string(info.shaders.size()) + " shaders)");
@@ -373,6 +374,7 @@ void MasterServer::Impl::replyWorkers(const std::string& route, uint64_t request
   v1::WorkerList* list = m.envelope.mutable_workers();
   for (const WorkerStatus& w : scheduler.workers()) {
     v1::WorkerStatus* out = list->add_workers();
+    if (auto h = helloOf.find(w.id); h != helloOf.end()) *out->mutable_hello() = h->second;
     out->mutable_hello()->set_worker_id(w.id);
     out->mutable_hello()->set_threads(w.threads);
     out->set_alive(w.alive);

@@ -1,0 +1,136 @@
+#!/usr/bin/env python3
+"""bench/farm: the farm against the in-process render, in one run (issue 5, docs/benchmarks.md).
+
+Scene: the renderer benchmark's model (assimp-testmodels' 2CylinderEngine.glb) as a scene file
+(the farm ships scene files; bench_render's ground plane and lights are added in memory, so here
+the importer's defaults light and frame it), 1920x1080, S = 4, every standard layer.
+
+Measured side by side, medians of --runs:
+  1. wall time: `render --workers 0 --threads 2` vs `render -j 2` (each worker 1 thread);
+  2. bytes on the wire / encoded slab payload, and the master's share of the wall time
+     (assembly: shader files, Proc, stitching, PSD), from the master's per-job traffic line;
+  3. re-queue latency after SIGKILL of a worker mid-frame: a master and two workers, a job
+     submitted, one worker killed while it renders; latency = kill -> the master's "is silent:
+     dead, N slabs re-queued" line.
+Goals (issue 5): -j 2 <= 1.10 x in-process; wire / payload <= 1.01; master share <= 2 %;
+re-queue <= 3 s.
+"""
+from __future__ import annotations
+
+import argparse
+import os
+import re
+import signal
+import statistics
+import subprocess
+import sys
+import tempfile
+import threading
+import time
+from pathlib import Path
+
+MODEL = "/usr/share/assimp/models/glTF2/2CylinderEngine-glTF-Binary/2CylinderEngine.glb"
+TRAFFIC = re.compile(r"traffic: wire (\d+) bytes, slab payload (\d+) bytes \(x([\d.]+)\); "
+                     r"assembly ([\d.]+) s of ([\d.]+) s")
+
+
+def timed(cmd: list[str]) -> tuple[float, str]:
+    t0 = time.monotonic()
+    proc = subprocess.run(cmd, capture_output=True, text=True, timeout=900)
+    dt = time.monotonic() - t0
+    if proc.returncode != 0:
+        sys.exit(f"bench_farm: {' '.join(cmd)} failed ({proc.returncode}):\n{proc.stderr[-2000:]}")
+    return dt, proc.stderr
+
+
+def requeue_latency(slabfarm: str, tmp: Path, size: str, subpixels: int) -> float:
+    """One kill: seconds from SIGKILL of a busy worker to the master's re-queue line."""
+    spool, out = tmp / "spool", tmp / "kill.psd"
+    master = subprocess.Popen([slabfarm, "master", "--bind", "tcp://127.0.0.1:0", "--spool", str(spool)],
+                              stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    endpoint = master.stdout.readline().strip()
+    lines: list[tuple[float, str]] = []
+
+    def read():
+        for line in master.stderr:
+            lines.append((time.monotonic(), line))
+    reader = threading.Thread(target=read, daemon=True)
+    reader.start()
+    workers = [subprocess.Popen([slabfarm, "worker", "--master", endpoint, "--threads", "1",
+                                 "--cache", str(tmp / f"cache{i}"), "--id", f"w{i}"],
+                                stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL) for i in range(2)]
+    job = tmp / "job.toml"
+    job.write_text(f'scene = "{MODEL}"\noutput = "{out}"\n[render]\nsize = "{size}"\n'
+                   f'subpixels = {subpixels}\nslab_rows = 64\nlayers = "all"\n')
+    submit = subprocess.Popen([slabfarm, "submit", str(job), "--master", endpoint, "--wait"],
+                              stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    try:
+        # Wait until both workers are rendering (their first slabs were assigned), then kill one.
+        deadline = time.monotonic() + 60
+        while not any("submitted" in l for _, l in lines) and time.monotonic() < deadline:
+            time.sleep(0.01)
+        time.sleep(1.5)
+        killed = time.monotonic()
+        workers[0].send_signal(signal.SIGKILL)
+        while time.monotonic() < killed + 30:
+            hit = [(t, l) for t, l in lines if t >= killed and "is silent: dead" in l]
+            if hit:
+                m = re.search(r"dead, (\d+) slabs re-queued", hit[0][1])
+                if m and int(m.group(1)) == 0:
+                    return float("nan")  # it had no slab in flight: not a measurement
+                return hit[0][0] - killed
+            time.sleep(0.005)
+        return float("nan")
+    finally:
+        for p in [submit, *workers, master]:
+            if p.poll() is None:
+                p.kill()
+            p.wait()
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--slabfarm", default=os.environ.get("SLABFARM_BIN", "build/bin/slabfarm"))
+    ap.add_argument("--runs", type=int, default=3)
+    ap.add_argument("--kills", type=int, default=5)
+    ap.add_argument("--size", default="1920x1080")
+    ap.add_argument("--subpixels", type=int, default=4)
+    a = ap.parse_args()
+    common = [MODEL, "--size", a.size, "--subpixels", str(a.subpixels), "--layers", "all"]
+    local, farm, ratio, share = [], [], [], []
+    with tempfile.TemporaryDirectory(prefix="slabfarm-farm-bench-") as d:
+        tmp = Path(d)
+        for run in range(a.runs):
+            t_local, _ = timed([a.slabfarm, "render", *common, "-o", str(tmp / "local.psd"),
+                                "--workers", "0", "--threads", "2"])
+            t_farm, err = timed([a.slabfarm, "render", *common, "-o", str(tmp / "farm.psd"), "-j", "2"])
+            local.append(t_local)
+            farm.append(t_farm)
+            same = (tmp / "local.psd").read_bytes() == (tmp / "farm.psd").read_bytes()
+            m = TRAFFIC.search(err)
+            if m:
+                ratio.append(float(m.group(3)))
+                share.append(100 * float(m.group(4)) / t_farm)
+            print(f"run {run + 1}: in-process {t_local:.3f} s, -j 2 {t_farm:.3f} s, x{t_farm / t_local:.3f}, "
+                  f"PSDs identical: {same}" + (f", wire/payload {m.group(3)}, master {share[-1]:.2f} %" if m else
+                                                ", no traffic line in the log"))
+        kills = []
+        for k in range(a.kills):
+            sub = tmp / f"kill{k}"
+            sub.mkdir()
+            lat = requeue_latency(a.slabfarm, sub, "640x360", 4)
+            kills.append(lat)
+            print(f"kill {k + 1}: re-queue latency {lat:.3f} s")
+    med = statistics.median
+    print(f"-j 2 / in-process (median {med(farm):.3f} s / {med(local):.3f} s): {med(farm) / med(local):.3f}"
+          f"  goal <= 1.10")
+    if ratio:
+        print(f"wire / payload (median): {med(ratio):.4f}  goal <= 1.01")
+        print(f"master share of the wall time (median): {med(share):.2f} %  goal <= 2 %")
+    good = [k for k in kills if k == k]
+    if good:
+        print(f"re-queue latency after SIGKILL (median of {len(good)}): {med(good):.3f} s  goal <= 3 s")
+
+
+if __name__ == "__main__":
+    main()

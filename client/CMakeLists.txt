@@ -1,0 +1,12 @@
+# slabfarm_client: what a farm client does (docs/farm.md) — builds a job's TOML from render
+# settings, packs and uploads the scene bundle, talks to the master over a DEALER (submit,
+# status, cancel, workers, watch), and shows a job's progress. Used by the CLI's submit, status,
+# cancel and workers commands and by `slabfarm render -j N`. Headers by file name
+# ("farm_client.h"): the folder is the PUBLIC include directory. Its headers name core types
+# only (Status, RenderSettings), so proto (the messages) is a PRIVATE link, and so is worker
+# (makeSceneBundle).
+file(GLOB CLIENT_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
+add_library(slabfarm_client STATIC ${CLIENT_SOURCES})
+target_include_directories(slabfarm_client PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_link_libraries(slabfarm_client PUBLIC slabfarm_core PRIVATE slabfarm_proto slabfarm_worker)
+slabfarm_warnings(slabfarm_client)

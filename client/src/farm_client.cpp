@@ -1,0 +1,346 @@
+// FarmClient: requests to the master over a DEALER (farm_client.h, docs/farm.md).
+#include "farm_client.h"
+
+#include <algorithm>
+#include <cerrno>
+#include <cinttypes>
+#include <cstdio>
+#include <optional>
+#include <utility>
+
+#include <zmq.hpp>
+
+#include "job_toml.h"
+#include "scene_bundle.h"
+#include "slabfarm/proto/wire_codec.h"
+#include "slabfarm/sha256.h"
+#include "slabfarm/v1/farm.pb.h"
+
+namespace slabfarm::client {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+using std::chrono::milliseconds;
+
+std::string secondsText(milliseconds ms) {
+  char buf[32];
+  if (ms.count() % 1000 == 0)
+    std::snprintf(buf, sizeof buf, "%lld s", static_cast<long long>(ms.count() / 1000));
+  else
+    std::snprintf(buf, sizeof buf, "%.1f s", double(ms.count()) / 1000.0);
+  return buf;
+}
+
+JobState stateOf(v1::JobStatus::State s) {
+  switch (s) {
+    case v1::JobStatus::QUEUED: return JobState::kQueued;
+    case v1::JobStatus::RUNNING: return JobState::kRunning;
+    case v1::JobStatus::DONE: return JobState::kDone;
+    case v1::JobStatus::FAILED: return JobState::kFailed;
+    case v1::JobStatus::CANCELLED: return JobState::kCancelled;
+    default: return JobState::kUnknown;
+  }
+}
+
+FarmJobStatus jobStatusOf(const v1::JobStatus& m) {
+  FarmJobStatus s;
+  s.jobId = m.job_id();
+  s.state = stateOf(m.state());
+  s.framesDone = m.frames_done();
+  s.framesTotal = m.frames_total();
+  s.slabsDone = m.slabs_done();
+  s.slabsTotal = m.slabs_total();
+  s.error = m.error();
+  s.outputs.assign(m.outputs().begin(), m.outputs().end());
+  return s;
+}
+
+FarmWorkerStatus workerStatusOf(const v1::WorkerStatus& m) {
+  FarmWorkerStatus w;
+  const v1::WorkerHello& h = m.hello();
+  w.workerId = h.worker_id();
+  w.hostname = h.hostname();
+  w.threads = h.threads();
+  w.memoryBytes = h.memory_bytes();
+  w.isa = h.isa();
+  w.buildId = h.build_id();
+  for (const v1::ShaderIdentity& s : h.shaders()) {
+    const std::optional<Sha256> hash = sha256FromBytes(s.sha256());
+    w.shaders.push_back(FarmShader{s.name(), hash ? toHex(*hash) : std::string()});
+  }
+  w.maxSlabsInFlight = h.max_slabs_in_flight();
+  w.alive = m.alive();
+  w.slabsInFlight = m.slabs_in_flight();
+  w.millisecondsSinceHeartbeat = m.milliseconds_since_heartbeat();
+  return w;
+}
+
+bool sameStatus(const FarmJobStatus& a, const FarmJobStatus& b) {
+  return a.state == b.state && a.framesDone == b.framesDone && a.framesTotal == b.framesTotal &&
+         a.slabsDone == b.slabsDone && a.slabsTotal == b.slabsTotal && a.error == b.error &&
+         a.outputs == b.outputs;
+}
+
+}  // namespace
+
+struct FarmClient::Impl {
+  std::string endpoint;
+  milliseconds timeout;
+  zmq::context_t context{1};
+  zmq::socket_t socket{context, zmq::socket_type::dealer};
+  proto::WireLimits limits;
+  uint64_t nextRequestId = 1;
+
+  Status fail(const std::string& message) const {
+    return Status::ioError("master " + endpoint + ": " + message);
+  }
+  Status noAnswer() const { return fail("no answer in " + secondsText(timeout)); }
+
+  // Sends one request; blocking up to the timeout when the socket's queue is full (a bundle
+  // upload fills it), so a request is never dropped for want of room.
+  Result<uint64_t> send(proto::WireMessage&& message) {
+    const uint64_t id = nextRequestId++;
+    message.envelope.set_request_id(id);
+    proto::WireStatus sent = proto::send(socket, std::move(message), zmq::send_flags::none);
+    if (!sent.ok()) {
+      // EAGAIN after ZMQ_SNDTIMEO: the master is not taking messages.
+      return sent.error().message.find("would block") != std::string::npos
+                 ? noAnswer()
+                 : fail("send: " + sent.error().message);
+    }
+    return id;
+  }
+
+  // The next well-formed message, or nullopt when none arrived by `until`. Malformed messages
+  // are skipped (they come from our own master; the codec's line says what was wrong).
+  std::optional<proto::WireMessage> receive(Clock::time_point until) {
+    for (;;) {
+      const auto left = std::chrono::duration_cast<milliseconds>(until - Clock::now());
+      zmq::pollitem_t item{static_cast<void*>(socket), 0, ZMQ_POLLIN, 0};
+      int ready = 0;
+      try {
+        ready = zmq::poll(&item, 1, std::max(left, milliseconds(0)));
+      } catch (const zmq::error_t& e) {
+        // A signal (the user's Ctrl-C, handled by the caller's flag) interrupts the poll: poll
+        // again for what is left of the time; anything else ends the wait.
+        if (e.num() == EINTR && Clock::now() < until) continue;
+        return std::nullopt;
+      }
+      if (ready <= 0) return std::nullopt;
+      std::optional<proto::Received> r = proto::recvFrom(socket, limits, zmq::recv_flags::dontwait);
+      if (!r) continue;
+      if (r->message.ok()) return std::move(r->message).value();
+      if (r->socketError) return std::nullopt;
+    }
+  }
+
+  // Waits for the reply to request `id` whose body is `expected` (or an ErrorReply). A reply
+  // without a request id is accepted when its body is the expected one: a master that does not
+  // echo ids still works for one request at a time.
+  Result<proto::WireMessage> reply(uint64_t id, v1::Envelope::BodyCase expected) {
+    const Clock::time_point until = Clock::now() + timeout;
+    for (;;) {
+      std::optional<proto::WireMessage> m = receive(until);
+      if (!m) return noAnswer();
+      const v1::Envelope& e = m->envelope;
+      const bool ours = e.request_id() == id ||
+                        (e.request_id() == 0 && e.body_case() == expected);
+      if (!ours) continue;
+      if (e.body_case() == v1::Envelope::kError) return fail(e.error().message());
+      if (e.body_case() == expected) return std::move(*m);
+    }
+  }
+
+  Result<proto::WireMessage> request(proto::WireMessage&& message, v1::Envelope::BodyCase expected) {
+    Result<uint64_t> id = send(std::move(message));
+    if (!id.ok()) return id.status();
+    return reply(id.value(), expected);
+  }
+};
+
+FarmClient::FarmClient(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+FarmClient::FarmClient(FarmClient&&) noexcept = default;
+FarmClient& FarmClient::operator=(FarmClient&&) noexcept = default;
+FarmClient::~FarmClient() = default;
+
+const std::string& FarmClient::endpoint() const { return impl_->endpoint; }
+
+Result<FarmClient> FarmClient::connect(const std::string& endpoint, milliseconds timeout) {
+  auto impl = std::make_unique<Impl>();
+  impl->endpoint = endpoint;
+  impl->timeout = timeout;
+  proto::WireStatus configured = proto::configureSocket(impl->socket, impl->limits);
+  if (!configured.ok()) return impl->fail(configured.error().message);
+  try {
+    impl->socket.set(zmq::sockopt::sndtimeo, int(std::min<int64_t>(timeout.count(), INT32_MAX)));
+    impl->socket.connect(endpoint);
+  } catch (const zmq::error_t& e) {
+    return Status::invalidArgument("master " + endpoint + ": not an endpoint ZeroMQ can connect to (" +
+                                   e.what() + "); write tcp://HOST:PORT");
+  }
+  return FarmClient(std::move(impl));
+}
+
+Result<Submitted> FarmClient::submit(const RenderJob& job, const std::filesystem::path& scenePath,
+                                     const std::string& outputPattern, int32_t priority) {
+  if (outputPattern.empty() || !std::filesystem::path(outputPattern).is_absolute()) {
+    return Status::invalidArgument("output '" + outputPattern +
+                                   "': must be an absolute path (a path on the master's disk)");
+  }
+  Result<std::string> toml = jobToml(job.settings);
+  if (!toml.ok()) return toml.status();
+  Result<worker::SceneBundle> packed = worker::makeSceneBundle(scenePath);
+  if (!packed.ok()) return packed.status();
+  const worker::SceneBundle& bundle = packed.value();
+  const std::string hash(reinterpret_cast<const char*>(bundle.sha256.data()), bundle.sha256.size());
+
+  // 1. The bundle, in offset order (an empty bundle is one empty chunk). The master answers
+  // chunks only with an error; such an error, echoing a chunk's id, fails the submit below.
+  const uint64_t total = bundle.bytes.size();
+  uint64_t firstId = impl_->nextRequestId;
+  uint64_t offset = 0;
+  do {
+    const size_t n = size_t(std::min<uint64_t>(kBundleChunkBytes, total - offset));
+    proto::WireMessage chunk;
+    v1::BundleChunk* c = chunk.envelope.mutable_bundle_chunk();
+    c->set_sha256(hash);
+    c->set_offset(offset);
+    c->set_total_size(total);
+    chunk.payload.emplace_back(bundle.bytes.data() + offset, n);
+    Result<uint64_t> sent = impl_->send(std::move(chunk));
+    if (!sent.ok()) return sent.status();
+    offset += n;
+  } while (offset < total);
+
+  // 2. The job.
+  proto::WireMessage m;
+  v1::JobSubmit* s = m.envelope.mutable_submit();
+  s->set_job_toml(toml.value());
+  s->mutable_bundle()->set_sha256(hash);
+  s->mutable_bundle()->set_size(total);
+  s->mutable_bundle()->set_scene_path(bundle.sceneName);
+  s->set_output_pattern(outputPattern);
+  s->set_priority(priority);
+  Result<uint64_t> id = impl_->send(std::move(m));
+  if (!id.ok()) return id.status();
+  const Clock::time_point until = Clock::now() + impl_->timeout;
+  for (;;) {
+    std::optional<proto::WireMessage> r = impl_->receive(until);
+    if (!r) return impl_->noAnswer();
+    const v1::Envelope& e = r->envelope;
+    const uint64_t rid = e.request_id();
+    if (e.body_case() == v1::Envelope::kError && rid >= firstId && rid <= id.value())
+      return impl_->fail(e.error().message());
+    if (e.body_case() == v1::Envelope::kSubmitted && (rid == id.value() || rid == 0)) {
+      if (e.submitted().job_id().empty()) return impl_->fail("submitted, but no job id in the reply");
+      return Submitted{e.submitted().job_id(), toHex(bundle.sha256), total, bundle.warnings};
+    }
+  }
+}
+
+Result<std::vector<FarmJobStatus>> FarmClient::status(const std::string& jobId) {
+  proto::WireMessage m;
+  m.envelope.mutable_status_request()->set_job_id(jobId);
+  Result<proto::WireMessage> r = impl_->request(std::move(m), v1::Envelope::kStatus);
+  if (!r.ok()) return r.status();
+  std::vector<FarmJobStatus> jobs;
+  for (const v1::JobStatus& j : r.value().envelope.status().jobs()) jobs.push_back(jobStatusOf(j));
+  return jobs;
+}
+
+Result<FarmJobStatus> FarmClient::cancel(const std::string& jobId) {
+  proto::WireMessage m;
+  m.envelope.mutable_job_cancel()->set_job_id(jobId);
+  Result<proto::WireMessage> r = impl_->request(std::move(m), v1::Envelope::kStatus);
+  if (!r.ok()) return r.status();
+  for (const v1::JobStatus& j : r.value().envelope.status().jobs())
+    if (j.job_id() == jobId) return jobStatusOf(j);
+  return impl_->fail("job " + jobId + ": the cancel's reply does not list the job");
+}
+
+Result<std::vector<FarmWorkerStatus>> FarmClient::workers() {
+  proto::WireMessage m;
+  m.envelope.mutable_list_workers();
+  Result<proto::WireMessage> r = impl_->request(std::move(m), v1::Envelope::kWorkers);
+  if (!r.ok()) return r.status();
+  std::vector<FarmWorkerStatus> list;
+  for (const v1::WorkerStatus& w : r.value().envelope.workers().workers())
+    list.push_back(workerStatusOf(w));
+  return list;
+}
+
+Result<FarmJobStatus> FarmClient::wait(const std::string& jobId,
+                                       const std::function<void(const FarmProgress&)>& onProgress,
+                                       const std::function<bool()>& interrupted,
+                                       const WaitOptions& options) {
+  Impl& c = *impl_;
+  const milliseconds statusEvery = options.statusEvery;
+  const milliseconds silence = options.silence.count() > 0 ? options.silence : c.timeout;
+  proto::WireMessage watch;
+  watch.envelope.mutable_watch()->set_job_id(jobId);
+  Result<uint64_t> watchId = c.send(std::move(watch));
+  if (!watchId.ok()) return watchId.status();
+
+  std::optional<FarmJobStatus> last;
+  uint64_t pending = 0;  // the status request in flight (ids start at 1: 0 is none)
+  Clock::time_point pendingSince{}, nextAsk = Clock::now();
+  for (;;) {
+    if (interrupted && interrupted()) return Status::cancelled("interrupted");
+    const Clock::time_point now = Clock::now();
+    if (pending == 0 && now >= nextAsk) {
+      proto::WireMessage ask;
+      ask.envelope.mutable_status_request()->set_job_id(jobId);
+      Result<uint64_t> id = c.send(std::move(ask));
+      if (!id.ok()) return id.status();
+      pending = id.value();
+      pendingSince = now;
+    }
+    if (pending != 0 && now - pendingSince > silence) return c.fail("no answer in " + secondsText(silence));
+    // Short polls: `interrupted` is looked at between them.
+    Clock::time_point until = now + milliseconds(100);
+    if (pending == 0) until = std::min(until, nextAsk);
+    std::optional<proto::WireMessage> m = c.receive(until);
+    if (!m) continue;
+    const v1::Envelope& e = m->envelope;
+    const uint64_t rid = e.request_id();
+    switch (e.body_case()) {
+      case v1::Envelope::kProgress: {
+        const v1::ProgressEvent& p = e.progress();
+        if (p.job_id() != jobId) break;
+        if (last) {
+          // The event's counters are the job's; the frames and outputs come with the next status.
+          last->slabsDone = std::max<uint64_t>(last->slabsDone, p.slabs_done());
+          if (p.slabs_total() > 0) last->slabsTotal = p.slabs_total();
+          if (onProgress) onProgress(FarmProgress{*last, p.message()});
+        }
+        nextAsk = Clock::now();  // a frame may have been written: ask for the status now
+        break;
+      }
+      case v1::Envelope::kError:
+        if ((pending != 0 && rid == pending) || rid == watchId.value()) return c.fail(e.error().message());
+        break;
+      case v1::Envelope::kStatus: {
+        // Replies to our status requests, and the master's own to the watch: where the job
+        // stands when the watch starts and, unasked (request id 0), when it ends.
+        if (rid != 0 && rid != pending && rid != watchId.value()) break;
+        if (rid != 0 && rid == pending) {
+          pending = 0;
+          nextAsk = Clock::now() + statusEvery;
+        }
+        const auto& jobs = e.status().jobs();
+        auto it = std::find_if(jobs.begin(), jobs.end(),
+                               [&](const v1::JobStatus& j) { return j.job_id() == jobId; });
+        if (it == jobs.end()) break;  // the master's status of every job, not ours
+        FarmJobStatus s = jobStatusOf(*it);
+        if (onProgress && (!last || !sameStatus(*last, s))) onProgress(FarmProgress{s, {}});
+        last = s;
+        if (jobStateIsFinal(s.state)) return s;
+        break;
+      }
+      default:
+        break;
+    }
+  }
+}
+
+}  // namespace slabfarm::client

@@ -1,0 +1,385 @@
+// FarmClient against a fake master: the bundle upload and the submit, replies turned into
+// plain values, the master's errors, stale replies skipped, timeouts, and wait().
+#include "farm_client.h"
+
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <random>
+
+#include "fake_master.h"
+#include "slabfarm/render_job.h"
+#include "slabfarm/sha256.h"
+
+namespace slabfarm::client {
+namespace {
+
+using testing::FakeMaster;
+using namespace std::chrono_literals;
+using Clock = std::chrono::steady_clock;
+
+class TempDir {
+ public:
+  TempDir() {
+    std::random_device rd;
+    path_ = std::filesystem::temp_directory_path() /
+            ("slabfarm-client-test-" + std::to_string(rd()) + std::to_string(rd()));
+    std::filesystem::create_directories(path_);
+  }
+  ~TempDir() { std::filesystem::remove_all(path_); }
+  const std::filesystem::path& path() const { return path_; }
+
+ private:
+  std::filesystem::path path_;
+};
+
+void writeFile(const std::filesystem::path& p, const std::string& text) {
+  std::ofstream(p, std::ios::binary) << text;
+}
+
+// A one-triangle OBJ whose .mtl is padded past two bundle chunks with comment lines.
+std::filesystem::path writeScene(const TempDir& dir) {
+  std::string mtl = "newmtl white\nKd 1 1 1\n";
+  while (mtl.size() < 2 * kBundleChunkBytes + 1000) mtl += "# padding to make the bundle span three chunks\n";
+  writeFile(dir.path() / "tri.mtl", mtl);
+  writeFile(dir.path() / "tri.obj", "mtllib tri.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl white\nf 1 2 3\n");
+  return dir.path() / "tri.obj";
+}
+
+proto::WireMessage statusReply(const std::string& job, v1::JobStatus::State state, uint64_t slabsDone = 0) {
+  proto::WireMessage m;
+  v1::JobStatus* s = m.envelope.mutable_status()->add_jobs();
+  s->set_job_id(job);
+  s->set_state(state);
+  s->set_slabs_done(slabsDone);
+  s->set_slabs_total(4);
+  s->set_frames_total(1);
+  s->set_frames_done(state == v1::JobStatus::DONE ? 1 : 0);
+  if (state == v1::JobStatus::DONE) s->add_outputs("/out/shot_0000.psd");
+  if (state == v1::JobStatus::FAILED) s->set_error("frame 0 slab 1 (rows 8-16) failed on 3 workers: boom");
+  return m;
+}
+
+proto::WireMessage errorReply(const std::string& text) {
+  proto::WireMessage m;
+  m.envelope.mutable_error()->set_code(v1::ErrorReply::UNKNOWN_JOB);
+  m.envelope.mutable_error()->set_message(text);
+  return m;
+}
+
+FarmClient connected(const std::string& endpoint, std::chrono::milliseconds timeout = 5s) {
+  Result<FarmClient> c = FarmClient::connect(endpoint, timeout);
+  EXPECT_TRUE(c.ok()) << c.status().message();
+  return std::move(c).value();
+}
+
+TEST(FarmClient, SubmitUploadsTheBundleInOrderThenTheJob) {
+  TempDir dir;
+  const std::filesystem::path scene = writeScene(dir);
+  FakeMaster master([](const proto::WireMessage& m) {
+    std::vector<proto::WireMessage> out;
+    if (m.envelope.has_submit()) {
+      proto::WireMessage r;
+      r.envelope.mutable_submitted()->set_job_id("j1");
+      out.push_back(std::move(r));
+    }
+    return out;
+  });
+  FarmClient client = connected(master.endpoint());
+  RenderJob job;
+  ASSERT_TRUE(applyRenderSetting(job.settings, "subpixels", "2").isOk());
+  job.settings.shaders.push_back(ShaderSpec{"idfile", {}});
+  Result<Submitted> s = client.submit(job, scene, "/farm/out/shot_####.psd", 5);
+  ASSERT_TRUE(s.ok()) << s.status().message();
+  EXPECT_EQ(s.value().jobId, "j1");
+
+  const std::vector<testing::Recorded> got = master.received();
+  ASSERT_EQ(got.size(), 4u) << "three chunks and the submit";
+  std::string bundle;
+  for (size_t i = 0; i < 3; ++i) {
+    ASSERT_TRUE(got[i].envelope.has_bundle_chunk()) << i;
+    const v1::BundleChunk& c = got[i].envelope.bundle_chunk();
+    EXPECT_EQ(c.offset(), bundle.size());
+    ASSERT_EQ(got[i].payload.size(), 1u);
+    EXPECT_LE(got[i].payload[0].size(), kBundleChunkBytes);
+    bundle += got[i].payload[0];
+    EXPECT_EQ(c.total_size(), s.value().bundleBytes);
+  }
+  EXPECT_EQ(bundle.size(), s.value().bundleBytes);
+  const Sha256 hash = sha256Of({reinterpret_cast<const uint8_t*>(bundle.data()), bundle.size()});
+  EXPECT_EQ(toHex(hash), s.value().bundleSha256Hex);
+
+  ASSERT_TRUE(got[3].envelope.has_submit());
+  const v1::JobSubmit& sub = got[3].envelope.submit();
+  EXPECT_EQ(sub.bundle().sha256(), std::string(reinterpret_cast<const char*>(hash.data()), 32));
+  EXPECT_EQ(sub.bundle().size(), bundle.size());
+  EXPECT_EQ(sub.bundle().scene_path(), "tri.obj");
+  EXPECT_EQ(sub.output_pattern(), "/farm/out/shot_####.psd");
+  EXPECT_EQ(sub.priority(), 5);
+  Result<RenderJob> back = parseRenderJob(sub.job_toml(), "submit");
+  ASSERT_TRUE(back.ok()) << back.status().message();
+  EXPECT_EQ(back.value().settings.subpixels, 2);
+  ASSERT_EQ(back.value().settings.shaders.size(), 1u);
+  EXPECT_EQ(back.value().settings.shaders[0].nameOrPath, "idfile");
+}
+
+TEST(FarmClient, SubmitRefusesARelativeOutputAndAnUnreadableScene) {
+  TempDir dir;
+  FakeMaster master([](const proto::WireMessage&) { return std::vector<proto::WireMessage>{}; });
+  FarmClient client = connected(master.endpoint());
+  Result<Submitted> rel = client.submit(RenderJob{}, writeScene(dir), "out/shot.psd");
+  ASSERT_FALSE(rel.ok());
+  EXPECT_EQ(rel.status().message(), "output 'out/shot.psd': must be an absolute path (a path on the master's disk)");
+  Result<Submitted> missing = client.submit(RenderJob{}, dir.path() / "nope.gltf", "/out/a.psd");
+  ASSERT_FALSE(missing.ok());
+  EXPECT_NE(missing.status().message().find("nope.gltf"), std::string::npos) << missing.status().message();
+  EXPECT_TRUE(master.received().empty()) << "nothing is sent for a job refused here";
+}
+
+TEST(FarmClient, AChunkRefusedByTheMasterFailsTheSubmit) {
+  TempDir dir;
+  FakeMaster master([](const proto::WireMessage& m) {
+    std::vector<proto::WireMessage> out;
+    if (m.envelope.has_bundle_chunk() && m.envelope.bundle_chunk().offset() > 0)
+      out.push_back(errorReply("bundle 1a2b3c4d: chunk at 1048576: disk full"));
+    return out;
+  });
+  FarmClient client = connected(master.endpoint());
+  Result<Submitted> s = client.submit(RenderJob{}, writeScene(dir), "/out/a.psd");
+  ASSERT_FALSE(s.ok());
+  EXPECT_EQ(s.status().message(), "master " + master.endpoint() + ": bundle 1a2b3c4d: chunk at 1048576: disk full");
+}
+
+TEST(FarmClient, StatusCancelAndWorkersBecomePlainValues) {
+  FakeMaster master([](const proto::WireMessage& m) {
+    std::vector<proto::WireMessage> out;
+    if (m.envelope.has_status_request()) {
+      proto::WireMessage r = statusReply("j1", v1::JobStatus::DONE, 4);
+      *r.envelope.mutable_status()->add_jobs() = statusReply("j2", v1::JobStatus::FAILED).envelope.status().jobs(0);
+      out.push_back(std::move(r));
+    } else if (m.envelope.has_job_cancel()) {
+      out.push_back(statusReply(m.envelope.job_cancel().job_id(), v1::JobStatus::CANCELLED));
+    } else if (m.envelope.has_list_workers()) {
+      proto::WireMessage r;
+      v1::WorkerStatus* w = r.envelope.mutable_workers()->add_workers();
+      w->set_alive(true);
+      w->set_slabs_in_flight(1);
+      w->set_milliseconds_since_heartbeat(420);
+      v1::WorkerHello* h = w->mutable_hello();
+      h->set_worker_id("box-12");
+      h->set_hostname("box");
+      h->set_threads(8);
+      h->set_memory_bytes(uint64_t(16) << 30);
+      h->set_isa("avx2");
+      h->set_build_id("slabfarm 0.1.0");
+      h->set_max_slabs_in_flight(1);
+      v1::ShaderIdentity* s = h->add_shaders();
+      s->set_name("glow");
+      s->set_sha256(std::string(32, '\xab'));
+      out.push_back(std::move(r));
+    }
+    return out;
+  });
+  FarmClient client = connected(master.endpoint());
+  Result<std::vector<FarmJobStatus>> jobs = client.status();
+  ASSERT_TRUE(jobs.ok()) << jobs.status().message();
+  ASSERT_EQ(jobs.value().size(), 2u);
+  EXPECT_EQ(jobs.value()[0].jobId, "j1");
+  EXPECT_EQ(jobs.value()[0].state, JobState::kDone);
+  EXPECT_EQ(jobs.value()[0].slabsDone, 4u);
+  EXPECT_EQ(jobs.value()[0].outputs, std::vector<std::string>{"/out/shot_0000.psd"});
+  EXPECT_EQ(jobs.value()[1].state, JobState::kFailed);
+  EXPECT_EQ(jobs.value()[1].error, "frame 0 slab 1 (rows 8-16) failed on 3 workers: boom");
+
+  Result<FarmJobStatus> cancelled = client.cancel("j7");
+  ASSERT_TRUE(cancelled.ok()) << cancelled.status().message();
+  EXPECT_EQ(cancelled.value().jobId, "j7");
+  EXPECT_EQ(cancelled.value().state, JobState::kCancelled);
+
+  Result<std::vector<FarmWorkerStatus>> workers = client.workers();
+  ASSERT_TRUE(workers.ok()) << workers.status().message();
+  ASSERT_EQ(workers.value().size(), 1u);
+  const FarmWorkerStatus& w = workers.value()[0];
+  EXPECT_EQ(w.workerId, "box-12");
+  EXPECT_EQ(w.hostname, "box");
+  EXPECT_EQ(w.threads, 8u);
+  EXPECT_EQ(w.memoryBytes, uint64_t(16) << 30);
+  EXPECT_EQ(w.isa, "avx2");
+  EXPECT_TRUE(w.alive);
+  EXPECT_EQ(w.slabsInFlight, 1u);
+  EXPECT_EQ(w.millisecondsSinceHeartbeat, 420u);
+  ASSERT_EQ(w.shaders.size(), 1u);
+  EXPECT_EQ(w.shaders[0].name, "glow");
+  std::string hex;
+  for (int i = 0; i < 32; ++i) hex += "ab";
+  EXPECT_EQ(w.shaders[0].sha256Hex, hex);
+}
+
+
+TEST(FarmClient, TheMastersErrorIsOneLineAfterItsEndpoint) {
+  FakeMaster master([](const proto::WireMessage&) {
+    std::vector<proto::WireMessage> out;
+    out.push_back(errorReply("job j9: unknown job"));
+    return out;
+  });
+  FarmClient client = connected(master.endpoint());
+  Result<FarmJobStatus> r = client.cancel("j9");
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.status().message(), "master " + master.endpoint() + ": job j9: unknown job");
+}
+
+TEST(FarmClient, RepliesToOtherRequestsAreSkipped) {
+  FakeMaster master([](const proto::WireMessage& m) {
+    std::vector<proto::WireMessage> out;
+    proto::WireMessage stale = statusReply("stale", v1::JobStatus::RUNNING);
+    stale.envelope.set_request_id(m.envelope.request_id() + 1000);
+    out.push_back(std::move(stale));
+    proto::WireMessage otherError = errorReply("not for you");
+    otherError.envelope.set_request_id(m.envelope.request_id() + 1001);
+    out.push_back(std::move(otherError));
+    out.push_back(statusReply("j1", v1::JobStatus::RUNNING));
+    return out;
+  });
+  FarmClient client = connected(master.endpoint());
+  Result<std::vector<FarmJobStatus>> jobs = client.status("j1");
+  ASSERT_TRUE(jobs.ok()) << jobs.status().message();
+  ASSERT_EQ(jobs.value().size(), 1u);
+  EXPECT_EQ(jobs.value()[0].jobId, "j1");
+}
+
+TEST(FarmClient, NoAnswerInTheTimeoutIsAnError) {
+  FakeMaster master([](const proto::WireMessage&) { return std::vector<proto::WireMessage>{}; });
+  FarmClient client = connected(master.endpoint(), 300ms);
+  const Clock::time_point t0 = Clock::now();
+  Result<std::vector<FarmWorkerStatus>> r = client.workers();
+  const auto took = Clock::now() - t0;
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.status().message(), "master " + master.endpoint() + ": no answer in 0.3 s");
+  EXPECT_GE(took, 290ms);
+  EXPECT_LT(took, 2s);
+}
+
+TEST(FarmClient, NobodyListeningIsNoAnswerAndABadEndpointFailsAtOnce) {
+  FarmClient client = connected("tcp://127.0.0.1:1", 200ms);
+  Result<std::vector<FarmJobStatus>> r = client.status();
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.status().message(), "master tcp://127.0.0.1:1: no answer in 0.2 s");
+  Result<FarmClient> bad = FarmClient::connect("localhost:7450");
+  ASSERT_FALSE(bad.ok());
+  EXPECT_EQ(bad.status().message(),
+            "master localhost:7450: not an endpoint ZeroMQ can connect to (Invalid argument); write tcp://HOST:PORT");
+}
+
+// The job runs for three status polls, then is done; the watch gets one progress event.
+TEST(FarmClient, WaitFollowsTheJobToItsEnd) {
+  std::atomic<int> asked{0};
+  FakeMaster master([&asked](const proto::WireMessage& m) {
+    std::vector<proto::WireMessage> out;
+    if (m.envelope.has_watch()) {
+      proto::WireMessage p;
+      p.envelope.mutable_progress()->set_job_id("j1");
+      p.envelope.mutable_progress()->set_message("frame 0: slab 0 done");
+      out.push_back(std::move(p));
+    } else if (m.envelope.has_status_request()) {
+      const int n = asked++;
+      out.push_back(statusReply("j1", n < 3 ? v1::JobStatus::RUNNING : v1::JobStatus::DONE, uint64_t(std::min(n, 3)) + 1));
+    }
+    return out;
+  });
+  FarmClient client = connected(master.endpoint());
+  std::vector<FarmProgress> seen;
+  Result<FarmJobStatus> done = client.wait("j1", [&](const FarmProgress& p) { seen.push_back(p); }, {}, WaitOptions{20ms, 0ms});
+  ASSERT_TRUE(done.ok()) << done.status().message();
+  EXPECT_EQ(done.value().state, JobState::kDone);
+  EXPECT_EQ(done.value().outputs, std::vector<std::string>{"/out/shot_0000.psd"});
+  ASSERT_FALSE(seen.empty());
+  EXPECT_EQ(seen.back().status.state, JobState::kDone);
+  uint64_t previous = 0;
+  int messages = 0;
+  for (const FarmProgress& p : seen) {
+    EXPECT_GE(p.status.slabsDone, previous);
+    previous = p.status.slabsDone;
+    messages += p.message == "frame 0: slab 0 done";
+  }
+  EXPECT_LE(messages, 1);  // shown once the first status is known (it may come before it)
+  EXPECT_EQ(asked.load(), 4);
+}
+
+// The master's watch: the status now (echoing the watch), progress events and, unasked, the
+// final status; status requests go unanswered, so only the watch can end the wait.
+TEST(FarmClient, WaitEndsOnTheWatchsFinalStatus) {
+  FakeMaster master([](const proto::WireMessage& m) {
+    std::vector<proto::WireMessage> out;
+    if (!m.envelope.has_watch()) return out;
+    out.push_back(statusReply("j1", v1::JobStatus::RUNNING, 1));
+    proto::WireMessage p;
+    p.envelope.set_request_id(testing::kUnasked);
+    p.envelope.mutable_progress()->set_job_id("j1");
+    p.envelope.mutable_progress()->set_slabs_done(3);
+    p.envelope.mutable_progress()->set_slabs_total(4);
+    p.envelope.mutable_progress()->set_message("wrote /out/shot_0000.psd");
+    out.push_back(std::move(p));
+    proto::WireMessage done = statusReply("j1", v1::JobStatus::DONE, 4);
+    done.envelope.set_request_id(testing::kUnasked);
+    out.push_back(std::move(done));
+    return out;
+  });
+  FarmClient client = connected(master.endpoint());
+  std::vector<FarmProgress> seen;
+  Result<FarmJobStatus> done = client.wait("j1", [&](const FarmProgress& p) { seen.push_back(p); }, {}, WaitOptions{10s, 0ms});
+  ASSERT_TRUE(done.ok()) << done.status().message();
+  EXPECT_EQ(done.value().state, JobState::kDone);
+  ASSERT_EQ(seen.size(), 3u);
+  EXPECT_EQ(seen[0].status.slabsDone, 1u);
+  EXPECT_EQ(seen[1].status.slabsDone, 3u);
+  EXPECT_EQ(seen[1].message, "wrote /out/shot_0000.psd");
+  EXPECT_EQ(seen[2].status.state, JobState::kDone);
+}
+
+TEST(FarmClient, WaitEndsWhenTheMasterStopsAnswering) {
+  std::atomic<int> asked{0};
+  FakeMaster master([&asked](const proto::WireMessage& m) {
+    std::vector<proto::WireMessage> out;
+    if (m.envelope.has_status_request() && asked++ == 0) out.push_back(statusReply("j1", v1::JobStatus::RUNNING));
+    return out;
+  });
+  FarmClient client = connected(master.endpoint(), 300ms);
+  Result<FarmJobStatus> r = client.wait("j1", {}, {}, WaitOptions{20ms, 0ms});
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.status().message(), "master " + master.endpoint() + ": no answer in 0.3 s");
+  const Clock::time_point t0 = Clock::now();
+  Result<FarmJobStatus> longer = client.wait("j1", {}, {}, WaitOptions{20ms, 600ms});
+  ASSERT_FALSE(longer.ok());
+  EXPECT_EQ(longer.status().message(), "master " + master.endpoint() + ": no answer in 0.6 s");
+  EXPECT_GE(Clock::now() - t0, 590ms);
+}
+
+TEST(FarmClient, WaitForAnUnknownJobFails) {
+  FakeMaster master([](const proto::WireMessage& m) {
+    std::vector<proto::WireMessage> out;
+    if (m.envelope.has_watch()) out.push_back(errorReply("job j5: unknown job"));
+    return out;
+  });
+  FarmClient client = connected(master.endpoint());
+  Result<FarmJobStatus> r = client.wait("j5");
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.status().message(), "master " + master.endpoint() + ": job j5: unknown job");
+}
+
+TEST(FarmClient, WaitStopsWhenInterrupted) {
+  FakeMaster master([](const proto::WireMessage& m) {
+    std::vector<proto::WireMessage> out;
+    if (m.envelope.has_status_request()) out.push_back(statusReply("j1", v1::JobStatus::RUNNING));
+    return out;
+  });
+  FarmClient client = connected(master.endpoint());
+  int updates = 0;
+  Result<FarmJobStatus> r = client.wait("j1", [&](const FarmProgress&) { ++updates; },
+                                        [&] { return updates > 0; }, WaitOptions{20ms, 0ms});
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.status().code(), StatusCode::kCancelled);
+  EXPECT_EQ(updates, 1) << "the same status twice is not an update";
+}
+
+}  // namespace
+}  // namespace slabfarm::client

@@ -1,0 +1,125 @@
+"""`slabfarm render -j N` (a master thread and N worker processes on loopback) writes the same
+bytes as `--workers 0` (in process): the PSD, and the files the shaders write beside it
+(idfile's per-slab PGMs), with glow's Proc phase run on the master from the workers' temp files;
+a job failing on the workers is one error line; Ctrl-C or SIGKILL of the render leaves no
+worker process behind.
+"""
+
+from __future__ import annotations
+
+import signal
+import subprocess
+import time
+from pathlib import Path
+
+import pytest
+
+from conftest import env_without_shader_path, ok, rich_scene, run
+
+W, H = 96, 54
+COMMON = ["--size", f"{W}x{H}", "--subpixels", "3", "--filter", "gaussian", "--slab-rows", "8",
+          "--layers", "all", "--shutter", "0.5", "--seed", "5", "--shader", "glow", "--shader", "idfile"]
+
+
+def outputs(folder, stem):
+    """The PSD and the shader files next to it, by name without the output's stem."""
+    return {p.name[len(stem):]: p.read_bytes() for p in sorted(folder.glob(stem + "*"))}
+
+
+@pytest.fixture(scope="module")
+def reference(slabfarm_bin, tmp_path_factory):
+    folder = tmp_path_factory.mktemp("reference")
+    scene = rich_scene(folder)
+    ok(run(slabfarm_bin, "render", scene, "-o", folder / "ref.psd", *COMMON, "--workers", "0"))
+    files = outputs(folder, "ref")
+    assert ".psd" in files and sum(k.endswith(".pgm") for k in files) == (H + 7) // 8, sorted(files)
+    return scene, files
+
+
+@pytest.mark.parametrize("flag, n", [("-j", 1), ("-j", 2), ("--workers", 3)])
+def test_local_farm_is_byte_identical_to_in_process(slabfarm_bin, tmp_path, reference, flag, n):
+    scene, expected = reference
+    proc = ok(run(slabfarm_bin, "render", scene, "-o", tmp_path / "farm.psd", *COMMON, flag, n))
+    assert proc.stdout.splitlines() == [str(tmp_path / "farm.psd")], proc.stdout
+    got = outputs(tmp_path, "farm")
+    assert sorted(got) == sorted(expected), "the shader files differ in name or number"
+    for name, data in expected.items():
+        assert got[name] == data, f"-j {n}: farm{name} differs from the in-process ref{name}"
+    assert f"({n} local workers)" in proc.stderr.splitlines()[-1], proc.stderr
+    # Nothing of the glow shader's temp files is left beside the output (its Cleanup ran).
+    assert not list(tmp_path.glob("*.tmp"))
+
+
+def test_local_farm_refuses_the_demo_and_bad_counts(slabfarm_bin, tmp_path):
+    demo = run(slabfarm_bin, "render", "--demo", "-o", tmp_path / "d.psd", "-j", "2")
+    assert demo.returncode == 2
+    assert demo.stderr == ("slabfarm: error: the built-in demo renders in this process only "
+                           "(--workers 0), not with 2 workers\n")
+    many = run(slabfarm_bin, "render", "--demo", "-o", tmp_path / "d.psd", "-j", "1000")
+    assert many.returncode == 2
+    assert many.stderr == "slabfarm: error: --workers 1000: must be a whole number 0..256\n"
+
+
+def test_local_farm_reports_a_failing_job_in_one_line(slabfarm_bin, tmp_path):
+    scene = rich_scene(tmp_path)
+    proc = run(slabfarm_bin, "render", scene, "-o", tmp_path / "x.psd", "--size", "32x16",
+               "--camera", "no such camera", "-j", "2")
+    assert proc.returncode == 1, proc.stderr
+    errors = [l for l in proc.stderr.splitlines() if l.startswith("slabfarm: error: ")]
+    assert len(errors) == 1, proc.stderr
+    assert "failed on 2 workers" in errors[0] and "camera 'no such camera'" in errors[0], errors[0]
+    assert not (tmp_path / "x.psd").exists()
+
+
+def workers_of(pid: int) -> list[int]:
+    """The processes started with `--parent-pid pid` (the local farm's workers)."""
+    found = []
+    for proc in Path("/proc").iterdir():
+        if not proc.name.isdigit():
+            continue
+        try:
+            args = (proc / "cmdline").read_bytes().split(b"\0")
+        except OSError:
+            continue
+        if b"worker" in args and b"--parent-pid" in args and args[args.index(b"--parent-pid") + 1] == str(pid).encode():
+            found.append(int(proc.name))
+    return found
+
+
+def wait_until(pred, timeout: float, what: str):
+    end = time.monotonic() + timeout
+    while not pred():
+        assert time.monotonic() < end, f"{what} after {timeout} s"
+        time.sleep(0.05)
+
+
+@pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGKILL])
+def test_local_farm_leaves_no_worker_behind(slabfarm_bin, tmp_path, sig):
+    """Ctrl-C cancels the job, stops the workers and removes the temporary folder; SIGKILL of
+    the render leaves the workers to the kernel's parent-death signal."""
+    scene = rich_scene(tmp_path)
+    tmp = tmp_path / "tmp"
+    tmp.mkdir()
+    proc = subprocess.Popen([slabfarm_bin, "render", str(scene), "-o", str(tmp_path / "c.psd"), "--size", "480x270",
+                             "--subpixels", "8", "--slab-rows", "4", "-j", "2"],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                            env={**env_without_shader_path(), "TMPDIR": str(tmp)})
+    try:
+        wait_until(lambda: len(workers_of(proc.pid)) == 2, 20, "two workers not started")
+        children = workers_of(proc.pid)
+        time.sleep(0.5)  # mid-frame: the workers hold slabs
+        proc.send_signal(sig)
+        out, err = proc.communicate(timeout=20)
+        wait_until(lambda: not any(Path(f"/proc/{c}").exists() and b"slabfarm" in Path(f"/proc/{c}/cmdline").read_bytes()
+                                   for c in children), 10, "a worker outlived the render")
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.wait()
+    assert not (tmp_path / "c.psd").exists()
+    if sig == signal.SIGINT:
+        assert proc.returncode == 1
+        assert err.endswith("slabfarm: error: cancelled\n"), err
+        assert list(tmp.iterdir()) == [], "the temporary folder is left"
+    else:
+        assert proc.returncode == -signal.SIGKILL
