@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "commands.h"
+#include "progress_display.h"
 #include "local_farm.h"
 #include "slabfarm/demo_scene.h"
 #include "slabfarm/frame_renderer.h"
@@ -86,13 +87,7 @@ void installCancelHandler() {
   sigaction(SIGTERM, &action, nullptr);
 }
 
-std::string clockText(double seconds) {
-  if (!(seconds >= 0) || seconds > 359999) return "--:--:--";
-  const long s = long(seconds + 0.5);
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%ld:%02ld:%02ld", s / 3600, s / 60 % 60, s % 60);
-  return buf;
-}
+using client::clockText;  // one clock format for every progress display
 
 // The progress display: one line rewritten in place on a terminal, plain log lines (each
 // frame's end, and at most one every 10 s in between) when stderr is a file or a pipe.

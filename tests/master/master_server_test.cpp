@@ -126,8 +126,13 @@ void addLayer(v1::EncodedLayer* l, const EncodedLayerChannels& c, std::vector<zm
   }
 }
 
-// Serves assignments until `slabs` results were sent: renders each with core, as a worker would.
-void fakeWorker(Peer& worker, int slabs) {
+struct FakeFile {
+  std::string name, bytes;
+};
+
+// Serves assignments until `slabs` results were sent: renders each with core, as a worker would,
+// attaching `files` to the first result.
+void fakeWorker(Peer& worker, int slabs, const std::vector<FakeFile>& files = {}) {
   WireMessage hello;
   hello.envelope.mutable_hello()->set_worker_id("fake");
   hello.envelope.mutable_hello()->set_threads(1);
@@ -167,8 +172,31 @@ void fakeWorker(Peer& worker, int slabs) {
       addLayer(l, r.value().layers[li], result.payload);
     }
     addLayer(h->mutable_composite(), r.value().composite, result.payload);
+    for (const FakeFile& f : k == 0 ? files : std::vector<FakeFile>{}) {
+      v1::ShaderFile* sf = h->add_files();
+      sf->set_relative_name(f.name);
+      sf->set_size(f.bytes.size());
+      result.payload.emplace_back(f.bytes.data(), f.bytes.size());
+    }
     worker.send(std::move(result));
   }
+}
+
+// The job's status once it is no longer queued or running (polls).
+v1::JobStatus finalStatus(Peer& client, const std::string& job) {
+  v1::JobStatus last;
+  for (int i = 0; i < 500; ++i) {
+    WireMessage ask;
+    ask.envelope.mutable_status_request()->set_job_id(job);
+    client.send(std::move(ask));
+    std::optional<WireMessage> s = client.next(v1::Envelope::kStatus);
+    if (s && s->envelope.status().jobs_size() == 1) {
+      last = s->envelope.status().jobs(0);
+      if (last.state() != v1::JobStatus::QUEUED && last.state() != v1::JobStatus::RUNNING) return last;
+    }
+    std::this_thread::sleep_for(20ms);
+  }
+  return last;
 }
 
 TEST(MasterServer, RendersAJobFromAWorkersSlabsIntoTheSamePsdAsInProcess) {
@@ -200,6 +228,75 @@ TEST(MasterServer, RendersAJobFromAWorkersSlabsIntoTheSamePsdAsInProcess) {
   }
   EXPECT_EQ(status->envelope.status().jobs(0).state(), v1::JobStatus::DONE);
   EXPECT_EQ(status->envelope.status().jobs(0).outputs(0), (dir / "farm.psd").string());
+}
+
+// Shader files travel only as plain names beside the PSD: "../x", an absolute name or a folder
+// make the result count as the slab failing on that worker (nothing is written); a link planted
+// beside the output is replaced by the file, never followed.
+TEST(MasterServer, ShaderFilesWithBadNamesAreRefusedAndLinksAreNotFollowed) {
+  for (const std::string bad : {"../x", "/tmp/slabfarm-master-test-absolute", "sub/x"}) {
+    SCOPED_TRACE(bad);
+    const fs::path dir = scratch("badname");
+    fs::create_directories(dir / "out");
+    RunningMaster master(dir / "spool");
+    Peer client(master.endpoint(), "client");
+    Peer worker(master.endpoint(), "worker");
+    const std::string job = uploadAndSubmit(client, dir / "out" / "farm.psd");
+    ASSERT_FALSE(job.empty());
+    fakeWorker(worker, 1, {{bad, "evil"}});
+    // The only worker failed it: the frame (and the job) fail, naming the file.
+    const v1::JobStatus s = finalStatus(client, job);
+    EXPECT_EQ(s.state(), v1::JobStatus::FAILED);
+    EXPECT_NE(s.error().find("shader file"), std::string::npos) << s.error();
+    EXPECT_FALSE(fs::exists(dir / "x"));
+    EXPECT_FALSE(fs::exists(dir / "out" / "sub"));
+    EXPECT_FALSE(fs::exists("/tmp/slabfarm-master-test-absolute"));
+  }
+  const fs::path dir = scratch("link");
+  fs::create_directories(dir / "out");
+  { std::ofstream(dir / "target.txt") << "untouched"; }
+  fs::create_symlink(dir / "target.txt", dir / "out" / "farm.ids.txt");
+  RunningMaster master(dir / "spool");
+  Peer client(master.endpoint(), "client");
+  Peer worker(master.endpoint(), "worker");
+  const std::string job = uploadAndSubmit(client, dir / "out" / "farm.psd");
+  fakeWorker(worker, 3, {{"farm.ids.txt", "from the worker"}});
+  EXPECT_EQ(finalStatus(client, job).state(), v1::JobStatus::DONE);
+  EXPECT_EQ(readFile(dir / "target.txt"), "untouched");
+  EXPECT_FALSE(fs::is_symlink(dir / "out" / "farm.ids.txt"));
+  EXPECT_EQ(readFile(dir / "out" / "farm.ids.txt"), "from the worker");
+}
+
+// A worker that cannot take the job (a shader missing) refuses it; with no other worker the job
+// fails with the worker's one-line reason.
+TEST(MasterServer, AWorkersRefusalIsReported) {
+  const fs::path dir = scratch("refusal");
+  RunningMaster master(dir / "spool");
+  Peer client(master.endpoint(), "client");
+  Peer worker(master.endpoint(), "worker");
+  const std::string job = uploadAndSubmit(client, dir / "farm.psd");
+  WireMessage hello;
+  hello.envelope.mutable_hello()->set_worker_id("lacking");
+  hello.envelope.mutable_hello()->set_max_slabs_in_flight(1);
+  worker.send(std::move(hello));
+  WireMessage ask;
+  ask.envelope.mutable_work_request()->set_credits(1);
+  worker.send(std::move(ask));
+  std::optional<WireMessage> a = worker.next(v1::Envelope::kAssignment);
+  ASSERT_TRUE(a);
+  WireMessage refusal;
+  v1::SlabResultHeader* h = refusal.envelope.mutable_result();
+  h->set_job_id(a->envelope.assignment().job_id());
+  h->set_frame(a->envelope.assignment().frame());
+  h->set_slab_index(a->envelope.assignment().slab_index());
+  h->set_attempt(a->envelope.assignment().attempt());
+  h->set_ok(false);
+  h->set_refused(true);
+  h->set_error("shader 'glow': this worker has no glow.so");
+  worker.send(std::move(refusal));
+  const v1::JobStatus s = finalStatus(client, job);
+  // No alive worker can take the job: it waits (and says why) or fails naming the refusal.
+  EXPECT_NE(s.error().find("this worker has no glow.so"), std::string::npos) << s.error();
 }
 
 TEST(MasterServer, HostileInputLeavesItServing) {
