@@ -15,6 +15,8 @@
 #include <memory>
 #include <mutex>
 #include <string>
+#include <thread>
+#include <algorithm>
 #include <vector>
 
 #include "commands.h"
@@ -208,13 +210,16 @@ int runRender(const Options& o) {
   job.settings.shaderPath.insert(job.settings.shaderPath.begin(), o.shaderPath.begin(), o.shaderPath.end());
   // -j N / --workers N (or the job's workers = N): N > 0 renders through a local farm.
   if (o.workersOption->count() > 0) {
-    const bool number = !o.workers.empty() && o.workers.size() <= 4 &&
-                        o.workers.find_first_not_of("0123456789") == std::string::npos;
-    if (!number || std::stoi(o.workers) > kMaxLocalWorkers) {
-      return usageError("--workers " + o.workers +
-                        ": must be a whole number 0.." + std::to_string(kMaxLocalWorkers));
+    // A bare -j: one worker process per core (DESIGN.md §1).
+    const std::string workers =
+        o.workers.empty() ? std::to_string(std::max(1u, std::thread::hardware_concurrency())) : o.workers;
+    const bool number = !workers.empty() && workers.size() <= 4 &&
+                        workers.find_first_not_of("0123456789") == std::string::npos;
+    if (!number || std::stoi(workers) > kMaxLocalWorkers) {
+      return usageError("--workers " + workers + ": must be a whole number 0.." +
+                        std::to_string(kMaxLocalWorkers) + " (a bare -j, last, means one per core)");
     }
-    job.workers = std::stoi(o.workers);
+    job.workers = std::stoi(workers);
   } else if (job.workers > kMaxLocalWorkers) {
     return usageError(o.job + ": workers = " + std::to_string(job.workers) + ": must be 0.." +
                       std::to_string(kMaxLocalWorkers));
@@ -328,8 +333,9 @@ void addRenderCommand(CLI::App& app, CommandRun& run) {
   o->workersOption = cmd->add_option(
       "-j,--workers", o->workers,
       "0: render in this process (the default); N: start a master and N worker processes on "
-      "loopback and render through them (docs/farm.md)")
-      ->type_name("N");
+      "loopback and render through them (docs/farm.md); a bare -j: one per core")
+      ->type_name("N")
+      ->expected(0, 1);
   cmd->footer(
       "Exactly one of SCENE, --demo or the job file's scene/demo. Relative paths in a job file "
       "resolve against its folder.\nExit codes: 0 rendered, 1 the scene or the render failed, "

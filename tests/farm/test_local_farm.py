@@ -7,6 +7,8 @@ worker process behind.
 
 from __future__ import annotations
 
+import os
+
 import signal
 import subprocess
 import time
@@ -36,10 +38,13 @@ def reference(slabfarm_bin, tmp_path_factory):
     return scene, files
 
 
-@pytest.mark.parametrize("flag, n", [("-j", 1), ("-j", 2), ("--workers", 3)])
+@pytest.mark.parametrize("flag, n", [("-j", 1), ("-j", 2), ("--workers", 3), ("-j", None)])
 def test_local_farm_is_byte_identical_to_in_process(slabfarm_bin, tmp_path, reference, flag, n):
     scene, expected = reference
-    proc = ok(run(slabfarm_bin, "render", scene, "-o", tmp_path / "farm.psd", *COMMON, flag, n))
+    # A bare -j (given last) means one worker process per core.
+    given = [flag] if n is None else [flag, n]
+    n = os.cpu_count() if n is None else n
+    proc = ok(run(slabfarm_bin, "render", scene, "-o", tmp_path / "farm.psd", *COMMON, *given))
     assert proc.stdout.splitlines() == [str(tmp_path / "farm.psd")], proc.stdout
     got = outputs(tmp_path, "farm")
     assert sorted(got) == sorted(expected), "the shader files differ in name or number"
