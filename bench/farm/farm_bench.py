@@ -30,8 +30,8 @@ import time
 from pathlib import Path
 
 MODEL = "/usr/share/assimp/models/glTF2/2CylinderEngine-glTF-Binary/2CylinderEngine.glb"
-TRAFFIC = re.compile(r"traffic: wire (\d+) bytes, slab payload (\d+) bytes \(x([\d.]+)\); "
-                     r"assembly ([\d.]+) s of ([\d.]+) s")
+TRAFFIC = re.compile(r"traffic: wire (\d+) bytes, slab payload (\d+) bytes \(x([\d.]+)\), "
+                     r"results alone x([\d.]+); assembly ([\d.]+) s of ([\d.]+) s")
 
 
 def timed(cmd: list[str]) -> tuple[float, str]:
@@ -69,7 +69,7 @@ def requeue_latency(slabfarm: str, tmp: Path, size: str, subpixels: int) -> floa
         deadline = time.monotonic() + 60
         while not any("submitted" in l for _, l in lines) and time.monotonic() < deadline:
             time.sleep(0.01)
-        time.sleep(1.5)
+        time.sleep(2.5)
         killed = time.monotonic()
         workers[0].send_signal(signal.SIGKILL)
         while time.monotonic() < killed + 30:
@@ -77,9 +77,12 @@ def requeue_latency(slabfarm: str, tmp: Path, size: str, subpixels: int) -> floa
             if hit:
                 m = re.search(r"dead, (\d+) slabs re-queued", hit[0][1])
                 if m and int(m.group(1)) == 0:
-                    return float("nan")  # it had no slab in flight: not a measurement
+                    print("  (the killed worker had no slab in flight: not a measurement)")
+                    return float("nan")
                 return hit[0][0] - killed
             time.sleep(0.005)
+        print("  (no re-queue line within 30 s of the kill; master log tail: " +
+              " | ".join(l.strip() for _, l in lines[-3:]) + ")")
         return float("nan")
     finally:
         for p in [submit, *workers, master]:
@@ -97,7 +100,7 @@ def main() -> None:
     ap.add_argument("--subpixels", type=int, default=4)
     a = ap.parse_args()
     common = [MODEL, "--size", a.size, "--subpixels", str(a.subpixels), "--layers", "all"]
-    local, farm, ratio, share = [], [], [], []
+    local, farm, ratio, share, results_only = [], [], [], [], []
     with tempfile.TemporaryDirectory(prefix="slabfarm-farm-bench-") as d:
         tmp = Path(d)
         for run in range(a.runs):
@@ -110,22 +113,25 @@ def main() -> None:
             m = TRAFFIC.search(err)
             if m:
                 ratio.append(float(m.group(3)))
-                share.append(100 * float(m.group(4)) / t_farm)
+                share.append(100 * float(m.group(5)) / t_farm)
+                results_only.append(float(m.group(4)))
             print(f"run {run + 1}: in-process {t_local:.3f} s, -j 2 {t_farm:.3f} s, x{t_farm / t_local:.3f}, "
                   f"PSDs identical: {same}" + (f", wire/payload {m.group(3)}, master {share[-1]:.2f} %" if m else
-                                                ", no traffic line in the log"))
+                                                ", no traffic line in the log") +
+                  (f", results alone {results_only[-1]:.4f}" if m else ""))
         kills = []
         for k in range(a.kills):
             sub = tmp / f"kill{k}"
             sub.mkdir()
-            lat = requeue_latency(a.slabfarm, sub, "640x360", 4)
+            lat = requeue_latency(a.slabfarm, sub, a.size, a.subpixels)
             kills.append(lat)
             print(f"kill {k + 1}: re-queue latency {lat:.3f} s")
     med = statistics.median
     print(f"-j 2 / in-process (median {med(farm):.3f} s / {med(local):.3f} s): {med(farm) / med(local):.3f}"
           f"  goal <= 1.10")
     if ratio:
-        print(f"wire / payload (median): {med(ratio):.4f}  goal <= 1.01")
+        print(f"wire / payload (median; all traffic, scene bundles included): {med(ratio):.4f}  goal <= 1.01")
+        print(f"result messages / payload (median): {med(results_only):.4f}")
         print(f"master share of the wall time (median): {med(share):.2f} %  goal <= 2 %")
     good = [k for k in kills if k == k]
     if good:

@@ -29,6 +29,7 @@ constexpr uint32_t kMaxChunk = 1u << 20;
 // the layer rows and shader files results carried (what a job must move at least).
 struct WireCounters {
   uint64_t wire = 0, payload = 0;
+  uint64_t resultWire = 0;  // the result messages alone (header + frames + routing id)
   double assemblySeconds = 0;  // writing frames: shader files, Proc, stitching, PSD
 };
 
@@ -234,6 +235,7 @@ void MasterServer::Impl::onResult(const std::string& worker, WireMessage&& m) {
     return;
   }
   for (const zmq::message_t& f : m.payload) counters.payload += f.size();
+  counters.resultWire += messageBytes(m) + worker.size();
   if (scheduler.slabDone(worker, key, h.attempt()) == ReportOutcome::kAccepted) {
     job->second.assembler->keep(std::move(slab).value());
     notifyWatchers(h.job_id(), "");
@@ -412,9 +414,11 @@ void MasterServer::Impl::finishJob(const std::string& job) {
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - it->second.submitted).count();
   char line[256];
   std::snprintf(line, sizeof line,
-                "job %s traffic: wire %llu bytes, slab payload %llu bytes (x%.4f); assembly %.3f s of %.3f s (%.2f%%)",
+                "job %s traffic: wire %llu bytes, slab payload %llu bytes (x%.4f), results alone x%.4f; "
+                "assembly %.3f s of %.3f s (%.2f%%)",
                 job.c_str(), (unsigned long long)(counters.wire - c0.wire), (unsigned long long)(counters.payload - c0.payload),
                 counters.payload > c0.payload ? double(counters.wire - c0.wire) / double(counters.payload - c0.payload) : 0.0,
+                counters.payload > c0.payload ? double(counters.resultWire - c0.resultWire) / double(counters.payload - c0.payload) : 0.0,
                 counters.assemblySeconds - c0.assemblySeconds, wall,
                 wall > 0 ? 100.0 * (counters.assemblySeconds - c0.assemblySeconds) / wall : 0.0);
   log(line);
