@@ -24,6 +24,7 @@
 #include <nlohmann/json.hpp>
 
 #include "commands.h"
+#include "demo_scene_file.h"
 #include "farm_client.h"
 #include "master_server.h"
 #include "progress_display.h"
@@ -179,9 +180,13 @@ struct SubmitCommand {
 int runSubmit(const SubmitCommand& o) {
   Result<RenderJob> loaded = loadRenderJob(o.job);
   if (!loaded.ok()) return usageError(loaded.status().message());
-  const RenderJob& job = loaded.value();
-  if (job.demo)
-    return usageError(o.job + ": demo = true: the built-in demo renders only in process (slabfarm render --demo)");
+  RenderJob job = loaded.value();
+  // The built-in demo travels as a .sfdemo file: the workers build the same scene from it.
+  const DemoSceneFile demoFile(job.demo);
+  if (job.demo) {
+    if (!demoFile.status().isOk()) return reportError(demoFile.status());
+    job.scene = demoFile.path();
+  }
   if (job.scene.empty()) return usageError(o.job + ": no scene: a farm job names its scene file");
   const std::string pattern = o.outputOption->count() > 0 ? o.output : job.output;
   if (pattern.empty()) return usageError(o.job + ": no output: give -o OUT or output in the job file");

@@ -20,6 +20,7 @@
 #include <vector>
 
 #include "commands.h"
+#include "demo_scene_file.h"
 #include "progress_display.h"
 #include "local_farm.h"
 #include "slabfarm/demo_scene.h"
@@ -251,11 +252,12 @@ int runRender(const Options& o) {
 
   // The farm packs the scene file (a bundle) for its worker processes.
   if (job.workers > 0) {
-    if (o.demo || job.demo)
-      return usageError("the built-in demo renders in this process only (--workers 0), not with " +
-                        std::to_string(job.workers) + " workers");
-    return renderWithLocalFarm(job, o.scene.empty() ? job.scene : std::filesystem::path(o.scene),
-                               pattern, job.workers);
+    // The built-in demo travels as a .sfdemo file: the workers build the same scene from it.
+    const DemoSceneFile demoFile(o.demo || job.demo);
+    if (!demoFile.status().isOk()) return reportError(demoFile.status());
+    const std::filesystem::path scene = (o.demo || job.demo) ? demoFile.path()
+                                        : o.scene.empty() ? job.scene : std::filesystem::path(o.scene);
+    return renderWithLocalFarm(job, scene, pattern, job.workers);
   }
 
   // 3. The scene.

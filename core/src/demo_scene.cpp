@@ -2,6 +2,8 @@
 // PNG textures (brick, checker, lat-long sky). Layout and layer coverage: docs/demo-scene.md.
 #include "slabfarm/demo_scene.h"
 
+#include <fstream>
+
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
@@ -294,6 +296,18 @@ Scene makeDemoScene() {
   s.environment.intensity = 1;
   s.environment.texture = kSky;
   return s;
+}
+
+}  // namespace slabfarm
+
+namespace slabfarm {
+
+Status writeDemoSceneFile(const std::filesystem::path& path) {
+  std::ofstream out(path, std::ios::binary | std::ios::trunc);
+  out << kDemoSceneFileLine << "\n";
+  out.close();
+  if (!out) return Status::ioError(path.string() + ": cannot write");
+  return Status::ok();
 }
 
 }  // namespace slabfarm

@@ -7,6 +7,7 @@
 #include <string>
 
 #include "scene_import.h"
+#include "slabfarm/demo_scene.h"
 
 namespace slabfarm {
 namespace {
@@ -109,6 +110,16 @@ Result<Scene> loadScene(const std::filesystem::path& file) {
   if (!std::filesystem::is_regular_file(file, ec))
     return Status::ioError(name + ": " + (std::filesystem::exists(file, ec) ? "not a regular file" : "no such file"));
   const std::string ext = lowerExtension(file);
+  if (ext == kDemoSceneFileExtension) {
+    std::ifstream in(file);
+    std::string line;
+    std::getline(in, line);
+    if (line != kDemoSceneFileLine)
+      return Status::corrupt(name + ": a .sfdemo file starts with \"" + std::string(kDemoSceneFileLine) + "\"");
+    Scene demo = makeDemoScene();
+    demo.source = file;
+    return demo;
+  }
   Result<Scene> r = (ext == ".gltf" || ext == ".glb" || hasGlbMagic(file)) ? scene_import::importGltf(file)
                                                                              : scene_import::importAssimp(file);
   if (!r.ok()) return r.status().withContext(name);

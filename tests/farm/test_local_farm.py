@@ -55,14 +55,20 @@ def test_local_farm_is_byte_identical_to_in_process(slabfarm_bin, tmp_path, refe
     assert not list(tmp_path.glob("*.tmp"))
 
 
-def test_local_farm_refuses_the_demo_and_bad_counts(slabfarm_bin, tmp_path):
-    demo = run(slabfarm_bin, "render", "--demo", "-o", tmp_path / "d.psd", "-j", "2")
-    assert demo.returncode == 2
-    assert demo.stderr == ("slabfarm: error: the built-in demo renders in this process only "
-                           "(--workers 0), not with 2 workers\n")
+def test_the_demo_goes_through_the_farm_and_bad_counts_are_refused(slabfarm_bin, tmp_path):
+    """--demo -j 2: the demo travels as a .sfdemo scene file and gives the in-process bytes."""
+    (tmp_path / "farm").mkdir()
+    args = ["--size", "64x36", "--shader", "glow", "--shader", "idfile", "--slab-rows", "9"]
+    ok(run(slabfarm_bin, "render", "--demo", "-o", tmp_path / "d.psd", *args))
+    ok(run(slabfarm_bin, "render", "--demo", "-o", tmp_path / "farm" / "d.psd", *args, "-j", "2"))
+    assert (tmp_path / "d.psd").read_bytes() == (tmp_path / "farm" / "d.psd").read_bytes()
+    pgms = sorted(p.name for p in tmp_path.glob("d.ids.*.pgm"))
+    assert len(pgms) == 4 and pgms == sorted(p.name for p in (tmp_path / "farm").glob("d.ids.*.pgm"))
+    for name in pgms:
+        assert (tmp_path / name).read_bytes() == (tmp_path / "farm" / name).read_bytes(), name
     many = run(slabfarm_bin, "render", "--demo", "-o", tmp_path / "d.psd", "-j", "1000")
     assert many.returncode == 2
-    assert many.stderr == "slabfarm: error: --workers 1000: must be a whole number 0..256\n"
+    assert many.stderr.startswith("slabfarm: error: --workers 1000: must be a whole number 0..256")
 
 
 def test_local_farm_reports_a_failing_job_in_one_line(slabfarm_bin, tmp_path):

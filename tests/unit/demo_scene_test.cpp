@@ -12,6 +12,7 @@
 #include <OpenImageIO/imageio.h>
 
 #include <algorithm>
+#include <fstream>
 #include <cmath>
 #include <vector>
 
@@ -341,6 +342,31 @@ TEST(DemoSceneTest, TexturesDecodeToTheirSizesAndPatterns) {
   EXPECT_NEAR(sx / white, uv.x * sky.width, 1.5);
   EXPECT_NEAR(sy / white, uv.y * sky.height, 1.5);
   EXPECT_GT(towardsSun.y, 0.3f);  // the sun is up
+}
+
+}  // namespace
+}  // namespace slabfarm
+
+namespace slabfarm {
+namespace {
+
+// A .sfdemo file loads as the built-in demo (how a demo job travels to a farm's workers); any
+// other first line is refused naming the file.
+TEST(DemoSceneFileTest, LoadsAsTheBuiltInDemo) {
+  const std::filesystem::path dir = std::filesystem::path(testing::TempDir()) / "demo_scene_file_test";
+  std::filesystem::create_directories(dir);
+  ASSERT_TRUE(writeDemoSceneFile(dir / "demo.sfdemo").isOk());
+  Result<Scene> loaded = loadScene(dir / "demo.sfdemo");
+  ASSERT_TRUE(loaded.ok()) << loaded.status().message();
+  const Scene built = makeDemoScene();
+  EXPECT_EQ(loaded.value().meshes.size(), built.meshes.size());
+  EXPECT_EQ(loaded.value().nodes.size(), built.nodes.size());
+  ASSERT_EQ(loaded.value().meshes[0].positions.size(), built.meshes[0].positions.size());
+  EXPECT_EQ(loaded.value().meshes[0].positions[0].x, built.meshes[0].positions[0].x);
+  { std::ofstream(dir / "other.sfdemo") << "something else\n"; }
+  Result<Scene> bad = loadScene(dir / "other.sfdemo");
+  ASSERT_FALSE(bad.ok());
+  EXPECT_NE(bad.status().message().find("other.sfdemo"), std::string::npos) << bad.status().message();
 }
 
 }  // namespace

@@ -9,7 +9,10 @@
 // Thread contract: pure; safe from any thread.
 #pragma once
 
+#include <filesystem>
+
 #include "slabfarm/scene.h"
+#include "slabfarm/status.h"
 
 namespace slabfarm {
 
@@ -22,5 +25,13 @@ constexpr int kDemoCheckerWidth = 448, kDemoCheckerHeight = 320;  // 7 x 5 tiles
 constexpr int kDemoEnvironmentWidth = 512, kDemoEnvironmentHeight = 256;  // lat-long sky
 
 Scene makeDemoScene();
+
+// A scene file that stands for the built-in demo (so that it can travel to a farm's workers,
+// which build the same scene from it): any file named *.sfdemo whose first line is
+// kDemoSceneFileLine. loadScene() reads it as makeDemoScene().
+inline constexpr const char* kDemoSceneFileLine = "slabfarm built-in demo scene";
+inline constexpr const char* kDemoSceneFileExtension = ".sfdemo";
+// Writes such a file at `path`.
+Status writeDemoSceneFile(const std::filesystem::path& path);
 
 }  // namespace slabfarm
