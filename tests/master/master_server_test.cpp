@@ -324,6 +324,12 @@ TEST(MasterServer, HostileInputLeavesItServing) {
   WireMessage result;
   result.envelope.mutable_result()->set_job_id("j9");
   attacker.send(std::move(result));
+  // An oversized header (the codec's 64 KiB limit): dropped like the rest.
+  v1::Envelope big;
+  big.set_protocol_version(proto::kProtocolVersion);
+  big.mutable_status_request()->set_job_id(std::string(100000, 'x'));
+  const std::string bigBytes = big.SerializeAsString();
+  (void)attacker.socket.send(zmq::buffer(bigBytes));
   WireMessage submit;
   submit.envelope.mutable_submit()->set_job_toml("demo = true\n");
   attacker.send(std::move(submit));
