@@ -43,6 +43,14 @@ inline float canonical(float v) { return v + 0.0f; }
 
 }  // namespace
 
+Result<std::string> rayTracingIsa(uint32_t threads) {
+  EmbreeDeviceOptions options;
+  options.threads = threads;
+  Result<std::shared_ptr<EmbreeDevice>> device = EmbreeDevice::process(options);
+  if (!device.ok()) return device.status();
+  return device.value()->isa();
+}
+
 bool slabCarriesLayer(const RegisteredLayer& l) {
   return (l.description.flags & kLayerFlagLayer) && l.elementBytes > 0 && !(l.description.flags & kLayerFlagProcess) &&
          !l.isParent;

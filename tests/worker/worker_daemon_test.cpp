@@ -352,6 +352,7 @@ TEST_F(WorkerDaemonTest, FetchesTheBundleRendersAndReturnsTheDirectRendersBytes)
   EXPECT_EQ(h.worker_id(), kWorkerId);
   EXPECT_EQ(h.threads(), 2u);
   EXPECT_GT(h.memory_bytes(), 0u);
+  EXPECT_FALSE(h.isa().empty()) << "Embree's kernels (avx2, sse4.2, ...)";
   EXPECT_EQ(h.build_id(), "slabfarm 0.1.0");
   EXPECT_EQ(h.max_slabs_in_flight(), 1u);
   bool idfile = false;

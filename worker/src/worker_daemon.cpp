@@ -147,6 +147,7 @@ class Daemon {
   Status run();
 
  private:
+  std::string isa_;  // Embree's kernels on this CPU, found at the first hello
   void log(const std::string& line) {
     if (o_.log) o_.log(line);
   }
@@ -239,6 +240,9 @@ void Daemon::sendHello() {
   h->set_hostname(hostName());
   h->set_threads(o_.threads);
   h->set_memory_bytes(physicalMemory());
+  if (isa_.empty())
+    if (Result<std::string> isa = rayTracingIsa(o_.threads); isa.ok()) isa_ = isa.value();
+  h->set_isa(isa_);
   h->set_build_id(std::string("slabfarm ") + SLABFARM_VERSION);
   for (const ShaderIdentity& s : runner_->shaders()) {
     v1::ShaderIdentity* id = h->add_shaders();

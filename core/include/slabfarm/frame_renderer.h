@@ -53,6 +53,10 @@ struct RenderStatistics {
   RenderStatistics& operator+=(const RenderStatistics& other);
 };
 
+// The kernels Embree runs on this CPU with `threads` render threads ("avx2", ...): what a
+// worker's hello reports. Creates the process's device for the call (DESIGN.md §6).
+Result<std::string> rayTracingIsa(uint32_t threads);
+
 // Whether a slab result carries rows for this layer: written (LFLAG_LAYER), with pixel data, not
 // post-processed (those come from the Proc phase) and not a group.
 bool slabCarriesLayer(const RegisteredLayer& layer);
