@@ -7,7 +7,9 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
+#include <chrono>
 #include <cerrno>
 #include <csignal>
 #include <cstdio>
@@ -299,6 +301,16 @@ int renderWithLocalFarm(const RenderJob& job, const fs::path& scene, const std::
   Result<client::FarmClient> connected = client::FarmClient::connect(endpoint);
   if (!connected.ok()) return reportError(connected.status());
   client::FarmClient& farm = connected.value();
+  // Submit once every worker has said hello: the scheduler judges a failing slab against the
+  // workers alive at that moment, and the first slabs should go to all of them.
+  const auto joinDeadline = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+  while (std::chrono::steady_clock::now() < joinDeadline) {
+    Result<std::vector<client::FarmWorkerStatus>> joined = farm.workers();
+    if (joined.ok() && std::count_if(joined.value().begin(), joined.value().end(),
+                                     [](const client::FarmWorkerStatus& w) { return w.alive; }) >= workers)
+      break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
   const std::string pattern = fs::absolute(fs::path(outputPattern)).string();
   Result<client::Submitted> submitted = farm.submit(job, scene, pattern, 0);
   for (const std::string& line : masterLog.take())

@@ -782,6 +782,7 @@ const RenderSettings& FrameRenderer::settings() const { return impl_->settings; 
 const LayerRegistry& FrameRenderer::layers() const { return impl_->registry(); }
 uint32_t FrameRenderer::slabRows() const { return impl_->slabRows; }
 std::string FrameRenderer::isa() const { return impl_->device->isa(); }
+bool FrameRenderer::perspective() const { return !impl_->context.orthographic; }
 const std::vector<std::string>& FrameRenderer::warnings() const { return impl_->warnings; }
 void FrameRenderer::recordRays(std::vector<RecordedRay>* sink) { impl_->sink = sink; }
 Result<SlabResult> FrameRenderer::renderSlab(uint32_t y0, uint32_t y1) { return impl_->renderSlab(y0, y1); }
@@ -797,7 +798,7 @@ Result<std::vector<EncodedLayerChannels>> FrameRenderer::renderProcessedLayers(
     const std::function<void(const std::string&, uint32_t, uint32_t)>& status) {
   ProcFrame frame;
   frame.psdPath = impl_->psdPath;
-  frame.perspective = !impl_->context.orthographic;
+  frame.perspective = perspective();
   frame.cancelled = cancelled;
   frame.status = status;
   return impl_->shaderSet->processFrame(frame);

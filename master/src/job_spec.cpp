@@ -5,16 +5,6 @@
 
 namespace slabfarm::master {
 
-std::string hexPrefix(const Sha256& hash, size_t bytes) {
-  static const char kDigits[] = "0123456789abcdef";
-  std::string out;
-  for (size_t i = 0; i < bytes && i < hash.size(); ++i) {
-    out += kDigits[hash[i] >> 4];
-    out += kDigits[hash[i] & 15];
-  }
-  return out;
-}
-
 namespace {
 
 std::string rows(const SlabSpec& s) {

@@ -13,11 +13,11 @@
 #include <string>
 #include <vector>
 
+#include "slabfarm/sha256.h"
 #include "slabfarm/status.h"
 
 namespace slabfarm::master {
 
-using Sha256 = std::array<uint8_t, 32>;
 
 // A shader by name and by the SHA-256 of its .so: two workers "have glow" only if the bytes match.
 struct ShaderIdentity {
@@ -26,8 +26,6 @@ struct ShaderIdentity {
   bool operator==(const ShaderIdentity&) const = default;
 };
 
-// The first `bytes` bytes as lower-case hex ("ab12cd34"), for messages.
-std::string hexPrefix(const Sha256& hash, size_t bytes = 4);
 
 struct SlabSpec {
   uint32_t y0 = 0, y1 = 0;  // pixel rows [y0, y1)

@@ -93,15 +93,10 @@ std::vector<Assignment> Scheduler::dispatch() {
 }
 
 ReportOutcome Scheduler::slabDone(const std::string& worker, const SlabKey& key, uint32_t attempt) {
-  workers_.touch(worker, clock_.now());
-  JobState* job = activeJob(key.job);
-  Attempt* a = reportedAttempt(worker, job, key, attempt);
-  if (!a) return ReportOutcome::kUnknown;
+  JobState* job = nullptr;
+  Attempt* a = nullptr;
+  if (ReportOutcome o = openReport(worker, key, attempt, job, a); o != ReportOutcome::kAccepted) return o;
   SlabState& slab = *job->slab(key);
-  if (slab.done || a->state == AttemptState::kCancelled) return ReportOutcome::kDuplicate;
-  // A lost attempt (its worker was declared dead) still renders the same bytes: first valid wins.
-  if (a->state != AttemptState::kRunning && a->state != AttemptState::kLost) return ReportOutcome::kUnknown;
-  if (a->state == AttemptState::kRunning) workers_.release(worker, {key, attempt});
   a->state = AttemptState::kWon;
   slab.done = true;
   FrameState& frame = *job->frame(key.frame);
@@ -118,14 +113,10 @@ ReportOutcome Scheduler::slabDone(const std::string& worker, const SlabKey& key,
 
 ReportOutcome Scheduler::slabFailed(const std::string& worker, const SlabKey& key, uint32_t attempt,
                                     std::string_view error) {
-  workers_.touch(worker, clock_.now());
-  JobState* job = activeJob(key.job);
-  Attempt* a = reportedAttempt(worker, job, key, attempt);
-  if (!a) return ReportOutcome::kUnknown;
+  JobState* job = nullptr;
+  Attempt* a = nullptr;
+  if (ReportOutcome o = openReport(worker, key, attempt, job, a); o != ReportOutcome::kAccepted) return o;
   SlabState& slab = *job->slab(key);
-  if (slab.done || a->state == AttemptState::kCancelled) return ReportOutcome::kDuplicate;
-  if (a->state != AttemptState::kRunning && a->state != AttemptState::kLost) return ReportOutcome::kUnknown;
-  if (a->state == AttemptState::kRunning) workers_.release(worker, {key, attempt});
   a->state = AttemptState::kFailed;
   slab.failedOn.insert(worker);
   slab.lastError = firstLine(error);
@@ -303,6 +294,20 @@ Assignment Scheduler::assign(WorkerRegistry::Worker& w, JobState& job, FrameStat
   return Assignment{w.info.id, std::move(key), s.spec.y0, s.spec.y1, a.number, duplicate};
 }
 
+ReportOutcome Scheduler::openReport(const std::string& worker, const SlabKey& key, uint32_t attempt,
+                                    JobState*& job, Attempt*& a) {
+  workers_.touch(worker, clock_.now());
+  job = activeJob(key.job);
+  a = reportedAttempt(worker, job, key, attempt);
+  if (!a) return ReportOutcome::kUnknown;
+  const SlabState& slab = *job->slab(key);
+  if (slab.done || a->state == AttemptState::kCancelled) return ReportOutcome::kDuplicate;
+  // A lost attempt (its worker was declared dead) still renders the same bytes: first valid wins.
+  if (a->state != AttemptState::kRunning && a->state != AttemptState::kLost) return ReportOutcome::kUnknown;
+  if (a->state == AttemptState::kRunning) workers_.release(worker, {key, attempt});
+  return ReportOutcome::kAccepted;
+}
+
 Attempt* Scheduler::reportedAttempt(const std::string& worker, JobState* job, const SlabKey& key, uint32_t attempt) {
   SlabState* slab = job ? job->slab(key) : nullptr;
   Attempt* a = slab ? slab->attempt(attempt) : nullptr;
@@ -375,7 +380,7 @@ std::string Scheduler::waitingReason(const JobState& job) const {
     const bool someone = std::any_of(willing.begin(), willing.end(), [&](const WorkerRegistry::Worker* w) {
       return w->hasShaders({sh});
     });
-    if (!someone) return "no alive worker has shader '" + sh.name + "' (sha256 " + hexPrefix(sh.sha256) + "...)";
+    if (!someone) return "no alive worker has shader '" + sh.name + "' (sha256 " + shortHex(sh.sha256) + "...)";
   }
   return "no alive worker has all of the job's shaders";
 }

@@ -147,6 +147,11 @@ class Scheduler {
   Assignment assign(WorkerRegistry::Worker& w, JobState& job, FrameState& frame, uint32_t index, bool duplicate);
   // Looks up the attempt a report names; null if it does not match an assignment.
   Attempt* reportedAttempt(const std::string& worker, JobState* job, const SlabKey& key, uint32_t attempt);
+  // What slabDone and slabFailed share: the worker was heard; finds the reported attempt and,
+  // when the report still counts (kAccepted: running, or lost to a death, and the slab not
+  // done), takes it off the worker. Otherwise the outcome to return.
+  ReportOutcome openReport(const std::string& worker, const SlabKey& key, uint32_t attempt, JobState*& job,
+                           Attempt*& a);
   // Marks lost attempts (dead or restarted worker) and re-queues the slabs nobody else runs.
   std::vector<SlabKey> requeueLost(const std::vector<InFlightSlab>& lost);
   // Re-queues a job's slabs at the front of their frames; returns those queued.

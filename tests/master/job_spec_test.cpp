@@ -66,13 +66,14 @@ TEST(JobSpec, EachRuleHasItsError) {
   EXPECT_EQ(error(spec), "job: shader 'glow': listed twice");
 }
 
+// Messages name shaders by the first 4 bytes of their hash (core's shortHex).
 TEST(JobSpec, HexPrefix) {
   Sha256 h{};
   h[0] = 0xab;
   h[1] = 0x01;
   h[2] = 0xf0;
-  EXPECT_EQ(hexPrefix(h, 3), "ab01f0");
-  EXPECT_EQ(hexPrefix(h), "ab01f000");
+  EXPECT_EQ(toHex(h).substr(0, 6), "ab01f0");
+  EXPECT_EQ(shortHex(h), "ab01f000");
 }
 
 }  // namespace

@@ -33,17 +33,13 @@
 #include "slabfarm/psd_reader.h"
 #include "slabfarm/slab_resolve.h"
 
-#ifndef SLABFARM_TEST_SHADER_DIR
-#error "SLABFARM_TEST_SHADER_DIR must be defined (tests/abi/CMakeLists.txt)"
-#endif
-
 namespace slabfarm {
 namespace {
 
 namespace fs = std::filesystem;
 using ::testing::HasSubstr;
 
-const std::string kDir = SLABFARM_TEST_SHADER_DIR;
+const std::string kDir = testing_support::testShaderDir();
 const std::string kProbeFile = kDir + "/fill_test_shader.so";
 const std::string kLabel = "shader 'fill_test_shader' (" + kProbeFile + ")";
 

@@ -15,15 +15,11 @@
 #include <string>
 #include <vector>
 
-#ifndef SLABFARM_TEST_SHADER_DIR
-#error "SLABFARM_TEST_SHADER_DIR must be defined (tests/abi/CMakeLists.txt)"
-#endif
-
 namespace slabfarm {
 namespace {
 
 namespace fs = std::filesystem;
-const std::string kDir = SLABFARM_TEST_SHADER_DIR;
+const std::string kDir = testing_support::testShaderDir();
 
 // Sets (or unsets) SLABFARM_SHADER_PATH for one test and restores it.
 class ShaderPathEnv {

@@ -18,10 +18,6 @@
 #include "slabfarm/layer_registry.h"
 #include "slabfarm/slab_resolve.h"
 
-#ifndef SLABFARM_TEST_SHADER_DIR
-#error "SLABFARM_TEST_SHADER_DIR must be defined (tests/abi/CMakeLists.txt)"
-#endif
-
 namespace slabfarm {
 namespace {
 

@@ -14,7 +14,6 @@ struct SlabRunner::Job {
   std::string id;
   std::string fingerprint;  // scene path + settings as rendered: a change means a new renderer
   std::unique_ptr<FrameRenderer> renderer;
-  bool perspective = true;
 };
 
 namespace {
@@ -55,18 +54,6 @@ std::string fingerprintOf(const fs::path& scene, const RenderSettings& s) {
   }
   for (const std::string& d : s.shaderPath) f += "shader_path=" + d + '\n';
   return f;
-}
-
-// The projection of the camera FrameRenderer::create picks: the one named by the settings, else
-// the scene's first; a scene without cameras gets a perspective one (addDefaultsWhereMissing).
-// FrameRenderer does not expose it and the master's Proc phase needs it (shadePerspectiveFlag).
-bool cameraIsPerspective(const Scene& scene, const RenderSettings& s) {
-  const Camera* camera = scene.cameras.empty() ? nullptr : &scene.cameras.front();
-  if (!s.camera.empty()) {
-    auto it = std::find_if(scene.cameras.begin(), scene.cameras.end(), [&](const Camera& c) { return c.name == s.camera; });
-    camera = it == scene.cameras.end() ? nullptr : &*it;  // no such camera: create() has refused
-  }
-  return camera == nullptr || camera->projection == Projection::kPerspective;
 }
 
 // Removes the slab's staging folder and the job's and frame's folders above it once empty.
@@ -131,7 +118,6 @@ Result<SlabRunner::Job*> SlabRunner::jobFor(const SlabTask& task, const std::fun
   job->id = task.jobId;
   job->fingerprint = fingerprint;
   job->renderer = std::move(renderer).value();
-  job->perspective = cameraIsPerspective(scene.value(), settings);
   jobs_.push_front(std::move(job));
   while (jobs_.size() > options_.maxJobs) {
     (void)jobs_.back()->renderer->finishShaders();
@@ -184,7 +170,7 @@ Result<SlabOutput> SlabRunner::run(const SlabTask& task, const std::function<boo
   if (cancelled && cancelled()) return fail(Status::cancelled("cancelled while the slab rendered"));
   out.slab = std::move(slab).value();
   out.files = std::move(files).value();
-  out.perspective = job.value()->perspective;
+  out.perspective = job.value()->renderer->perspective();
   const std::vector<RegisteredLayer>& layers = renderer.layers().layers();
   for (size_t i = 0; i < layers.size() && i < out.slab.layers.size(); ++i)
     if (slabCarriesLayer(layers[i])) out.carriedLayers.push_back(uint32_t(i));

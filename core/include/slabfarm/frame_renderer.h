@@ -89,6 +89,8 @@ class FrameRenderer {
   const LayerRegistry& layers() const;
   // The pixel rows per slab: settings.slabRows, or chosen from the memory budget when 0.
   uint32_t slabRows() const;
+  // Whether the camera the frames render through is a perspective one (shadePerspectiveFlag).
+  bool perspective() const;
   // The ISA Embree runs (recorded in the render log for reproducibility).
   std::string isa() const;
   // Non-fatal problems found while setting up (unreadable textures, ...), one line each.
