@@ -8,7 +8,7 @@
  * Group ID layer), as a 16-bit binary PGM
  *   `<PSD path without its extension>.ids.<first pixel row, 5 digits>.pgm`
  * covering the slab's rows only. In network rendering these per-slab files are what the
- * workers send to the master (DESIGN.md §4); the folder then holds one file per slab.
+ * workers send to the master (docs/shader-api.md); the folder then holds one file per slab.
  *
  * No parameters: any parameter fails EIShaderInitialize with kErrUnknownParam.
  *

@@ -1,9 +1,9 @@
 """Shared assertions of the conformance suite.
 
-check_file (check 1 of psd.md §8): walk a written file with psd_walk and compare every
-structural field and stored sample with the Doc it was written from (the writer profile of
-psd.md §7). check_psd_tools_layers / check_oiio_file / check_oiio_composite: what psd-tools
-1.26 and OIIO 2.4 read back, against the same Doc (checks 2-9 use them).
+check_file (check 1 of docs/psd-format.md §8): walk a written file with psd_walk and compare
+every structural field and stored sample with the Doc it was written from (the writer profile
+of docs/psd-format.md §7). check_psd_tools_layers / check_oiio_file / check_oiio_composite:
+what psd-tools 1.26 and OIIO 2.4 read back, against the same Doc (checks 2-9 use them).
 """
 
 from __future__ import annotations
@@ -231,7 +231,7 @@ def check_oiio_composite(sub: dict, doc: Doc):
 
 
 def check_oiio_file(path, doc: Doc):
-    """psd.md §8.6 for a layout OIIO 2.4 reads (8-bit, or 16/32-bit in-section): one
+    """docs/psd-format.md §8.6 for a layout OIIO 2.4 reads (8-bit, or 16/32-bit in-section): one
     subimage per record in file order, group markers included, with name, origin, size,
     format and (unassociated) pixels equal to the source; subimage 0 the composite."""
     subs = oiio_subimages(path)

@@ -25,7 +25,8 @@ import numpy as np
 DTYPES = {8: np.uint8, 16: np.uint16, 32: np.float32}
 MAXV = {8: 255.0, 16: 65535.0, 32: 1.0}
 
-# The 27 layer blend modes and their keys (psd.md §3.2), psd-tools' enum names alongside.
+# The 27 layer blend modes and their keys (docs/psd-format.md §3.2), psd-tools' enum names
+# alongside.
 BLEND_MODES = [
     ("normal", "norm", "NORMAL"), ("dissolve", "diss", "DISSOLVE"),
     ("darken", "dark", "DARKEN"), ("multiply", "mul ", "MULTIPLY"),
@@ -244,9 +245,10 @@ def file_records(layers):
 
 
 def pascal_name(name: str) -> bytes:
-    """The Pascal name psd.md §3.4 asks for, as the writer forms it: printable ASCII kept,
-    every other code point (non-ASCII, and control characters such as tab) one '_', cut at
-    255 bytes. (docs/psd-output.md says "non-ASCII"; the writer also replaces controls.)"""
+    """The Pascal name docs/psd-format.md §3.4 asks for, as the writer forms it: printable
+    ASCII kept, every other code point (non-ASCII, and control characters such as tab) one
+    '_', cut at 255 bytes. (docs/psd-output.md says "non-ASCII"; the writer also replaces
+    controls.)"""
     out = "".join(ch if 0x20 <= ord(ch) < 0x7F else "_" for ch in name)
     return out.encode("ascii")[:255]
 
@@ -435,7 +437,7 @@ def unmatte(stored: np.ndarray, depth: int) -> np.ndarray:
 def composite_tolerance(depth: int, alpha: np.ndarray) -> np.ndarray:
     """Per-pixel colour tolerance (0..1 units) after a matte-over-white round trip: the
     stored sample is rounded (0.5 step), un-matting divides that by alpha, the reader rounds
-    again. 8-bit at alpha >= 0.5: within 2/255 as psd.md §8 asks."""
+    again. 8-bit at alpha >= 0.5: within 2/255 as docs/psd-format.md §8 asks."""
     if depth == 32:
         return np.full(alpha.shape, 1e-5)
     with np.errstate(divide="ignore"):

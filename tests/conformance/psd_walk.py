@@ -1,10 +1,10 @@
 """A small, strict structure walker for the PSD/PSB files slabfarm writes (no library).
 
-It parses every section of research/psd.md §1-§5 and raises WalkError on anything that
+It parses every section of docs/psd-format.md §1-§5 and raises WalkError on anything that
 does not add up: section lengths against the file size, each record's extra data against its
 last tagged block, the channel data against the records' channel lengths and RLE row
 counts, the merged image against the end of the file. It checks the rules that hold for any
-valid file (plus the few that psd.md §3.4 makes hard requirements for OIIO 2.4); the
+valid file (plus the few that docs/psd-format.md §3.4 makes hard requirements for OIIO 2.4); the
 test files assert the writer's profile on top of what walk() returns.
 
 Also decodes channels (raw and PackBits RLE), so tests can compare stored samples against
@@ -18,7 +18,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-# Tagged-block keys whose length field is 8 bytes in PSB (psd.md §0).
+# Tagged-block keys whose length field is 8 bytes in PSB (docs/psd-format.md §0).
 PSB_LONG_KEYS = {b"LMsk", b"Lr16", b"Lr32", b"Layr", b"Mt16", b"Mt32", b"Mtrn", b"Alph",
                  b"FMsk", b"lnk2", b"FEid", b"FXid", b"PxSD"}
 # Keys some readers also treat as 8-byte in PSB: a writer must not emit them in PSB.

@@ -1,7 +1,7 @@
-"""Check 7 (psd.md §8.5, §5): the composite, including half-transparent pixels, whose colour
-the file stores matted over white and every reader un-mattes.
+"""Check 7 (docs/psd-format.md §8.5, §5): the composite, including half-transparent pixels,
+whose colour the file stores matted over white and every reader un-mattes.
 
-- the walker: stored = c * a + (1 - a) * max, exactly as psd.md §5 writes it;
+- the walker: stored = c * a + (1 - a) * max, exactly as docs/psd-format.md §5 writes it;
 - psd-tools: composite() / numpy() return the stored image un-matted (1057 says the merged
   data is real) and composite(force=True), rendered from the layers, agrees within 3/255;
 - OIIO 2.4: subimage 0 un-matted within 2/255 (at alpha >= 0.5).
@@ -76,7 +76,7 @@ def test_composite_psd_tools(psdgen, depth):
     diff = np.abs(got[..., :3] - src[..., :3]).max(axis=-1)
     bad = (a > 0) & (diff > composite_tolerance(depth, a))
     assert not bad.any(), f"psd-tools composite off at {np.argwhere(bad)[:3]}"
-    # The half-transparent pixel by itself (psd.md §5: without the matte it read 0).
+    # The half-transparent pixel by itself (docs/psd-format.md §5: without the matte it read 0).
     assert abs(got[5, 5, 0] * 255 - 100) <= 2, got[5, 5]
     # psd-tools' own rendering of the layers agrees within 3/255 (8-bit PIL output).
     stored8 = np.asarray(psd.composite(), np.float64)

@@ -1,8 +1,8 @@
-"""Check 9 (psd.md §8.8): depth 8/16/32 x channel compression RLE/raw x 16/32-bit layer
+"""Check 9 (docs/psd-format.md §8.8): depth 8/16/32 x channel compression RLE/raw x 16/32-bit layer
 layout (Photoshop's Lr16/Lr32 block, the default, and in the layer-info section), each read by
 the walker, psd-tools 1.26 and OIIO 2.4.
 
-Who reads what (psd.md §3.7): psd-tools reads both layouts. OIIO 2.4 reads only the
+Who reads what (docs/psd-format.md §3.7): psd-tools reads both layouts. OIIO 2.4 reads only the
 in-section one; with Lr16/Lr32 it shows the composite alone, and without its alpha channel
 because the negative layer count sits inside the block (OIIO #3900/#4205, fixed in 2.6). The
 test asserts exactly that behaviour for the Lr16/Lr32 files, so a newer OIIO (or a writer

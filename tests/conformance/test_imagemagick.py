@@ -1,10 +1,12 @@
-"""Check 10, cross-reader (psd.md §8.10, §6): ImageMagick 6 (`identify`, `convert`) reads the
-files: frame 0 is the composite, then one frame per non-empty layer record (group markers and
-empty layers dropped), labelled with the Pascal name, with the layer's size and offset;
-hidden layers get compose None. IM reads both 16/32-bit layouts (psd.md §3.7).
+"""Check 10, cross-reader (docs/psd-format.md §8.10, §6): ImageMagick 6 (`identify`,
+`convert`) reads the files: frame 0 is the composite, then one frame per non-empty layer
+record (group markers and empty layers dropped), labelled with the Pascal name, with the
+layer's size and offset; hidden layers get compose None. IM reads both 16/32-bit layouts
+(docs/psd-format.md §3.7).
 
-GIMP is not installed on this machine: psd.md's GIMP claims stay untested here.
-Debian's ImageMagick policy caps sides at 16K px (psd.md §1), so the documents are small.
+GIMP is not installed on this machine: docs/psd-format.md's GIMP claims stay untested here.
+Debian's ImageMagick policy caps sides at 16K px (docs/psd-format.md §1), so the documents
+are small.
 """
 
 import os

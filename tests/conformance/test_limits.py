@@ -1,14 +1,14 @@
-"""Check 10 (psd.md §8.9, §4 "Row limits"): long rows.
+"""Check 10 (docs/psd-format.md §8.9, §4 "Row limits"): long rows.
 
 - PSD: a packed row must fit the 16-bit row count, so a channel whose worst-case PackBits row
   (n + ceil(n/128) bytes) could pass 65535 is written raw: at 32 bits that is 16257 px and up.
-- oiio24Safe (default on): rows OIIO 2.4 cannot read are written raw. psd.md says: over
+- oiio24Safe (default on): rows OIIO 2.4 cannot read are written raw. docs/psd-format.md says: over
   65535 unpacked bytes, which it silently corrupts (OIIO #3806); measured here, it also
   fails on packed rows over 65535 bytes (see SAFE below). Matters in PSB only (in PSD the
   first rule already covers it).
 - With oiio24Safe off those rows are RLE (valid PSB, 4-byte counts): psd-tools reads them
-  exactly, and OIIO 2.4 returns wrong pixels -- asserted, as psd.md records it, so a fixed
-  OIIO (2.5+) makes this test fail and get revisited.
+  exactly, and OIIO 2.4 returns wrong pixels -- asserted, as docs/psd-format.md records it,
+  so a fixed OIIO (2.5+) makes this test fail and get revisited.
 The compression is a function of width, depth and format only (docs/psd-output.md).
 """
 
@@ -70,7 +70,7 @@ def test_16bit_psd_30000_wide_stays_rle(psdgen):
 # any RLE row whose *packed* length passes 65535 bytes, as well as corrupting rows over 65535
 # unpacked bytes. A rule that is a function of the width alone must therefore take the
 # worst case, n + ceil(n/128) <= 65535, the PSD rule: the last safe RLE row is 65026 bytes
-# (8-bit 65026 px, 16-bit 32513 px, 32-bit 16256 px). psd.md §4 names only the unpacked
+# (8-bit 65026 px, 16-bit 32513 px, 32-bit 16256 px). docs/psd-format.md §4 names only the unpacked
 # limit; the writer takes the worst case, so the widths in between are raw and readable --
 # test_oiio24_safe_psb_gap below (it failed before the writer took the worst case).
 SAFE = [(8, 65026, 65536), (16, 32513, 32768), (32, 16256, 16384)]
@@ -105,7 +105,8 @@ def test_unsafe_long_rle_rows(psdgen):
     # 16384 floats = 65536 bytes per row, random: packed rows pass 65535 bytes too.
     assert max(max(ch.row_counts) for ch in wk.records[0].channels) > 65535
     check_psd_tools_layers(open_psd_tools(path), doc)
-    # OIIO 2.4: RLE rows over 65535 unpacked bytes come back wrong (OIIO #3806, psd.md §4).
+    # OIIO 2.4: RLE rows over 65535 unpacked bytes come back wrong (OIIO #3806,
+    # docs/psd-format.md §4).
     subs = oiio_subimages(path)
     got = subs[1]["pixels"]
     want = doc.layers[0].pixels.transpose(1, 2, 0)

@@ -1,5 +1,5 @@
-"""Checks 2 and 3 (psd.md §8.2): layer names, non-ASCII included, and a group tree nested two
-deep, as psd-tools and OIIO 2.4 read them.
+"""Checks 2 and 3 (docs/psd-format.md §8.2): layer names, non-ASCII included, and a group
+tree nested two deep, as psd-tools and OIIO 2.4 read them.
 
 psd-tools takes names from 'luni' and builds the tree from 'lsct'; OIIO 2.4 has no tree and
 shows every record (group markers too) in file order under its ASCII Pascal name, so for OIIO

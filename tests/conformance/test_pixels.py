@@ -1,11 +1,12 @@
-"""Check 6 (psd.md §8.4, §8.6): layer pixel values per depth 8/16/32, read by psd-tools
-(layer.numpy()) and by OIIO 2.4 (one subimage per record, UnassociatedAlpha) against the
-numpy planes the document was made from.
+"""Check 6 (docs/psd-format.md §8.4, §8.6): layer pixel values per depth 8/16/32, read by
+psd-tools (layer.numpy()) and by OIIO 2.4 (one subimage per record, UnassociatedAlpha)
+against the numpy planes the document was made from.
 
 The sources cover random samples with alpha 0 and full, a layer partly off the canvas and one
 beyond it, an empty layer, constant channels, 32-bit values above 1.0 and 0.1 (inexact in
-binary). OIIO 2.4 reads 16/32-bit layers only from the layer-info section (psd.md §3.7), so
-the OIIO half uses layout "in-section"; the Photoshop layout is covered in test_depth_matrix.
+binary). OIIO 2.4 reads 16/32-bit layers only from the layer-info section
+(docs/psd-format.md §3.7), so the OIIO half uses layout "in-section"; the Photoshop layout is
+covered in test_depth_matrix.
 """
 
 import numpy as np
@@ -42,8 +43,8 @@ def test_32bit_special_floats(psdgen):
 
 
 def test_oiio_premultiplies_without_unassociated_alpha(psdgen):
-    """psd.md §6: OIIO hands layer pixels back premultiplied unless asked not to; the file
-    itself stores straight colour (the walker checks that in check_file)."""
+    """docs/psd-format.md §6: OIIO hands layer pixels back premultiplied unless asked not to;
+    the file itself stores straight colour (the walker checks that in check_file)."""
     px = np.array([200, 100, 50, 128], np.uint8).reshape(4, 1, 1).repeat(2, axis=2)
     doc = Doc(2, 1, 8, [Layer("half", (0, 0, 2, 1), px.copy())])
     path = psdgen(doc)

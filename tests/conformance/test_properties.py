@@ -1,7 +1,9 @@
-"""Checks 4 and 5 (psd.md §8.3): every blend key, pass-through on groups, opacity, hidden,
-clipping, as psd-tools 1.26 reports them; the stored bytes checked by the walker as well.
+"""Checks 4 and 5 (docs/psd-format.md §8.3): every blend key, pass-through on groups, opacity,
+hidden, clipping, as psd-tools 1.26 reports them; the stored bytes checked by the walker as
+well.
 
-OIIO 2.4 exposes none of these properties (psd.md §6), so there is nothing to read there.
+OIIO 2.4 exposes none of these properties (docs/psd-format.md §6), so there is nothing to read
+there.
 """
 
 import pytest
@@ -50,7 +52,7 @@ def test_all_blend_keys(psdgen, depth):
 
 
 def test_pass_through_record_key_is_norm(psdgen):
-    """Photoshop keeps pass-through in 'lsct' and 'norm' in the record (psd.md §3.6)."""
+    """Photoshop keeps pass-through in 'lsct' and 'norm' in the record (docs/psd-format.md §3.6)."""
     doc = _blend_doc(8)
     wk = psd_walk.walk(psdgen(doc))
     by_name = {rec.unicode_name: rec for rec, (kind, _s) in
@@ -64,7 +66,7 @@ def test_unknown_blend_is_refused(psdgen):
     doc = Doc(4, 4, 8, [Layer("bad", (0, 0, 1, 1), blend="nope")])
     proc, target = psdgen.run(doc)
     assert proc.returncode != 0 and "nope" in proc.stderr and not target.exists()
-    # pass-through is for groups only (psd.md §3.2).
+    # pass-through is for groups only (docs/psd-format.md §3.2).
     doc = Doc(4, 4, 8, [Layer("layer pass", (0, 0, 1, 1), blend="pass")])
     proc, target = psdgen.run(doc, "pass")
     assert proc.returncode != 0 and "layer pass" in proc.stderr and not target.exists()

@@ -1,11 +1,11 @@
-"""Check 8 (psd.md §8.7, §0, §1): PSB.
+"""Check 8 (docs/psd-format.md §8.7, §0, §1): PSB.
 
 - The same document as PSD and as PSB: identical psd-tools trees and pixels, identical OIIO
   subimages; the walker checks PSB's 8-byte lengths and 4-byte RLE counts.
 - A 30001 x 2 document (auto format: PSB). psd-tools 1.26 parses it but refuses to decode
-  pixels of anything over 30000 px, PSB included (a deliberate guard, psd.md §1): the test
-  asserts that refusal and decodes through its low-level ChannelData.get_data /
-  ImageData.get_data instead, which psd.md says work. OIIO 2.4 reads it whole.
+  pixels of anything over 30000 px, PSB included (a deliberate guard, docs/psd-format.md §1):
+  the test asserts that refusal and decodes through its low-level ChannelData.get_data /
+  ImageData.get_data instead, which docs/psd-format.md says work. OIIO 2.4 reads it whole.
 - PSD asked for 30001 px: refused with a one-line error naming the file and the limit, and
   no file (nor temporary) left behind.
 """
@@ -45,7 +45,8 @@ def test_psb_matches_psd(psdgen, depth):
 
 
 def test_psb_photoshop_layout_lr16(psdgen):
-    """Lr16 in PSB: its length field is 8 bytes by key (psd.md §0); psd-tools reads it."""
+    """Lr16 in PSB: its length field is 8 bytes by key (docs/psd-format.md §0); psd-tools
+    reads it."""
     doc = rich_doc(16, seed=3, format="psb")
     path = psdgen(doc)
     wk = check_file(path, doc)
@@ -91,7 +92,7 @@ def test_wide_psb_psd_tools(wide):
     assert psd.version == 2 and psd.size == (WIDE, 2)
     assert [l.name for l in psd] == ["full width", "at the far end"]
     assert psd[1].bbox == (WIDE - 11, 1, WIDE, 2)
-    # The high-level API refuses to decode more than 30000 px per axis (psd.md §1).
+    # The high-level API refuses to decode more than 30000 px per axis (docs/psd-format.md §1).
     with pytest.raises(ValueError, match="30"):
         strict_numpy(psd[0])
     with pytest.raises(ValueError, match="30"):
@@ -129,7 +130,7 @@ def test_psd_refuses_30001(psdgen):
 
 
 def test_psb_limit(psdgen):
-    """PSB sides stop at 300000 px (psd.md §0); refused before any pixel is touched."""
+    """PSB sides stop at 300000 px (docs/psd-format.md §0); refused before any pixel is touched."""
     doc = Doc(300001, 1, 8, [], composite_constant=(0, 0, 0, 1))
     proc, target = psdgen.run(doc)
     assert proc.returncode == 1 and "300000" in proc.stderr and not target.exists()

@@ -1,4 +1,4 @@
-"""Check 1 (psd.md §8): structure walk with our own parser, no library.
+"""Check 1 (docs/psd-format.md §8): structure walk with our own parser, no library.
 
 Section lengths add up to the file size, each record's extra data ends exactly at its last
 tagged block, luni and layer-info lengths are multiples of 4, Pascal names are ASCII,

@@ -2,8 +2,9 @@
 
 The suite runs `slabfarm render` on scenes written by gltf_writer.py, on the built-in demo
 and on the Assimp sample models, and checks what the PSDs hold:
-test_ground_truths (render.md §6: Lambert cos^3 falloff, half-plane coverage, glass-slab
-lateral shift, fog, transparency passes, UV and motion vectors), test_layer_identity (the
+test_ground_truths (docs/testing-render.md, "Ground truths": Lambert cos^3 falloff,
+half-plane coverage, glass-slab lateral shift, fog, transparency passes, UV and motion
+vectors), test_layer_identity (the
 layers add up to the final image, and Photoshop's composite of the visible layers does too),
 test_determinism (slab heights and thread counts give byte-identical files),
 test_models (every model renders or fails with one error line, never crashes or hangs),

@@ -31,7 +31,7 @@ COLOUR_LAYERS = ["Diffuse", "Lights", "Luminance", "Specular", "Ambient", "Refle
 DATA_LAYERS = ["Coverage", "Group ID", "UV", "Pixel Mask", "Motion Blur"]
 ALL_LAYERS = COLOUR_LAYERS + DATA_LAYERS
 DEFAULT_LAYERS = COLOUR_LAYERS + ["Coverage"]
-# The layers whose sum, with Diffuse * Lights, is the final colour (DESIGN.md §5).
+# The layers whose sum, with Diffuse * Lights, is the final colour (docs/rendering.md).
 ADDITIVE_LAYERS = ["Luminance", "Specular", "Ambient", "Reflection", "Reflection Bitmap",
                    "Refraction", "Transparency", "Fog"]
 BLEND_KEYS = {"Diffuse": b"norm", "Lights": b"mul ", "Shade Color": b"norm", "Glow": b"lddg",
@@ -113,7 +113,7 @@ class RenderedPsd:
 
     def composite(self) -> tuple[np.ndarray, np.ndarray]:
         """(colour (H, W, 3), alpha (H, W)) of the merged image, straight, float64: stored
-        samples un-matted from white (psd.md §5) where alpha > 0, 0 elsewhere."""
+        samples un-matted from white (docs/psd-format.md §5) where alpha > 0, 0 elsewhere."""
         wk = self.walk
         s = psd_walk.decode_composite(wk).astype(np.float64)
         if wk.depth != 32:

@@ -1,9 +1,9 @@
-"""Output bytes do not depend on how a frame is split or threaded (DESIGN.md §5,
-render.md §6.11): slabs of 1, 7, 64 rows and the whole frame, 1 and 2 threads, give
-byte-identical PSD files. A wide filter (gaussian, width 3: a guard band of S sub-pixel rows
-on each side of a slab) at S = 4 with motion blur (shutter 0.5: random shutter times per
-sub-pixel) makes every part of the sample addressing matter; 32-bit float output hides no
-difference behind quantisation.
+"""Output bytes do not depend on how a frame is split or threaded (docs/rendering.md,
+ground truth 11 of docs/testing-render.md): slabs of 1, 7, 64 rows and the whole frame, 1
+and 2 threads, give byte-identical PSD files. A wide filter (gaussian, width 3: a guard band
+of S sub-pixel rows on each side of a slab) at S = 4 with motion blur (shutter 0.5: random
+shutter times per sub-pixel) makes every part of the sample addressing matter; 32-bit float
+output hides no difference behind quantisation.
 """
 
 from __future__ import annotations

@@ -1,4 +1,4 @@
-"""Ground truths of research/render.md §6 in linear 32-bit renders (docs/testing-render.md).
+"""The ground truths of docs/testing-render.md in linear 32-bit renders.
 
 Every scene is written by gltf_writer; most are seen by an orthographic camera looking
 straight down, so pixel centres map to known world points and the expectation is a closed
@@ -111,7 +111,7 @@ def _edge_distance(px, pz, tri):
 
 @pytest.mark.parametrize("s", [4, 8])
 def test_slanted_edge_coverage_is_the_sub_pixel_count(slabfarm_bin, tmp_path, s):
-    """Any edge angle: coverage = covered sub-pixel centres / S^2 (render.md §6.3), counted
+    """Any edge angle: coverage = covered sub-pixel centres / S^2 (ground truth 3), counted
     here by a point-in-triangle test of every sub-pixel centre."""
     g, cam = scenes.slanted_triangle()
     psd = _render(slabfarm_bin, tmp_path, g, cam.size, subpixels=s)
@@ -254,7 +254,7 @@ def test_transparency_passes(slabfarm_bin, tmp_path):
     psd = _render(slabfarm_bin, tmp_path, g, cam.size)
     total, first, later, seen = _stack_expectation(cam)
     shade = psd.rgb("Shade Color")
-    # The render.md §6.7 case itself: 50 % red over opaque blue (x in (-1.5, -0.5), z < -0.3).
+    # Ground truth 7's own case: 50 % red over opaque blue (x in (-1.5, -0.5), z < -0.3).
     i = np.argmin(np.abs(cam.xs() + 1.0))
     j = np.argmin(np.abs(cam.zs() + 0.7))
     assert np.abs(shade[j, i] - (0.5, 0, 0.5)).max() <= 1e-6, shade[j, i]

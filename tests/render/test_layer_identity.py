@@ -1,4 +1,5 @@
-"""The layer identity (render.md §6.8, DESIGN.md §5 and §7) on whole renders.
+"""The layer identity (ground truth 8 of docs/testing-render.md; docs/rendering.md,
+docs/psd-output.md) on whole renders.
 
 For every pixel of a linear 32-bit, S = 1, box render (a pixel is then exactly one
 sub-pixel sample, so the product Diffuse * Lights is not smeared by the filter):
@@ -74,8 +75,8 @@ def test_composite_is_shade_color(rendered):
     final = rendered.rgb("Shade Color")
     shown = alpha > 0
     assert shown.mean() > 0.5, "composite mostly transparent"
-    # The composite is stored matted over white (psd.md §5); un-matting in float64 adds at
-    # most a float32 rounding of the stored sample divided by alpha.
+    # The composite is stored matted over white (docs/psd-format.md §5); un-matting in float64
+    # adds at most a float32 rounding of the stored sample divided by alpha.
     tol = REL * np.maximum(np.abs(final), 1.0) / np.maximum(alpha, 1e-9)[..., None] + ABS
     bad = (np.abs(colour - final) > tol) & shown[..., None]
     assert not bad.any(), _report(bad, colour, final, "composite vs Shade Color")

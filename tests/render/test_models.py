@@ -1,7 +1,7 @@
 """Every Assimp sample glTF 2.0 model, a dozen OBJ/FBX/DAE (and a few other) files and the
 known-bad files under invalid/ either render (exit 0, a PSD whose Coverage layer shows the
 model) or fail with exactly one stderr line `slabfarm: error: <file>: ...` and exit 1 —
-never a signal, another exit code or a hang (DESIGN.md §8).
+never a signal, another exit code or a hang (docs/bad-input.md).
 
 The renders are tiny (64 x 36, S = 1, one thread each) and run two at a time in a module
 fixture, so the whole set takes about a minute on two cores; each has its own timeout.
