@@ -1,5 +1,5 @@
 # slabfarm — distributed slab renderer implementing the EIAS Multi-Layers API.
-# One target per folder, PRIVATE links, added in dependency order (DESIGN.md §2).
+# One library per folder, added in dependency order (docs/architecture.md).
 cmake_minimum_required(VERSION 3.25)
 project(slabfarm VERSION 0.1.0 LANGUAGES C CXX)
 
@@ -29,10 +29,12 @@ endif()
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_SOURCE_DIR}/cmake)
 include(SlabfarmWarnings)
 include(SlabfarmDependencies)
+include(SlabfarmLibrary)
 
 enable_testing()
 add_subdirectory(core)
 add_subdirectory(proto)
+add_subdirectory(farm)
 add_subdirectory(shaders)
 add_subdirectory(master)
 add_subdirectory(worker)

@@ -7,16 +7,17 @@ add_executable(bench_psd_write
   ${CMAKE_CURRENT_SOURCE_DIR}/bench_layers.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/child_process.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/imagemagick_psd.cpp)
-target_link_libraries(bench_psd_write PRIVATE slabfarm_core CLI11::CLI11 Threads::Threads)
+target_link_libraries(bench_psd_write PRIVATE slabfarm_psd CLI11::CLI11 Threads::Threads)
 slabfarm_warnings(bench_psd_write)
 
 # bench_render: Embree alone re-casting the rays of a render against the full render, scene B
 # of research/probe.md at 1920x1080, S = 4 (bench/render.cpp). Uses the private Embree headers
-# of core/src (embree_device.h) and Embree directly. Needs assimp-testmodels.
+# of core/render/src (embree_device.h) and Embree directly. Needs assimp-testmodels.
 add_executable(bench_render
   ${CMAKE_CURRENT_SOURCE_DIR}/render.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/render_embree_cast.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/render_scene.cpp)
-target_include_directories(bench_render PRIVATE ${CMAKE_SOURCE_DIR}/core/src)
-target_link_libraries(bench_render PRIVATE slabfarm_core embree CLI11::CLI11 Threads::Threads)
+target_include_directories(bench_render PRIVATE ${CMAKE_SOURCE_DIR}/core/render/src)
+target_link_libraries(bench_render PRIVATE slabfarm_scene slabfarm_settings slabfarm_render slabfarm_job embree
+                                           CLI11::CLI11 Threads::Threads)
 slabfarm_warnings(bench_render)

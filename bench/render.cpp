@@ -34,6 +34,7 @@
 #include "render_embree_cast.h"
 #include "render_scene.h"
 #include "scratch_dir.h"
+#include "slabfarm/frame_assembly.h"
 #include "slabfarm/frame_renderer.h"
 #include "slabfarm/psd_reader.h"
 #include "slabfarm/psd_writer.h"

@@ -25,6 +25,7 @@
 #include "local_farm.h"
 #include "slabfarm/demo_scene.h"
 #include "slabfarm/frame_renderer.h"
+#include "slabfarm/in_process_render.h"
 #include "slabfarm/render_job.h"
 #include "slabfarm/render_settings.h"
 #include "slabfarm/scene.h"

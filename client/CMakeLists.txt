@@ -8,5 +8,5 @@
 file(GLOB CLIENT_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
 add_library(slabfarm_client STATIC ${CLIENT_SOURCES})
 target_include_directories(slabfarm_client PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
-target_link_libraries(slabfarm_client PUBLIC slabfarm_core PRIVATE slabfarm_proto slabfarm_worker)
+target_link_libraries(slabfarm_client PUBLIC slabfarm_base slabfarm_settings PRIVATE slabfarm_farm slabfarm_proto)
 slabfarm_warnings(slabfarm_client)

@@ -12,5 +12,6 @@ add_library(slabfarm_master STATIC
   src/scheduler.cpp
   src/worker_registry.cpp)
 target_include_directories(slabfarm_master PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
-target_link_libraries(slabfarm_master PUBLIC slabfarm_core slabfarm_proto)
+target_link_libraries(slabfarm_master PUBLIC slabfarm_base slabfarm_psd slabfarm_settings slabfarm_shaderhost
+                                             slabfarm_job slabfarm_farm slabfarm_proto)
 slabfarm_warnings(slabfarm_master)

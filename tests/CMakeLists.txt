@@ -3,8 +3,11 @@ include(GoogleTest)
 
 file(GLOB UNIT_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/unit/*.cpp)
 add_executable(slabfarm_unit_tests ${UNIT_SOURCES})
-target_link_libraries(slabfarm_unit_tests PRIVATE slabfarm_core GTest::gtest_main GTest::gmock OpenImageIO::OpenImageIO)
-target_include_directories(slabfarm_unit_tests PRIVATE ${CMAKE_SOURCE_DIR}/core/src)
+target_link_libraries(slabfarm_unit_tests PRIVATE ${SLABFARM_CORE_LIBRARIES} GTest::gtest_main GTest::gmock
+                                                  OpenImageIO::OpenImageIO)
+# Unit tests may use the libraries' private headers (docs/conventions.md).
+file(GLOB SLABFARM_CORE_PRIVATE_DIRS LIST_DIRECTORIES true ${CMAKE_SOURCE_DIR}/core/*/src)
+target_include_directories(slabfarm_unit_tests PRIVATE ${SLABFARM_CORE_PRIVATE_DIRS})
 slabfarm_warnings(slabfarm_unit_tests)
 gtest_discover_tests(slabfarm_unit_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
 
@@ -20,7 +23,7 @@ endforeach()
 
 # psdgen: writes a PSD from a JSON description (tests/tools/psdgen.cpp), for the Python tests.
 add_executable(psdgen ${CMAKE_CURRENT_SOURCE_DIR}/tools/psdgen.cpp)
-target_link_libraries(psdgen PRIVATE slabfarm_core nlohmann_json::nlohmann_json)
+target_link_libraries(psdgen PRIVATE slabfarm_psd nlohmann_json::nlohmann_json)
 slabfarm_warnings(psdgen)
 
 add_test(NAME conformance

@@ -6,8 +6,8 @@
 file(GLOB WORKER_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
 add_library(slabfarm_worker STATIC ${WORKER_SOURCES})
 target_include_directories(slabfarm_worker PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
-target_link_libraries(slabfarm_worker PUBLIC slabfarm_core slabfarm_proto
-                                      PRIVATE PkgConfig::SODIUM nlohmann_json::nlohmann_json)
+target_link_libraries(slabfarm_worker PUBLIC slabfarm_base slabfarm_scene slabfarm_settings slabfarm_shaderhost
+                                             slabfarm_render slabfarm_farm slabfarm_proto)
 # The hello's build id ("slabfarm 0.1.0").
 target_compile_definitions(slabfarm_worker PRIVATE SLABFARM_VERSION="${PROJECT_VERSION}")
 slabfarm_warnings(slabfarm_worker)

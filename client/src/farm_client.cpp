@@ -11,7 +11,7 @@
 #include <zmq.hpp>
 
 #include "job_toml.h"
-#include "scene_bundle.h"
+#include "slabfarm/scene_bundle.h"
 #include "slabfarm/proto/wire_codec.h"
 #include "slabfarm/sha256.h"
 #include "slabfarm/v1/farm.pb.h"
@@ -189,9 +189,9 @@ Result<Submitted> FarmClient::submit(const RenderJob& job, const std::filesystem
   }
   Result<std::string> toml = jobToml(job.settings);
   if (!toml.ok()) return toml.status();
-  Result<worker::SceneBundle> packed = worker::makeSceneBundle(scenePath);
+  Result<SceneBundle> packed = makeSceneBundle(scenePath);
   if (!packed.ok()) return packed.status();
-  const worker::SceneBundle& bundle = packed.value();
+  const SceneBundle& bundle = packed.value();
   const std::string hash(reinterpret_cast<const char*>(bundle.sha256.data()), bundle.sha256.size());
 
   // 1. The bundle, in offset order (an empty bundle is one empty chunk). The master answers

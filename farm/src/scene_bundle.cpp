@@ -1,5 +1,5 @@
 // Scene bundles: packing, index reading, unpacking (scene_bundle.h).
-#include "scene_bundle.h"
+#include "slabfarm/scene_bundle.h"
 
 #include <fcntl.h>
 #include <sys/stat.h>
@@ -12,10 +12,10 @@
 #include <map>
 
 #include "slabfarm/relative_name.h"
-#include "scene_references.h"
+#include "slabfarm/scene_references.h"
 #include "slabfarm/scene.h"
 
-namespace slabfarm::worker {
+namespace slabfarm {
 
 namespace fs = std::filesystem;
 
@@ -275,4 +275,4 @@ Result<fs::path> unpackSceneBundle(std::span<const uint8_t> bytes, const Sha256&
   return dir / fs::path(index.value().front().name);
 }
 
-}  // namespace slabfarm::worker
+}  // namespace slabfarm

@@ -1,5 +1,5 @@
 // The files a scene needs (scene_references.h).
-#include "scene_references.h"
+#include "slabfarm/scene_references.h"
 
 #include <algorithm>
 #include <cctype>
@@ -11,7 +11,7 @@
 
 #include "slabfarm/relative_name.h"
 
-namespace slabfarm::worker {
+namespace slabfarm {
 
 namespace fs = std::filesystem;
 
@@ -168,4 +168,4 @@ Result<SceneReferences> sceneReferences(const fs::path& sceneFile, const Scene& 
   return c.take();
 }
 
-}  // namespace slabfarm::worker
+}  // namespace slabfarm

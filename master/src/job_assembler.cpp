@@ -4,6 +4,7 @@
 #include <algorithm>
 
 #include "slabfarm/atomic_file.h"
+#include "slabfarm/frame_assembly.h"
 #include "slabfarm/psd_writer.h"
 #include "slabfarm/relative_name.h"
 

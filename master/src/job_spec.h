@@ -13,19 +13,10 @@
 #include <string>
 #include <vector>
 
-#include "slabfarm/sha256.h"
+#include "slabfarm/shader_identity.h"
 #include "slabfarm/status.h"
 
 namespace slabfarm::master {
-
-
-// A shader by name and by the SHA-256 of its .so: two workers "have glow" only if the bytes match.
-struct ShaderIdentity {
-  std::string name;
-  Sha256 sha256{};
-  bool operator==(const ShaderIdentity&) const = default;
-};
-
 
 struct SlabSpec {
   uint32_t y0 = 0, y1 = 0;  // pixel rows [y0, y1)

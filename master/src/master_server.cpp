@@ -318,7 +318,7 @@ void MasterServer::Impl::onSubmit(const std::string& route, const v1::JobSubmit&
       kv->set_value(v);
     }
     use->set_sha256(std::string(sha.value().begin(), sha.value().end()));
-    spec.shaders.push_back(ShaderIdentity{shader.name(), sha.value()});
+    spec.shaders.push_back(ShaderIdentity{shader.name(), sha.value(), shader.fileName()});
   }
   const uint32_t rows = settings.slabRows > 0 ? settings.slabRows : options.defaultSlabRows;
   for (int32_t f = settings.frameFirst; f <= settings.frameLast; ++f) {

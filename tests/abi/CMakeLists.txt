@@ -1,6 +1,6 @@
-# The C side of the Multi-Layers API (core/include/ei/EILayers.h, docs/shader-api.md):
+# The C side of the Multi-Layers API (core/shaderhost/include/ei/EILayers.h, docs/shader-api.md):
 # the header must be C99 and a plug-in written in plain C must build against it alone.
-# Both include core/include only for the ei/ folder; a C file cannot use the C++ headers there.
+# Both see only the ei/ folder (slabfarm_ei_api): a C file cannot reach the C++ headers.
 
 # The flags of every C file here. -Werror always (not only with SLABFARM_WERROR): a warning here
 # is the test failing.
@@ -8,7 +8,7 @@ set(SLABFARM_ABI_C_FLAGS -pedantic -Wall -Wextra -Wshadow -Wstrict-prototypes -W
 
 # c99_compile: every name of the API used from strict C99; an object library, nothing links it.
 add_library(abi_c99_compile OBJECT c99_compile.c)
-target_include_directories(abi_c99_compile PRIVATE ${PROJECT_SOURCE_DIR}/core/include)
+target_link_libraries(abi_c99_compile PRIVATE slabfarm_ei_api)
 set_target_properties(abi_c99_compile PROPERTIES C_STANDARD 99 C_STANDARD_REQUIRED ON
                                                  C_EXTENSIONS OFF)
 target_compile_options(abi_c99_compile PRIVATE ${SLABFARM_ABI_C_FLAGS})
@@ -19,7 +19,7 @@ target_compile_options(abi_c99_compile PRIVATE ${SLABFARM_ABI_C_FLAGS})
 # the host passes it (--no-undefined; pthread and nanosleep are in glibc itself).
 function(slabfarm_test_plugin target source output)
   add_library(${target} MODULE ${source})
-  target_include_directories(${target} PRIVATE ${PROJECT_SOURCE_DIR}/core/include)
+  target_link_libraries(${target} PRIVATE slabfarm_ei_api)
   set_target_properties(${target} PROPERTIES
     C_STANDARD 99 C_STANDARD_REQUIRED ON C_EXTENSIONS OFF
     C_VISIBILITY_PRESET hidden

@@ -12,7 +12,7 @@ namespace {
 JobSpec goodSpec() {
   JobSpec spec;
   spec.frames = {{1, {{0, 32, 2.0}, {32, 64, 1.0}}}, {2, {{0, 64, 0.0}}}};
-  spec.shaders = {{"glow", {}}};
+  spec.shaders = {{"glow", {}, {}}};
   return spec;
 }
 
@@ -58,11 +58,11 @@ TEST(JobSpec, EachRuleHasItsError) {
   EXPECT_EQ(error(spec), "job: frame 1 slab 0: cost -1.000000: must be finite and >= 0");
 
   spec = goodSpec();
-  spec.shaders.push_back({"", {}});
+  spec.shaders.push_back({"", {}, {}});
   EXPECT_EQ(error(spec), "job: shader 1: empty name");
 
   spec = goodSpec();
-  spec.shaders.push_back({"glow", {1}});
+  spec.shaders.push_back({"glow", {1}, {}});
   EXPECT_EQ(error(spec), "job: shader 'glow': listed twice");
 }
 

@@ -13,6 +13,7 @@
 
 #include "slabfarm/demo_scene.h"
 #include "slabfarm/frame_renderer.h"
+#include "slabfarm/in_process_render.h"
 #include "slabfarm/proto/wire_codec.h"
 #include "slabfarm/render_job.h"
 #include "slabfarm/sha256.h"

@@ -35,7 +35,7 @@ inline JobSpec makeSpec(int32_t priority, const std::vector<std::pair<int32_t, s
 }
 
 inline ShaderIdentity shader(const std::string& name, uint8_t firstByte) {
-  ShaderIdentity s{name, {}};
+  ShaderIdentity s{name, {}, {}};
   s.sha256[0] = firstByte;
   return s;
 }

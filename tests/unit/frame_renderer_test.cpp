@@ -2,6 +2,7 @@
 // pass combination of DESIGN.md §5, slab-split invariance of the slab results, and the
 // standard layers' names and modes.
 #include "slabfarm/frame_renderer.h"
+#include "slabfarm/in_process_render.h"
 #include "test_support.h"
 
 #include <gtest/gtest.h>

@@ -29,6 +29,7 @@
 
 #include "test_support.h"
 #include "slabfarm/frame_renderer.h"
+#include "slabfarm/in_process_render.h"
 #include "slabfarm/mesh_primitives.h"
 #include "slabfarm/psd_reader.h"
 #include "slabfarm/slab_resolve.h"

@@ -2,7 +2,7 @@
 // a slab's layer storage. Round trips with permuted and repeated ids, the exact byte layout
 // against hand-computed buffers, every refusal (code, message, only the first kept, nothing
 // copied), BAD_STATE outside bind(), nested binds, and two threads with their own bindings.
-#include "slab_layer_access.h"
+#include "slabfarm/slab_layer_access.h"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>

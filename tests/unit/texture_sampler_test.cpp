@@ -3,7 +3,7 @@
 // grey / grey+alpha / RGB expansion), periodic wrap, MIP filtering decoded after filtering,
 // embedded PNG/JPEG read from memory, the lat-long environment mapping of scene.h, warnings for
 // unreadable textures (sampled as white) and bit-identical lookups from several threads.
-#include "texture_sampler.h"
+#include "slabfarm/texture_sampler.h"
 
 #include <OpenImageIO/filesystem.h>
 #include <OpenImageIO/imageio.h>

@@ -1,7 +1,7 @@
 // Scene bundles: a glTF with an external buffer and textures (one outside the scene's folder)
 // and an OBJ with its mtllib and textures survive pack -> unpack -> loadScene; the same files
 // give the same bytes; hostile archives are refused with one line before anything is written.
-#include "scene_bundle.h"
+#include "slabfarm/scene_bundle.h"
 
 #include <gtest/gtest.h>
 

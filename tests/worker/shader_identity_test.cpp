@@ -1,7 +1,7 @@
 // SHA-256 (a known vector, hex round trip, files, the stream) and shader identities over
 // folders holding two copies of a shader: the first folder wins as in the loader, and
 // checkShaders names a missing or different shader in one line.
-#include "shader_identity.h"
+#include "shader_inventory.h"
 
 #include <gtest/gtest.h>
 #include <stdlib.h>

@@ -16,8 +16,8 @@
 #include <thread>
 
 #include "bundle_cache.h"
-#include "scene_bundle.h"
-#include "shader_identity.h"
+#include "slabfarm/scene_bundle.h"
+#include "shader_inventory.h"
 #include "slabfarm/frame_renderer.h"
 #include "slabfarm/proto/wire_codec.h"
 #include "slabfarm/render_settings.h"

@@ -9,7 +9,7 @@
 #include <iterator>
 #include <nlohmann/json.hpp>
 
-#include "scene_bundle.h"
+#include "slabfarm/scene_bundle.h"
 
 namespace slabfarm::worker::testing_support {
 

@@ -24,7 +24,7 @@
 #include <span>
 #include <string>
 
-#include "scene_bundle.h"
+#include "slabfarm/scene_bundle.h"
 #include "slabfarm/sha256.h"
 #include "slabfarm/status.h"
 

@@ -16,7 +16,7 @@
 #include <string>
 #include <vector>
 
-#include "scene_bundle.h"
+#include "slabfarm/scene_bundle.h"
 #include "slabfarm/sha256.h"
 #include "slabfarm/status.h"
 

@@ -1,5 +1,5 @@
-// Shader identities (shader_identity.h).
-#include "shader_identity.h"
+// The shaders this worker offers (shader_inventory.h).
+#include "shader_inventory.h"
 
 #include <algorithm>
 #include <filesystem>
@@ -27,24 +27,12 @@ Result<std::vector<ShaderIdentity>> shaderIdentities(const ShaderSearchPath& sea
     }
   }
   std::vector<ShaderIdentity> out;
-  for (const auto& [name, file] : files) {
-    Result<Sha256> digest = sha256OfFile(file);
+  for (const auto& [name, path] : files) {
+    Result<Sha256> digest = sha256OfFile(path);
     if (!digest.ok()) return digest.status().withContext("shader '" + name + "'");
-    out.push_back({name, digest.value(), file});
+    out.push_back({name, digest.value(), path});
   }
   return out;
-}
-
-Status checkShaders(const std::vector<ShaderIdentity>& required, const std::vector<ShaderIdentity>& available) {
-  for (const ShaderIdentity& r : required) {
-    auto it = std::find_if(available.begin(), available.end(), [&](const ShaderIdentity& a) { return a.name == r.name; });
-    if (it == available.end())
-      return Status::unsupported("shader '" + r.name + "': this worker has no " + r.name + ".so");
-    if (it->sha256 != r.sha256)
-      return Status::unsupported("shader '" + r.name + "': this worker's " + r.name + ".so differs (sha256 " +
-                                 shortHex(r.sha256) + ".. vs " + shortHex(it->sha256) + "..)");
-  }
-  return Status::ok();
 }
 
 }  // namespace slabfarm::worker

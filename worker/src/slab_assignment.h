@@ -10,7 +10,7 @@
 #include <string>
 #include <vector>
 
-#include "shader_identity.h"
+#include "shader_inventory.h"
 #include "slab_runner.h"
 #include "slabfarm/sha256.h"
 #include "slabfarm/status.h"

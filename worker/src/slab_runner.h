@@ -24,7 +24,7 @@
 #include <string>
 #include <vector>
 
-#include "shader_identity.h"
+#include "shader_inventory.h"
 #include "slabfarm/frame_renderer.h"
 #include "slabfarm/render_settings.h"
 #include "slabfarm/status.h"

@@ -74,16 +74,6 @@ Result<EncodedLayerChannels> encodeRows(const float* pixels, int width, int y0, 
 
 }  // namespace
 
-float srgbEncode(float linear) {
-  if (!(linear > 0.0031308f)) return linear * 12.92f;  // NaN falls here and stays NaN
-  return 1.055f * std::pow(linear, 1.0f / 2.4f) - 0.055f;
-}
-
-float srgbDecode(float encoded) {
-  if (!(encoded > 0.04045f)) return encoded / 12.92f;
-  return std::pow((encoded + 0.055f) / 1.055f, 2.4f);
-}
-
 uint16_t colourSample(float linear, int depth, LayerTransfer transfer) {
   const float v = transfer == LayerTransfer::kSrgb ? srgbEncode(linear) : linear;
   return depth == 8 ? quantize8(v) : quantize16(v);

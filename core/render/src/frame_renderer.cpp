@@ -16,15 +16,14 @@
 #include "layer_element.h"
 #include "layer_fill.h"
 #include "parallel_for.h"
-#include "proc_layer_render.h"
 #include "ray_scene.h"
 #include "slabfarm/slab_layer_storage.h"
-#include "slab_layer_access.h"
+#include "slabfarm/slab_layer_access.h"
 #include "slabfarm/shader_set.h"
 #include "slabfarm/slab_resolve.h"
 #include "standard_layers.h"
 #include "subpixel_tracer.h"
-#include "texture_sampler.h"
+#include "slabfarm/texture_sampler.h"
 
 namespace slabfarm {
 namespace {
@@ -51,26 +50,8 @@ Result<std::string> rayTracingIsa(uint32_t threads) {
   return device.value()->isa();
 }
 
-bool slabCarriesLayer(const RegisteredLayer& l) {
-  return (l.description.flags & kLayerFlagLayer) && l.elementBytes > 0 && !(l.description.flags & kLayerFlagProcess) &&
-         !l.isParent;
-}
 
-const char* renderRayKindName(int kind) {
-  static const char* const kNames[kRenderRayKinds] = {"primary", "shadow", "reflection", "refraction"};
-  return kind >= 0 && kind < kRenderRayKinds ? kNames[kind] : "unknown";
-}
 
-RenderStatistics& RenderStatistics::operator+=(const RenderStatistics& o) {
-  for (int k = 0; k < kRenderRayKinds; ++k) rays[size_t(k)] += o.rays[size_t(k)];
-  traceSeconds += o.traceSeconds;
-  resolveSeconds += o.resolveSeconds;
-  encodeSeconds += o.encodeSeconds;
-  if (resolveSecondsPerLayer.size() < o.resolveSecondsPerLayer.size())
-    resolveSecondsPerLayer.resize(o.resolveSecondsPerLayer.size(), 0.0);
-  for (size_t i = 0; i < o.resolveSecondsPerLayer.size(); ++i) resolveSecondsPerLayer[i] += o.resolveSecondsPerLayer[i];
-  return *this;
-}
 
 struct FrameRenderer::Impl {
   Scene scene;

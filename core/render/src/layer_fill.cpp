@@ -2,7 +2,7 @@
 // HostLayerShade.
 #include "layer_fill.h"
 
-#include "current_call.h"
+#include "slabfarm/current_call.h"
 
 #include <algorithm>
 #include <cstring>

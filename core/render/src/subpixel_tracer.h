@@ -24,7 +24,7 @@
 #include "slabfarm/render_settings.h"
 #include "slabfarm/sample_sequence.h"
 #include "slabfarm/scene.h"
-#include "texture_sampler.h"
+#include "slabfarm/texture_sampler.h"
 
 namespace slabfarm {
 

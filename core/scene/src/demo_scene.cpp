@@ -10,7 +10,7 @@
 #include <string>
 #include <vector>
 
-#include "slabfarm/layer_encoding.h"
+#include "slabfarm/srgb.h"
 #include "slabfarm/mesh_primitives.h"
 
 // stb_image_write, static to this file: no symbol can clash with another copy in the process.

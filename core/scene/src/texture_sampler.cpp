@@ -1,5 +1,5 @@
 // TextureSampler over OpenImageIO 2.4's TextureSystem (docs/textures.md gives the decisions).
-#include "texture_sampler.h"
+#include "slabfarm/texture_sampler.h"
 
 #include <OpenImageIO/filesystem.h>
 #include <OpenImageIO/imagecache.h>
@@ -11,7 +11,7 @@
 #include <exception>
 #include <string_view>
 
-#include "slabfarm/layer_encoding.h"
+#include "slabfarm/srgb.h"
 
 namespace slabfarm {
 

@@ -2,7 +2,7 @@
 // calls, and the InitLayers callbacks.
 #include "slabfarm/layer_shader.h"
 
-#include "current_call.h"
+#include "slabfarm/current_call.h"
 
 #include <dlfcn.h>
 
@@ -122,39 +122,6 @@ bool callShader(F&& f, SInt32& rc) {
 }
 
 }  // namespace
-
-Result<ShaderSpec> parseShaderSpec(std::string_view text) {
-  const std::string quoted = "shader spec '" + std::string(text) + "': ";
-  ShaderSpec spec;
-  const size_t colon = text.find(':');
-  spec.nameOrPath = std::string(text.substr(0, colon));
-  if (spec.nameOrPath.empty()) return Status::invalidArgument(quoted + "no shader name or path");
-  if (colon == std::string_view::npos) return spec;
-  std::string_view rest = text.substr(colon + 1);
-  std::set<std::string, std::less<>> seen;
-  while (true) {
-    const size_t comma = rest.find(',');
-    const std::string_view item = rest.substr(0, comma);
-    const size_t eq = item.find('=');
-    if (eq == std::string_view::npos)
-      return Status::invalidArgument(quoted + "parameter '" + std::string(item) +
-                                     "' is not key=value");
-    const std::string key(item.substr(0, eq));
-    if (key.empty())
-      return Status::invalidArgument(quoted + "parameter '" + std::string(item) + "' has no key");
-    if (!seen.insert(key).second)
-      return Status::invalidArgument(quoted + "parameter '" + key + "' given twice");
-    spec.params.emplace_back(key, std::string(item.substr(eq + 1)));
-    if (comma == std::string_view::npos) break;
-    rest = rest.substr(comma + 1);
-  }
-  return spec;
-}
-
-bool shaderSpecIsPath(std::string_view s) {
-  return s.find('/') != std::string_view::npos ||
-         (s.size() >= 3 && s.substr(s.size() - 3) == ".so");
-}
 
 std::string ShaderSearchPath::defaultBuiltInDirectory() { return SLABFARM_BUILTIN_SHADER_DIR; }
 

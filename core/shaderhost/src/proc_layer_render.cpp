@@ -2,7 +2,7 @@
 // HostLayersWriteSlabLineProc callback, and the banded resolve of the lines it collected.
 #include "proc_layer_render.h"
 
-#include "current_call.h"
+#include "slabfarm/current_call.h"
 
 #include <algorithm>
 #include <array>

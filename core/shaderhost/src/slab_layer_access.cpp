@@ -1,6 +1,6 @@
 // SlabLayerAccess (see slab_layer_access.h): checking a Read/Write call and copying between the
 // caller's pixel blocks and the slab's per-layer storage.
-#include "slab_layer_access.h"
+#include "slabfarm/slab_layer_access.h"
 
 #include <cstddef>
 #include <cstdint>

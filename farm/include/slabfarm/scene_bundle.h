@@ -23,7 +23,7 @@
 #include "slabfarm/sha256.h"
 #include "slabfarm/status.h"
 
-namespace slabfarm::worker {
+namespace slabfarm {
 
 inline constexpr uint32_t kSceneBundleVersion = 1;
 
@@ -68,4 +68,4 @@ Result<std::filesystem::path> unpackSceneBundle(std::span<const uint8_t> bytes, 
 std::vector<uint8_t> bundleHeaderBytes(uint32_t entryCount);
 std::vector<uint8_t> bundleEntryHeaderBytes(const std::string& name, uint64_t size);
 
-}  // namespace slabfarm::worker
+}  // namespace slabfarm

@@ -12,7 +12,7 @@
 #include "slabfarm/scene.h"
 #include "slabfarm/status.h"
 
-namespace slabfarm::worker {
+namespace slabfarm {
 
 struct SceneReference {
   std::filesystem::path file;  // absolute, lexically normal; may not exist
@@ -30,4 +30,4 @@ struct SceneReferences {
 // beside the scene) is the beside file, which is relative and fine.
 Result<SceneReferences> sceneReferences(const std::filesystem::path& sceneFile, const Scene& scene);
 
-}  // namespace slabfarm::worker
+}  // namespace slabfarm

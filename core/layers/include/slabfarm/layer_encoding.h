@@ -23,6 +23,7 @@
 #include "slabfarm/layer_registry.h"
 #include "slabfarm/psd_document.h"
 #include "slabfarm/psd_row_codec.h"
+#include "slabfarm/srgb.h"
 #include "slabfarm/status.h"
 
 namespace slabfarm {
@@ -30,11 +31,7 @@ namespace slabfarm {
 // How 8/16-bit colour samples relate to the renderer's linear values. 32-bit is always linear.
 enum class LayerTransfer { kSrgb, kLinear };
 
-// The IEC 61966-2-1 curve: 12.92·x up to the knee 0.0031308, else 1.055·x^(1/2.4) − 0.055.
-// Defined for every float (negative values continue the linear segment; NaN stays NaN).
-float srgbEncode(float linear);
-// Its inverse: x / 12.92 up to 0.04045, else ((x + 0.055) / 1.055)^2.4.
-float srgbDecode(float encoded);
+// The sRGB curve itself (srgbEncode, srgbDecode) is slabfarm/srgb.h.
 
 // Samples are quantised with quantize8/16/32 of psd_row_codec.h.
 

@@ -28,13 +28,10 @@
 #include "slabfarm/psd_document.h"
 #include "slabfarm/render_settings.h"
 #include "slabfarm/scene.h"
+#include "slabfarm/slab_result.h"
 #include "slabfarm/status.h"
 
 namespace slabfarm {
-
-// Rays cast, by kind: primary, shadow, reflection, refraction.
-constexpr int kRenderRayKinds = 4;
-const char* renderRayKindName(int kind);  // "primary", "shadow", "reflection", "refraction"
 
 // One ray as Embree took it (for the render benchmark, which re-casts exactly these).
 struct RecordedRay {
@@ -44,31 +41,9 @@ struct RecordedRay {
   uint8_t kind;  // 0..3 as renderRayKindName
 };
 
-struct RenderStatistics {
-  std::array<uint64_t, kRenderRayKinds> rays{};
-  double traceSeconds = 0;     // wall time tracing and shading sub-pixels
-  double resolveSeconds = 0;   // wall time anti-aliasing all layers
-  double encodeSeconds = 0;    // wall time encoding PSD rows
-  std::vector<double> resolveSecondsPerLayer;  // by LayerRegistry index (thread-seconds)
-  RenderStatistics& operator+=(const RenderStatistics& other);
-};
-
 // The kernels Embree runs on this CPU with `threads` render threads ("avx2", ...): what a
 // worker's hello reports. Creates the process's device for the call (DESIGN.md §6).
 Result<std::string> rayTracingIsa(uint32_t threads);
-
-// Whether a slab result carries rows for this layer: written (LFLAG_LAYER), with pixel data, not
-// post-processed (those come from the Proc phase) and not a group.
-bool slabCarriesLayer(const RegisteredLayer& layer);
-
-// One slab's output: pixel rows [y0, y1) of every written layer plus the composite, encoded.
-struct SlabResult {
-  int32_t frame = 0;
-  uint32_t y0 = 0, y1 = 0;
-  std::vector<EncodedLayerChannels> layers;  // by LayerRegistry index; empty for no-pixel layers
-  EncodedLayerChannels composite;
-  RenderStatistics statistics;
-};
 
 class FrameRenderer {
  public:
@@ -122,38 +97,5 @@ class FrameRenderer {
   explicit FrameRenderer(std::unique_ptr<Impl> impl);
   std::unique_ptr<Impl> impl_;
 };
-
-// The frame's PSD document from its slab results (any order; they must tile [0, height)) and
-// the Proc phase's layers (by registry index, as renderProcessedLayers gives them; empty when
-// there are none). Layers in creation order with their names and modes (DESIGN.md §7); data
-// layers in their visible encoding at 8/16 bits. The rows are moved out.
-Result<PsdDocument> assembleFrame(const LayerRegistry& layers, const RenderSettings& settings,
-                                  std::vector<SlabResult> slabs,
-                                  std::vector<EncodedLayerChannels> processed = {});
-
-// Progress of an in-process render: slabs done of the frame's total.
-using RenderProgress = std::function<void(int32_t frame, uint32_t slabsDone, uint32_t slabsTotal)>;
-
-struct RenderedFrame {
-  int32_t frame = 0;
-  std::string path;
-  RenderStatistics statistics;
-};
-
-// Lines for the render log ("warning: ..." for problems, never errors; plain facts otherwise).
-using RenderLog = std::function<void(const std::string& line)>;
-
-// The in-process path (`--workers 0`): every frame of settings, slab by slab, then its Proc
-// phase, each written to frameOutputPath(outputPattern, frame, ...) through writePsd (temporary
-// name + rename: a failed or cancelled frame leaves no PSD). `log` gets the renderer's warnings
-// and its Embree ISA before the first frame, and the Proc phase's status lines. `cancelled` is
-// polled between slabs and by the Proc phase; when it says so the render stops with a
-// kCancelled status.
-Result<std::vector<RenderedFrame>> renderFramesInProcess(const Scene& scene,
-                                                         const RenderSettings& settings,
-                                                         const std::string& outputPattern,
-                                                         const RenderProgress& progress = {},
-                                                         const RenderLog& log = {},
-                                                         const std::function<bool()>& cancelled = {});
 
 }  // namespace slabfarm

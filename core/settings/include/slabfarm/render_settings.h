@@ -14,9 +14,9 @@
 
 #include "slabfarm/layer_encoding.h"
 #include "slabfarm/layer_registry.h"
-#include "slabfarm/layer_shader.h"
 #include "slabfarm/pixel_filter.h"
 #include "slabfarm/psd_writer.h"
+#include "slabfarm/shader_spec.h"
 #include "slabfarm/status.h"
 
 namespace slabfarm {

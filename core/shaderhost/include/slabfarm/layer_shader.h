@@ -22,21 +22,10 @@
 
 #include "ei/EILayers.h"
 #include "slabfarm/layer_registry.h"
+#include "slabfarm/shader_spec.h"
 #include "slabfarm/status.h"
 
 namespace slabfarm {
-
-// "NAME:key=value,key2=value2" (or "PATH:..."): what a job or --shader names.
-struct ShaderSpec {
-  std::string nameOrPath;
-  std::vector<std::pair<std::string, std::string>> params;  // in the text's order
-};
-// Splits at the first ':' and then at ',' and each item's first '='. Errors: empty name,
-// an item without '=' or with an empty key, a repeated key.
-Result<ShaderSpec> parseShaderSpec(std::string_view text);
-
-// Whether a spec names a file (contains '/' or ends in ".so") rather than a name to search.
-bool shaderSpecIsPath(std::string_view nameOrPath);
 
 // Where names are looked up: `directories` (--shader-path) first, then SLABFARM_SHADER_PATH
 // (colon-separated, read at load time), then `builtInDirectory`.

@@ -1,0 +1,5 @@
+# slabfarm_job: turning rendered slabs into frames — frame assembly (slab results + Proc layers
+# -> PSD document) and the in-process render of a whole job (`--workers 0`).
+# May use: base, psd, scene, layers, settings, render.
+slabfarm_library(job
+  USES base psd scene layers settings render)

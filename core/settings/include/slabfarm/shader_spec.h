@@ -1,0 +1,28 @@
+// ShaderSpec: which layer shader a job applies and with what parameters — a setting, as a job
+// file's [[shader]] table, a `--shader NAME|PATH[:key=value,...]` flag and the wire carry it.
+// The shader host (layer_shader.h) loads what a spec names.
+// Plain copyable data; parseShaderSpec is pure.
+#pragma once
+
+#include <string>
+#include <string_view>
+#include <utility>
+#include <vector>
+
+#include "slabfarm/status.h"
+
+namespace slabfarm {
+
+// "NAME:key=value,key2=value2" (or "PATH:..."): what a job or --shader names.
+struct ShaderSpec {
+  std::string nameOrPath;
+  std::vector<std::pair<std::string, std::string>> params;  // in the text's order
+};
+// Splits at the first ':' and then at ',' and each item's first '='. Errors: empty name,
+// an item without '=' or with an empty key, a repeated key.
+Result<ShaderSpec> parseShaderSpec(std::string_view text);
+
+// Whether a spec names a file (contains '/' or ends in ".so") rather than a name to search.
+bool shaderSpecIsPath(std::string_view nameOrPath);
+
+}  // namespace slabfarm
