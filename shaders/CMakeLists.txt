@@ -2,11 +2,11 @@
 # EILayers.h alone, into the host's built-in shader folder (SLABFARM_BUILTIN_SHADER_DIR,
 # ${CMAKE_BINARY_DIR}/lib/shaders), where `--shader NAME` finds them.
 
-# slabfarm_ei_api: the Multi-Layers C API and nothing else. core/include also holds the C++
-# headers, so the include directory is a copy of just the ei/ folder: a shader that includes
+# slabfarm_ei_api: the Multi-Layers C API and nothing else. core/shaderhost/include also holds
+# C++ headers, so the include directory is a copy of just the ei/ folder: a shader that includes
 # anything but <ei/EILayers.h> from the project fails to compile.
 set(SLABFARM_EI_INCLUDE_DIR ${CMAKE_BINARY_DIR}/include-ei)
-configure_file(${PROJECT_SOURCE_DIR}/core/include/ei/EILayers.h
+configure_file(${PROJECT_SOURCE_DIR}/core/shaderhost/include/ei/EILayers.h
                ${SLABFARM_EI_INCLUDE_DIR}/ei/EILayers.h COPYONLY)
 add_library(slabfarm_ei_api INTERFACE)
 target_include_directories(slabfarm_ei_api INTERFACE ${SLABFARM_EI_INCLUDE_DIR})
