@@ -11,7 +11,7 @@ target_link_libraries(bench_psd_write PRIVATE slabfarm_psd CLI11::CLI11 Threads:
 slabfarm_warnings(bench_psd_write)
 
 # bench_render: Embree alone re-casting the rays of a render against the full render, scene B
-# of research/probe.md at 1920x1080, S = 4 (bench/render.cpp). Uses the private Embree headers
+# of docs/benchmarks.md "Reference measurements" at 1920x1080, S = 4 (bench/render.cpp). Uses the private Embree headers
 # of core/render/src (embree_device.h) and Embree directly. Needs assimp-testmodels.
 add_executable(bench_render
   ${CMAKE_CURRENT_SOURCE_DIR}/render.cpp

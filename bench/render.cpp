@@ -1,6 +1,6 @@
 // bench_render: how much our renderer adds on top of ray casting.
 //
-// One run renders scene B of research/probe.md (bench/render_scene.h: 2CylinderEngine on a
+// One run renders scene B of docs/benchmarks.md "Reference measurements" (bench/render_scene.h: 2CylinderEngine on a
 // ground plane, one point light) at 1920x1080, S = 4, box filter, every standard layer, 8 bits,
 // and compares, alternating run by run:
 //   (a) Embree alone: the BVH build of the same geometry in the renderer's layout, then exactly
@@ -305,7 +305,7 @@ int runBenchmark(const Options& opt) {
   const fs::path output = scratch.path() / "bench_render.psd";
 
   const uint64_t subpixels = uint64_t(opt.width) * opt.height * uint64_t(opt.subpixels * opt.subpixels);
-  std::printf("bench_render: Embree alone (a) vs our full render (b), scene B of research/probe.md\n");
+  std::printf("bench_render: Embree alone (a) vs our full render (b), scene B of docs/benchmarks.md\n");
   std::printf("frame: %ux%u, S = %d (%s sub-pixels), %s filter, %zu standard layers, 8-bit PSD, ray depth %u,"
               " %u threads, %d runs each, alternating\n",
               opt.width, opt.height, opt.subpixels, millions(subpixels).c_str(), settings.filter.toString().c_str(),

@@ -15,7 +15,7 @@ namespace slabfarm::bench {
 namespace {
 
 const RTCSceneFlags kSceneFlags = RTC_SCENE_FLAG_ROBUST | RTC_SCENE_FLAG_CONTEXT_FILTER_FUNCTION;
-constexpr uint32_t kStream = 256;  // rays per stream call, as in research/probe.md §2
+constexpr uint32_t kStream = 256;  // rays per stream call, as in docs/benchmarks.md "Reference measurements"
 // Indices a worker takes at a time: a multiple of the packet and stream sizes, small enough
 // to balance two threads, large enough that the atomic is never contended.
 constexpr size_t kChunk = 16 * kStream;

@@ -2,7 +2,7 @@
 // recorded (FrameRenderer::recordRays), with nothing of ours around the queries: no shading,
 // no hit records, no filter callbacks, no counters. What is left is the floor under a render.
 //
-// The Embree scene has the layout RayScene (core/src/ray_scene.h) gives the renderer, so both
+// The Embree scene has the layout RayScene (core/render/src/ray_scene.h) gives the renderer, so both
 // sides traverse the same BVHs: one child scene per Mesh holding one triangle geometry
 // (vertices copied, stride 16), a top scene with one instance per (node, mesh) use carrying
 // the node's world transform at time 0, scene flags ROBUST | CONTEXT_FILTER_FUNCTION on all,

@@ -1,4 +1,4 @@
-// Scene B of research/probe.md: the model, a ground plane, one point light, a framing camera.
+// Scene B of docs/benchmarks.md "Reference measurements": the model, a ground plane, one point light, a framing camera.
 #include "render_scene.h"
 
 #include <algorithm>

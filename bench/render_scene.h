@@ -1,4 +1,4 @@
-// The scene bench_render renders: scene B of research/probe.md §2 — a loaded model standing on
+// The scene bench_render renders: scene B of docs/benchmarks.md "Reference measurements" — a loaded model standing on
 // a ground plane, lit by one point light, seen by a camera that frames the model.
 //
 // The model (default assimp-testmodels' 2CylinderEngine) is loaded as it is; to it are added

@@ -1,4 +1,4 @@
-// The farm's subcommands (DESIGN.md §1, docs/farm.md):
+// The farm's subcommands (docs/commands.md, docs/farm.md):
 //   slabfarm master --bind tcp://*:7450 --spool DIR [--shader-path DIR]...
 //   slabfarm worker [--master ENDPOINT] [--cache DIR] [--staging DIR] [--threads N]
 //                   [--shader-path DIR]... [--id ID]

@@ -1,5 +1,5 @@
 // `slabfarm render SCENE -o OUT -j N` (or --workers N, or a job file's workers = N): the same
-// render through the farm on this machine (DESIGN.md §1, docs/farm.md "render -j N"). A
+// render through the farm on this machine (docs/commands.md, docs/farm.md "render -j N"). A
 // MasterServer runs on tcp://127.0.0.1:<free port> in a thread of this process with a spool in
 // a fresh temporary folder; N worker processes (`<this exe> worker --master ... --parent-pid`)
 // are spawned with posix_spawn, each in its own process group (a terminal's Ctrl-C reaches

@@ -1,4 +1,4 @@
-// slabfarm: one binary, subcommands (DESIGN.md §1). main only wires the commands together.
+// slabfarm: one binary, subcommands (docs/commands.md). main only wires the commands together.
 #include <cstdio>
 #include <iostream>
 

@@ -212,7 +212,7 @@ int runRender(const Options& o) {
   job.settings.shaderPath.insert(job.settings.shaderPath.begin(), o.shaderPath.begin(), o.shaderPath.end());
   // -j N / --workers N (or the job's workers = N): N > 0 renders through a local farm.
   if (o.workersOption->count() > 0) {
-    // A bare -j: one worker process per core (DESIGN.md §1).
+    // A bare -j: one worker process per core (docs/commands.md).
     const std::string workers =
         o.workers.empty() ? std::to_string(std::max(1u, std::thread::hardware_concurrency())) : o.workers;
     const bool number = !workers.empty() && workers.size() <= 4 &&

@@ -21,18 +21,18 @@ endforeach()
 # scripts/setup; ImageMagick's real convert is /usr/bin/convert.
 set(SLABFARM_VENV_PYTHON ${CMAKE_SOURCE_DIR}/.venv/bin/python CACHE FILEPATH "Python of the test venv")
 
-# Scene import (core/src/scene_*.cpp). Assimp 5.2.5 exports assimp::assimp (its config also
+# Scene import (core/scene/src/scene_*.cpp). Assimp 5.2.5 exports assimp::assimp (its config also
 # finds draco). tinygltf 2.7 is compiled into core from Debian's header (scene_tinygltf_impl.cpp)
 # with its image decoding off, so only nlohmann_json (found above) is needed for it; Debian's
 # libtinygltf.so is not linked because it decodes every texture through stb_image.
 find_package(assimp 5.2 CONFIG REQUIRED)
 find_path(SLABFARM_TINYGLTF_INCLUDE_DIR tiny_gltf.h REQUIRED)
 
-# Ray casting (core/src/embree_device.cpp, ray_scene.cpp): Debian 12's libembree-dev 3.13.5
+# Ray casting (core/render/src/embree_device.cpp, ray_scene.cpp): Debian 12's libembree-dev 3.13.5
 # installs the CMake config "embree" (version 3.13.5) exporting the imported target `embree`.
 find_package(embree 3 CONFIG REQUIRED)
 
-# Job files (core/src/render_job.cpp): Debian 12's libtomlplusplus-dev 3.3 installs the CMake
+# Job files (core/settings/src/render_job.cpp): Debian 12's libtomlplusplus-dev 3.3 installs the CMake
 # config "tomlplusplus" with the imported target tomlplusplus::tomlplusplus, which links the
 # compiled libtomlplusplus.so (TOML_HEADER_ONLY=0) instead of instantiating the parser in every
 # object that includes it. Built with exceptions: render_job.cpp catches toml::parse_error.

@@ -1,7 +1,7 @@
 // BundleStore: the master's content-addressed scene bundles in its spool folder — uploaded by
 // clients chunk by chunk (BundleChunk), verified by SHA-256, then served to workers in chunks
 // on request (BundleChunkRequest: the worker asks for the next chunk when it has room, which is
-// the credit-based flow of research/farm.md).
+// the credit-based flow of docs/farm.md).
 // Files: <spool>/bundles/<hex sha256>.bundle (complete, verified) and .part (being uploaded).
 // Ownership: owns nothing but paths. Thread contract: one thread (the master's loop).
 #pragma once

@@ -1,4 +1,4 @@
-// MasterServer: the master daemon's socket loop (DESIGN.md §6, docs/protocol.md, docs/master.md).
+// MasterServer: the master daemon's socket loop (docs/farm.md, docs/protocol.md, docs/master.md).
 // One ROUTER socket serves workers and clients: every inbound message is decoded and checked by
 // the wire codec, turned into calls on the Scheduler (pure logic), and the scheduler's decisions
 // and events into messages; scene bundles are stored and served by the BundleStore; each job's

@@ -1,5 +1,5 @@
 // FrameRenderer end to end in-process: render -> PSD -> our reader. The layer identity, the
-// pass combination of DESIGN.md §5, slab-split invariance of the slab results, and the
+// pass combination of docs/rendering.md, slab-split invariance of the slab results, and the
 // standard layers' names and modes.
 #include "slabfarm/frame_renderer.h"
 #include "slabfarm/in_process_render.h"

@@ -1,4 +1,4 @@
-// The shader host's render phase through FrameRenderer (core/src/layer_fill.h, frame_renderer.cpp,
+// The shader host's render phase through FrameRenderer (core/render/src/layer_fill.h, frame_renderer.cpp,
 // slab_layer_access.h, frame_assembly.cpp): pass ranges of custom layers, GET_LAYER/GET_PREV on
 // custom and standard layers, SET_PROPERTY of the shade colour and of diffuse (and the refused
 // coverage), the SlabLayers call sequence and records with and without guard rows, Read/Write

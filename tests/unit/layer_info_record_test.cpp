@@ -1,4 +1,4 @@
-// EI_LayerInfoRec <-> LayerDescription (core/src/layer_info_record.h): every field's rule, the
+// EI_LayerInfoRec <-> LayerDescription (core/shaderhost/src/layer_info_record.h): every field's rule, the
 // message naming the field, and the round trip through the registry that Enum relies on.
 #include "layer_info_record.h"
 

@@ -1,4 +1,4 @@
-// Phong lighting against closed-form ground truths (research/render.md §6): the Lambert plane
+// Phong lighting against closed-form ground truths (docs/testing-render.md "Ground truths"): the Lambert plane
 // under a point light (cos^3 law, absolute I/h^2), KHR spot cone and range window, directional
 // lux, shadow transmittance, the mirror-direction highlight, the shade identity, back faces.
 #include "slabfarm/phong_lighting.h"

@@ -70,7 +70,7 @@ TEST(PixelFilter, ParseErrorsNameTheText) {
 }
 
 TEST(PixelFilter, GuardRowsAreCeilOfSTimesRadiusMinusHalf) {
-  // research/render.md §4: box 0; tent S/2; gaussian and blackman-harris width 3: S;
+  // docs/anti-aliasing.md: box 0; tent S/2; gaussian and blackman-harris width 3: S;
   // mitchell width 4: 1.5 S.
   for (int s = 1; s <= 8; ++s) {
     EXPECT_EQ(guardSubpixelRows(parsed("box"), s), 0);

@@ -1,4 +1,4 @@
-// Proc layer render (core/src/proc_layer_render.h): the EIShaderProcLayers record, the lines a
+// Proc layer render (core/shaderhost/src/proc_layer_render.h): the EIShaderProcLayers record, the lines a
 // shader writes resolved into pixels (box exactly, other filters as SlabResolver over the same
 // data), the status string reaching progress, bad lines, a failing shader, cancellation, alpha,
 // unwritten and rewritten lines, the callback outside a call, and the refusals. The plug-in is

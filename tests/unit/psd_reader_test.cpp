@@ -771,7 +771,7 @@ TEST(PsdReaderTest, ReadsWhatTheWriterWrites) {
   fs::remove_all(dir);
 }
 
-// Workers hand the master encoded slab rows (DESIGN.md §6): a layer made of two blocks of
+// Workers hand the master encoded slab rows (docs/farm.md): a layer made of two blocks of
 // pre-encoded rows must read back as the plane they came from, RLE and raw, every depth.
 TEST(PsdReaderTest, ReadsPreEncodedRows) {
   const fs::path dir = fs::temp_directory_path() / ("psd_reader_enc_" + std::to_string(::getpid()));

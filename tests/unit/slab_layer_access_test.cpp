@@ -1,4 +1,4 @@
-// SlabLayerAccess (core/src/slab_layer_access.h): HostLayersReadProc / HostLayersWriteProc over
+// SlabLayerAccess (core/shaderhost/include/slabfarm/slab_layer_access.h): HostLayersReadProc / HostLayersWriteProc over
 // a slab's layer storage. Round trips with permuted and repeated ids, the exact byte layout
 // against hand-computed buffers, every refusal (code, message, only the first kept, nothing
 // copied), BAD_STATE outside bind(), nested binds, and two threads with their own bindings.

@@ -53,7 +53,7 @@ TEST_F(BundleCacheTest, PutThenHasAndScenePath) {
   EXPECT_EQ(readFile(scene.value()), readFile(dir_ / "src/shot/scene.gltf"));
   // The entry's manifest and files only: no scratch folder left.
   EXPECT_EQ(filesBelow(dir_ / "cache"),
-            (std::vector<std::string>{toHex(bundle_.sha256) + "/files/shared/wood.png",
+            (std::vector<std::string>{toHex(bundle_.sha256) + "/files/assets/wood.png",
                                       toHex(bundle_.sha256) + "/files/shot/quad data.bin",
                                       toHex(bundle_.sha256) + "/files/shot/scene.gltf",
                                       toHex(bundle_.sha256) + "/files/shot/textures/checker.png",
@@ -121,14 +121,14 @@ TEST_F(BundleCacheTest, OtherDamageIsFoundToo) {
     EXPECT_FALSE(cache->has(bundle_.sha256));
   };
   damage([](const fs::path& e) { fs::remove(e / "files/shot/quad data.bin"); }, "'shot/quad data.bin' is missing");
-  damage([](const fs::path& e) { writeFile(e / "files/shared/wood.png", "short"); }, "5 bytes, the manifest says");
+  damage([](const fs::path& e) { writeFile(e / "files/assets/wood.png", "short"); }, "5 bytes, the manifest says");
   damage([](const fs::path& e) { writeFile(e / "manifest", "something else\n"); }, "manifest: bad header");
   damage(
       [&](const fs::path& e) {
-        fs::remove(e / "files/shared/wood.png");
-        fs::create_symlink(dir_ / "src/shared/wood.png", e / "files/shared/wood.png");
+        fs::remove(e / "files/assets/wood.png");
+        fs::create_symlink(dir_ / "src/assets/wood.png", e / "files/assets/wood.png");
       },
-      "'shared/wood.png' is missing or not a regular file");
+      "'assets/wood.png' is missing or not a regular file");
 }
 
 TEST_F(BundleCacheTest, ConcurrentPutsOfOneBundleLeaveOneEntry) {

@@ -27,7 +27,7 @@ TEST_F(SceneBundleTest, GltfRoundTripKeepsBufferAndTexturesBesideTheScene) {
   Result<SceneBundle> bundle = makeSceneBundle(scene);
   ASSERT_TRUE(bundle.ok()) << bundle.status().message();
   const SceneBundle& b = bundle.value();
-  // Rooted at the folder holding shot/ and shared/ (the "../shared/wood.png" reference).
+  // Rooted at the folder holding shot/ and assets/ (the "../assets/wood.png" reference).
   EXPECT_EQ(b.sceneName, "shot/scene.gltf");
   EXPECT_TRUE(b.warnings.empty());
   EXPECT_EQ(b.sha256, sha256Of(b.bytes));
@@ -36,14 +36,14 @@ TEST_F(SceneBundleTest, GltfRoundTripKeepsBufferAndTexturesBesideTheScene) {
   ASSERT_TRUE(index.ok()) << index.status().message();
   std::vector<std::string> names;
   for (const BundleEntry& e : index.value()) names.push_back(e.name);
-  EXPECT_EQ(names, (std::vector<std::string>{"shot/scene.gltf", "shared/wood.png", "shot/quad data.bin",
+  EXPECT_EQ(names, (std::vector<std::string>{"shot/scene.gltf", "assets/wood.png", "shot/quad data.bin",
                                              "shot/textures/checker.png"}));
 
   Result<fs::path> unpacked = unpackSceneBundle(b.bytes, b.sha256, dir_ / "out");
   ASSERT_TRUE(unpacked.ok()) << unpacked.status().message();
   EXPECT_EQ(unpacked.value(), dir_ / "out" / "shot" / "scene.gltf");
   EXPECT_EQ(readFile(dir_ / "out/shot/quad data.bin"), readFile(dir_ / "src/shot/quad data.bin"));
-  EXPECT_EQ(readFile(dir_ / "out/shared/wood.png"), readFile(dir_ / "src/shared/wood.png"));
+  EXPECT_EQ(readFile(dir_ / "out/assets/wood.png"), readFile(dir_ / "src/assets/wood.png"));
   EXPECT_EQ(readFile(dir_ / "out/shot/textures/checker.png"), readFile(dir_ / "src/shot/textures/checker.png"));
 
   // The unpacked scene loads like the original, every texture found in the bundle.
@@ -63,7 +63,7 @@ TEST_F(SceneBundleTest, SameFilesGiveTheSameBytesWherever) {
   EXPECT_EQ(first.value().bytes, again.value().bytes);
   EXPECT_EQ(first.value().sha256, moved.value().sha256);  // no absolute paths inside
   // One byte of one texture changes the address.
-  writeFile(dir_ / "a/shared/wood.png", testing_support::tinyPng());
+  writeFile(dir_ / "a/assets/wood.png", testing_support::tinyPng());
   Result<SceneBundle> changed = makeSceneBundle(a);
   ASSERT_TRUE(changed.ok());
   EXPECT_NE(changed.value().sha256, first.value().sha256);
@@ -71,12 +71,12 @@ TEST_F(SceneBundleTest, SameFilesGiveTheSameBytesWherever) {
 
 TEST_F(SceneBundleTest, MissingTextureIsLeftOutWithAWarning) {
   const fs::path scene = testing_support::writeTwoQuadGltf(dir_);
-  fs::remove(dir_ / "shared/wood.png");
+  fs::remove(dir_ / "assets/wood.png");
   Result<SceneBundle> bundle = makeSceneBundle(scene);
   ASSERT_TRUE(bundle.ok()) << bundle.status().message();
   ASSERT_EQ(bundle.value().warnings.size(), 1u);
-  expectOneLine(bundle.value().warnings[0], "scene.gltf: image 1 uri '../shared/wood.png'", "not found");
-  // Without shared/ the root is the scene's own folder.
+  expectOneLine(bundle.value().warnings[0], "scene.gltf: image 1 uri '../assets/wood.png'", "not found");
+  // Without assets/ the root is the scene's own folder.
   EXPECT_EQ(bundle.value().sceneName, "scene.gltf");
 }
 
@@ -131,7 +131,7 @@ TEST_F(SceneBundleTest, GlbWithExternalFilesCarriesThemToo) {
   ASSERT_TRUE(index.ok());
   std::vector<std::string> names;
   for (const BundleEntry& e : index.value()) names.push_back(e.name);
-  EXPECT_EQ(names, (std::vector<std::string>{"shot/scene.glb", "shared/wood.png", "shot/quad data.bin",
+  EXPECT_EQ(names, (std::vector<std::string>{"shot/scene.glb", "assets/wood.png", "shot/quad data.bin",
                                              "shot/textures/checker.png"}));
 }
 

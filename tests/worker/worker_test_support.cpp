@@ -94,7 +94,7 @@ fs::path writeTwoQuadGltf(const fs::path& root) {
        {{"bufferView", 1}, {"componentType", 5126}, {"count", 4}, {"type", "VEC3"}},
        {{"bufferView", 2}, {"componentType", 5126}, {"count", 4}, {"type", "VEC2"}},
        {{"bufferView", 3}, {"componentType", 5123}, {"count", 6}, {"type", "SCALAR"}}});
-  d["images"] = json::array({{{"uri", "textures/checker.png"}}, {{"uri", "../shared/wood.png"}}});
+  d["images"] = json::array({{{"uri", "textures/checker.png"}}, {{"uri", "../assets/wood.png"}}});
   d["textures"] = json::array({{{"source", 0}}, {{"source", 1}}});
   d["materials"] = json::array({{{"name", "checker"}, {"doubleSided", true},
                                  {"pbrMetallicRoughness", {{"baseColorTexture", {{"index", 0}}}}}},
@@ -111,7 +111,7 @@ fs::path writeTwoQuadGltf(const fs::path& root) {
   writeFile(scene, d.dump(1));
   writeFile(root / "shot" / "quad data.bin", bin);
   writeFile(root / "shot" / "textures" / "checker.png", tinyPng());
-  writeFile(root / "shared" / "wood.png", tinyPng() + std::string(1, '\0'));  // other bytes than checker
+  writeFile(root / "assets" / "wood.png", tinyPng() + std::string(1, '\0'));  // other bytes than checker
   return scene;
 }
 

@@ -35,7 +35,7 @@ std::string tinyPng();
 
 // Writes `<root>/shot/scene.gltf` (two quads, meshes with the materials "checker" and "wood"),
 // `<root>/shot/quad data.bin` (URI "quad%20data.bin"), `<root>/shot/textures/checker.png` and
-// `<root>/shared/wood.png` (URI "../shared/wood.png"). Returns the scene's path.
+// `<root>/assets/wood.png` (URI "../assets/wood.png"). Returns the scene's path.
 std::filesystem::path writeTwoQuadGltf(const std::filesystem::path& root);
 
 // One line, starting with `prefix`, containing `part`.

@@ -1,5 +1,5 @@
 // BundleFetch: assembling one scene bundle from the master's chunks with credit-based flow
-// (research/farm.md §3, "bulk transfer"): the worker keeps at most `window` chunk requests
+// (docs/protocol.md "ZeroMQ patterns", "bulk transfer"): the worker keeps at most `window` chunk requests
 // outstanding, asks for the next chunk as each one arrives, and re-asks a request the master
 // has not answered in time. The bytes are assembled in memory in offset order; the caller puts
 // the complete bundle into its BundleCache, which checks the SHA-256 (docs/worker.md).

@@ -1,6 +1,6 @@
 // Staged files: what the layer shaders wrote into a slab's staging folder (the folder their
 // shaderFullPSDName points into on a worker), read back to travel with the slab result and be
-// written beside the real PSD on the master (DESIGN.md §4). Only regular files are taken; a
+// written beside the real PSD on the master (docs/shader-api.md). Only regular files are taken; a
 // link, a device, a pipe or a socket fails the slab, as do the caps below.
 // Pure function of the folder; thread-safe.
 #pragma once

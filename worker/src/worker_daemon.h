@@ -11,7 +11,7 @@
 //   cancel: a slab's (its result is not sent) or a whole job's (its renderer is dropped too);
 //   a master silent for `deadAfter` (no valid message): the socket is closed and a new one
 //     connects after a back-off of backoffMin, doubling to backoffMax, reset by any valid
-//     message from the master (the Paranoid Pirate worker, research/farm.md §3).
+//     message from the master (the Paranoid Pirate worker, docs/protocol.md "ZeroMQ patterns").
 // A malformed or unexpected message is logged (one line) and dropped: nothing the master sends
 // ends the loop.
 //

@@ -1,4 +1,4 @@
-// Pixel filter formulas (research/render.md §4, matching OpenImageIO 2.4's filter.cpp).
+// Pixel filter formulas (docs/anti-aliasing.md, matching OpenImageIO 2.4's filter.cpp).
 #include "slabfarm/pixel_filter.h"
 
 #include <charconv>

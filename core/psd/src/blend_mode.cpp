@@ -1,4 +1,4 @@
-// Blend-mode key table (research/psd.md §3.2).
+// Blend-mode key table (docs/psd-format.md §3.2).
 #include "slabfarm/blend_mode.h"
 
 #include <array>

@@ -1,4 +1,4 @@
-// Channel payload codecs of the PSD format (research/psd.md §4): raw, PackBits RLE with
+// Channel payload codecs of the PSD format (docs/psd-format.md §4): raw, PackBits RLE with
 // per-row counts, ZIP and ZIP with prediction; big-endian samples to native.
 #include "psd_channel_decode.h"
 

@@ -1,5 +1,5 @@
 // Layer-info body parsing: layer records, their extra data and tagged blocks, channel data
-// placement, and the group tree (research/psd.md §3, §3.6).
+// placement, and the group tree (docs/psd-format.md §3, §3.6).
 #include "psd_layer_records.h"
 
 #include <cstdlib>

@@ -1,6 +1,6 @@
 // The PSD/PSB walk: header, colour-mode data, image resources, layer-and-mask section
 // (layer info, global mask, global tagged blocks incl. Lr16/Lr32) and the composite
-// (research/psd.md §1-§5); plus PsdFile, which maps the file for the walk and decoding.
+// (docs/psd-format.md §1-§5); plus PsdFile, which maps the file for the walk and decoding.
 #include "slabfarm/psd_reader.h"
 
 #include <fcntl.h>

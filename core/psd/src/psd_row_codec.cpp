@@ -1,4 +1,4 @@
-// PackBits and per-row sample encoding for PSD channels (research/psd.md §4).
+// PackBits and per-row sample encoding for PSD channels (docs/psd-format.md §4).
 #include "slabfarm/psd_row_codec.h"
 
 #include <algorithm>

@@ -1,5 +1,5 @@
 // The writer's sample document (see psd_sample.h). Shaped like a renderer's layers
-// (DESIGN.md §7): diffuse (normal) x lights (multiply) + specular (linear dodge) = final.
+// (docs/psd-output.md): diffuse (normal) x lights (multiply) + specular (linear dodge) = final.
 #include "slabfarm/psd_sample.h"
 
 #include <algorithm>

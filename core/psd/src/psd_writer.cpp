@@ -1,4 +1,4 @@
-// writePsd: the layered PSD/PSB writer (research/psd.md §7 profile; see psd_writer.h).
+// writePsd: the layered PSD/PSB writer (docs/psd-format.md §7 profile; see psd_writer.h).
 //
 // The file is streamed: records are written with placeholder lengths that are patched once
 // the channel data behind them is out. Plane channels are encoded ahead on worker threads

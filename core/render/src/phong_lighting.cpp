@@ -1,4 +1,4 @@
-// EIAS-style Phong lighting (DESIGN.md §5; KHR_lights_punctual falloff, research/render.md §5.1).
+// EIAS-style Phong lighting (docs/rendering.md; KHR_lights_punctual falloff, docs/scene-import.md §7.1).
 #include "slabfarm/phong_lighting.h"
 
 #include <cmath>

@@ -1,5 +1,5 @@
 // SubpixelTracer: traces the S x S sub-pixels of one pixel and shades every Phong transparency
-// pass of each into the sixteen standard properties (DESIGN.md §5, docs/rendering.md).
+// pass of each into the sixteen standard properties (docs/rendering.md, docs/rendering.md).
 //
 // Pass p shades the p-th surface along the primary ray; its weight is
 // w_p = a_p * prod_{q<p}(1 - a_q), where a is the surface's opacity and the last pass the limit
@@ -52,7 +52,7 @@ struct PassShade {
   } surface;
 };
 
-// A pass's shade colour from its colour properties (DESIGN.md §5; the properties are already
+// A pass's shade colour from its colour properties (docs/rendering.md; the properties are already
 // fog-attenuated, `fog` is f * fogColor).
 inline Vec3 passShadeColour(const PassShade& p) {
   return p.diffuse * p.lights + p.ambient + p.specular + p.luminance + p.reflection + p.reflBm +

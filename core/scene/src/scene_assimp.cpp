@@ -1,5 +1,5 @@
 // Every format but glTF 2.0 -> Scene through Assimp 5.2.5 (OBJ/MTL, FBX, Collada, PLY, STL,
-// 3DS, Blender, glTF 1.0, ...), with the corrections of research/render.md §5.3 that apply to
+// 3DS, Blender, glTF 1.0, ...), with the corrections of docs/scene-import.md §3 that apply to
 // these formats: FOV conventions, cameras and lights placed through their node, spot angles,
 // intensity folded into colour, shininess. Decisions: docs/scene-import.md §3.
 #include <assimp/Importer.hpp>

@@ -1,7 +1,7 @@
 // AtomicFile: writes an output file under a temporary name in the target's folder and renames
 // it over the target on commit(). Destroyed without a successful commit it removes the
 // temporary, so a failed or interrupted write never leaves a truncated file under the real
-// name (DESIGN.md §6: outputs appear complete or not at all).
+// name (docs/farm.md: outputs appear complete or not at all).
 //
 // Writes are buffered; the first failure (disk full, permission, I/O error) is sticky: later
 // writes do nothing and commit() returns a one-line error naming the target and the reason.

@@ -1,5 +1,5 @@
 // Layer encoding: turns a layer's resolved float pixels into the PSD channel rows a slab
-// result carries (DESIGN.md §5-§7), plus the standard blend modes and names of the host's
+// result carries (docs/rendering.md, docs/psd-output.md), plus the standard blend modes and names of the host's
 // layers and the visible form of data contents in 8/16-bit documents (docs/layer-encoding.md).
 //
 // Colour is linear inside the renderer. 8- and 16-bit documents store colour sRGB-encoded
@@ -66,7 +66,7 @@ Result<EncodedLayerChannels> encodeCompositeRows(const float* pixels, int width,
 // The channels of a layer from its slabs' results, top slab first (moved out of `slabs`).
 RgbaChannels assembleEncodedChannels(std::vector<EncodedLayerChannels> slabs);
 
-// Standard blend mode of a host layer (DESIGN.md §7): diffuse, shade colour, data contents and
+// Standard blend mode of a host layer (docs/psd-output.md): diffuse, shade colour, data contents and
 // custom 'norm'; lights 'mul '; the other colour contents 'lddg'.
 uint32_t standardBlendKey(LayerContent content);
 // The name a standard layer gets in the PSD: "Diffuse", "Lights", "Group ID", ...

@@ -1,9 +1,9 @@
 // LayerRegistry: the host's list of the layers of one frame, as layer shaders (and the host's
 // own standard layers) create them in the InitLayers phase — the host side of the spec's
-// EI_LayerInfoRec, in C++ types. The C API (core/include/ei/EILayers.h) converts its records
+// EI_LayerInfoRec, in C++ types. The C API (core/shaderhost/include/ei/EILayers.h) converts its records
 // into LayerDescription; everything after that (storage per slab, resolve, PSD) reads this.
 //
-// Rules (spec §3, DESIGN.md §4): ids are handed out 1, 2, 3, ... in creation order, so every
+// Rules (spec §3, docs/shader-api.md): ids are handed out 1, 2, 3, ... in creation order, so every
 // process that runs the same InitLayers gets the same ids; 0 means "no parent". A parent must
 // exist when its child is created (no cycles by construction) and becomes a PSD group.
 // layerTransRange: first 0 = active in every pass; last 0 = every pass from first on.

@@ -53,7 +53,7 @@ class PixelFilter {
 Result<PixelFilter> parsePixelFilter(std::string_view text);
 
 // Sub-pixel rows a slab renders above and below its own rows so that its pixels are final:
-// ceil(S·(r − ½)), never negative (DESIGN.md §5). REQUIRES: subpixels >= 1.
+// ceil(S·(r − ½)), never negative (docs/rendering.md). REQUIRES: subpixels >= 1.
 int guardSubpixelRows(const PixelFilter& filter, int subpixels);
 
 }  // namespace slabfarm

@@ -1,7 +1,7 @@
 // SlabLayerStorage: the sub-pixel data of every layer of a LayerRegistry over one slab — the
 // spec's promise that "the host guarantees the layer's data storage for each rendered
 // sub-pixel". One contiguous block per layer, rows of `width` sub-pixels, covering global
-// sub-pixel rows [firstRow, firstRow + rows) (the slab plus its guard band, DESIGN.md §5).
+// sub-pixel rows [firstRow, firstRow + rows) (the slab plus its guard band, docs/rendering.md).
 // Addressing is by global sub-pixel coordinates, so code filling a slab never needs to know
 // where the slab starts. Layers without pixel data (element size 0) get no block.
 //

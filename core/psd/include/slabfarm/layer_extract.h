@@ -4,7 +4,7 @@
 // Names: "composite" selects the merged image; "#N" selects record N; otherwise a record
 // matches by its "group/child" path (psdLayerPath) or, when no path matches, by its bare name.
 // Several matches, or none, is an error listing what exists. The composite is un-matted from
-// white (research/psd.md §5); layer pixels are written as stored: straight alpha, no mask,
+// white (docs/psd-format.md §5); layer pixels are written as stored: straight alpha, no mask,
 // no opacity, over the record's own rectangle; a record without channel -1 is opaque.
 // Output: 8-bit files as 8-bit, 16-bit as 16-bit, 32-bit as float, except PNG, which gets
 // 16 bits for 32-bit files. Alpha stays straight where the format says so (PNG, TIFF);

@@ -4,7 +4,7 @@
 // groups (bottom-most first, as in the file) and a composite image. Pixel data is given per
 // channel either as a plane the caller owns (borrowed: it must outlive writePsd) or as rows
 // already encoded for the file (owned: moved in). The second form lets workers encode their
-// slab rows and the master only concatenate them (DESIGN.md §6); the writer never holds more
+// slab rows and the master only concatenate them (docs/farm.md); the writer never holds more
 // than one encoded row of its own, so memory stays bounded by what the caller hands it.
 // Plain data: build it on one thread, then hand it to writePsd.
 #pragma once

@@ -1,7 +1,7 @@
 // The PSD/PSB reader: walks any Photoshop file (version 1 PSD or version 2 PSB) into a
 // PsdInfo (header, sections, layer records, group tree) and decodes channel pixels.
 //
-// Layout rules follow research/psd.md: PSB widens some lengths by key; 16/32-bit files may
+// Layout rules follow docs/psd-format.md: PSB widens some lengths by key; 16/32-bit files may
 // keep their layers in a global 'Lr16'/'Lr32' block behind an empty layer-info section.
 // Every length and count is checked against the bytes that remain before anything is
 // allocated, so a malformed file yields a one-line Status naming the source and the byte

@@ -1,6 +1,6 @@
 // writePsd: writes a PsdDocument as a layered RGB PSD or PSB file.
 //
-// The profile of research/psd.md §7: every record carries channels -1/0/1/2, an ASCII Pascal
+// The profile of docs/psd-format.md §7: every record carries channels -1/0/1/2, an ASCII Pascal
 // name plus 'luni' and 'lyid' ('lsct' on group records); channels RLE with a raw fallback for
 // rows the format or OpenImageIO 2.4 cannot take; composite white-matted with a negative layer
 // count when it has alpha; image resources 1005 and 1057 only. 16/32-bit layers go in

@@ -9,7 +9,7 @@
 // renderProcessedLayers runs the Proc phase (docs/rendering.md, docs/shader-api.md).
 //
 // Every output byte is a function of (scene, settings, frame) only: not of the slab split, the
-// thread count or the order slabs are rendered in (DESIGN.md §5; a test holds it).
+// thread count or the order slabs are rendered in (docs/rendering.md; a test holds it).
 // Ownership: a FrameRenderer owns its ray scene, texture system, layer registry and the loaded
 // shaders; it keeps a copy of the Scene. SlabResults own their encoded rows.
 // Thread contract: one caller at a time per FrameRenderer (setFrame, renderSlab); renderSlab
@@ -42,7 +42,7 @@ struct RecordedRay {
 };
 
 // The kernels Embree runs on this CPU with `threads` render threads ("avx2", ...): what a
-// worker's hello reports. Creates the process's device for the call (DESIGN.md §6).
+// worker's hello reports. Creates the process's device for the call (docs/farm.md).
 Result<std::string> rayTracingIsa(uint32_t threads);
 
 class FrameRenderer {

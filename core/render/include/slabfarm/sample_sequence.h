@@ -2,7 +2,7 @@
 //
 // A value is a function of (seed, frame, global sub-pixel x, global sub-pixel y, dimension,
 // bounce, index) and of nothing else: not of the slab, the thread or the worker that asks.
-// That is what makes every output byte independent of how a frame is split (DESIGN.md §5);
+// That is what makes every output byte independent of how a frame is split (docs/rendering.md);
 // guard rows traced by two slabs get the same numbers. The generator is a counter-based hash
 // (splitmix64's 64-bit finaliser, chained), so there is no state to carry or to seed per thread.
 //

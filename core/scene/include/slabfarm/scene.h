@@ -150,7 +150,7 @@ struct Light {
   std::uint32_t node = 0;
 };
 
-// Fog along view rays (DESIGN.md §5): a surface at distance d keeps (1 - f) of its shade and gains
+// Fog along view rays (docs/rendering.md): a surface at distance d keeps (1 - f) of its shade and gains
 // f * color. Exponential f = 1 - e^(-density*d); exponential-squared f = 1 - e^(-(density*d)^2);
 // linear f = clamp((d - nearDistance) / (farDistance - nearDistance), 0, 1). Rays that escape
 // to the environment are not fogged (the environment is a backdrop, not a place).

@@ -2,10 +2,10 @@
  * public contract between the host (slabfarm's renderer and master) and layer shaders
  * (plug-ins: shared libraries loaded with dlopen). C99, no C++ types, usable from C and C++.
  *
- * Source: the original API document (shared/spec/000_a444ff3003756e8b.txt, an OCR scan) and
- * DESIGN.md §4, which fills the document's gaps. Every name, field and field order of the
+ * Source: the original API document (Electric Image Animation System, "Multi-Layers") and
+ * docs/shader-api.md, which fills the document's gaps. Every name, field and field order of the
  * document is kept, so a shader written against it compiles. Names the document does not have
- * carry an EI_ prefix (EI_LAYERS_API_VERSION, EI_ERR_*, EI_MODE_*, ...), except those DESIGN.md
+ * carry an EI_ prefix (EI_LAYERS_API_VERSION, EI_ERR_*, EI_MODE_*, ...), except those docs/shader-api.md
  * fixes (EIShaderInfoRec, EIShaderInitializeRec, EIShaderShadeRec, EIVector, EIShaderParam,
  * LFLAG_HIDDEN, LDATA_CUSTOM, LDATA_ARGB_REAL). Decisions are noted where they apply; all of
  * them, and the version history, are in docs/shader-api.md.
@@ -21,7 +21,7 @@
  * are called one at a time per shader instance. Host callbacks may be called only from the
  * thread, and during the call, that handed them out.
  *
- * Call order per frame, in every process that renders or assembles it (DESIGN.md §4):
+ * Call order per frame, in every process that renders or assembles it (docs/shader-api.md):
  *   EIShaderInformation, EIShaderInitialize, EIShaderInitLayers (must create the same layers
  *   in every process); on workers, per slab and per Phong pass: EIShaderSlabLayers(start),
  *   EIShaderFillLayers for the sub-pixels of the pass, EIShaderSlabLayers(end) (bit 31 of the
@@ -34,7 +34,7 @@
  * Version history (EI_LAYERS_API_VERSION; a minor version only adds: new constants, new
  * optional entry points with new feature bits, meanings for reserved fields; anything else
  * is a new major version, and published values are never changed or reused):
- *   1.0  first version: the document's API plus DESIGN.md §4.
+ *   1.0  first version: the document's API plus docs/shader-api.md.
  *   1.1  EIShaderProcLayersRec.shaderFullPSDName (appended) and shaderProcPSDNameFlag: the Proc
  *        phase runs where the frame is assembled (on a farm, the master), which never saw the
  *        SlabLayers calls that told the shader its PSD's name.
@@ -83,7 +83,7 @@
 extern "C" {
 #endif
 
-/* ---- Basic types (DESIGN.md §4) ----------------------------------------------------------- */
+/* ---- Basic types (docs/shader-api.md) ----------------------------------------------------------- */
 typedef int32_t SInt32;
 typedef uint32_t UInt32;
 typedef unsigned char uchar;
@@ -127,14 +127,14 @@ typedef struct { float x, y, z; } EIVector;
 #define shaderProcPSDNameFlag 0x00000008u
 
 /* ---- Layer flags (layerFlag) --------------------------------------------------------------
- * The document's "Layers Flags" list is missing from the scan; DESIGN.md §4 names these.
+ * The document's "Layers Flags" list is missing from the scan; docs/shader-api.md names these.
  * Values equal slabfarm::kLayerFlag* (layer_registry.h; a unit test holds it). */
 #define LFLAG_LAYER 0x00000001u    /* written to the PSD */
 #define LFLAG_PROCESS 0x00000002u  /* post-processed: EIShaderProcLayers renders it */
 #define LFLAG_HIDDEN 0x00000004u   /* written, but not visible */
 
 /* ---- Layer data types (layerDataType): bytes per sub-pixel -------------------------------
- * The document lists LDATA_ARGBS8 and LDATA_RGB8; DESIGN.md §4 adds the other two. Values
+ * The document lists LDATA_ARGBS8 and LDATA_RGB8; docs/shader-api.md adds the other two. Values
  * equal slabfarm::LayerDataType. Floats are in the machine's byte order. */
 #define LDATA_CUSTOM 0u     /* layerDataSize bytes (0: the layer has no pixel data) */
 #define LDATA_ARGBS8 1u     /* 4 bytes: A, R, G, B */
@@ -144,7 +144,7 @@ typedef struct { float x, y, z; } EIVector;
 /* ---- Layer contents (layerContentID; HostLayerShade's property ids) ----------------------
  * The document's list (§3.2) in its order, numbered from 0; values equal
  * slabfarm::LayerContent. Each standard content is a "render property" the host computes
- * (DESIGN.md §5, docs/rendering.md). */
+ * (docs/rendering.md, docs/rendering.md). */
 #define LCONTENT_CUSTOM 0         /* custom (unknown) content */
 #define LCONTENT_DIFFUSE 1        /* material's diffuse */
 #define LCONTENT_LIGHTS 2         /* sum of all lights values */
@@ -177,7 +177,7 @@ typedef struct { float x, y, z; } EIVector;
 #define EI_PASS_NUMBER_MASK 0x7FFFFFFFu  /* the 1-based pass number */
 
 /* ---- Photoshop blend-mode keys (layerModePS) ----------------------------------------------
- * layerModePS is the PSD key as a big-endian four-char code (DESIGN.md §4). 0 means
+ * layerModePS is the PSD key as a big-endian four-char code (docs/shader-api.md). 0 means
  * EI_MODE_NORMAL, so a zeroed record is a normal layer. EI_MODE_PASS_THROUGH is for layers
  * that are parents (groups) only. */
 #define EI_MODE_PASS_THROUGH EI_FOURCC('p', 'a', 's', 's')
@@ -239,7 +239,7 @@ typedef struct {
 typedef SInt32 (*EILayerCreateProc)(EI_LayerInfoPtr);
 /* Copies the layer at `index` (0-based, in creation order, the host's own standard layers and
  * those shaders called before created included) into *out; returns 0 while index < count and
- * EI_ERR_BAD_PARAM after the last layer (DESIGN.md §4). Only during EIShaderInitLayers. */
+ * EI_ERR_BAD_PARAM after the last layer (docs/shader-api.md). Only during EIShaderInitLayers. */
 typedef SInt32 (*EILayerEnumProc)(UInt32 index, EI_LayerInfoPtr out);
 
 typedef struct {
@@ -249,7 +249,7 @@ typedef struct {
   EILayerEnumProc HostLayerEnumProc;     /* the layers' enumerating callback */
 } EIShaderInitLayersRec, *EIShaderInitLayersPtr;
 
-/* ---- Shading (document §4; the record's fields are DESIGN.md §4's) -----------------------
+/* ---- Shading (document §4; the record's fields are docs/shader-api.md's) -----------------------
  * theCommand: LSHADE_CMD_*; theID: a layer id or an LCONTENT_* (see the commands); color: in
  * or out. Every content travels as an ARGB_Real, whatever the layer stores. The document
  * spells theID's type "uInt32" (a typo for UInt32). Only during EIShaderFillLayers, on its
@@ -259,7 +259,7 @@ typedef SInt32 (*EILayerShadeProc)(SInt32 theCommand, UInt32 theID, ARGB_Real *c
 /* One shaded sub-pixel. Called for the sub-pixels a pass shades (pass 1: all of them, the
  * background ones with hit = 0), in a pass where at least one of the shader's layers is
  * active. The document extends the original EI shade record without listing it, so
- * DESIGN.md §4 fixes these fields. */
+ * docs/shader-api.md fixes these fields. */
 typedef struct {
   void *shaderData;
   UInt32 passNumber;            /* 1-based Phong pass */
@@ -305,7 +305,7 @@ typedef struct {
   UInt32 shaderPassNomer;
   /* The full name of the output PSD file (C string). On a worker it points into a per-slab
    * staging folder mirroring the output folder: files a shader creates beside it are sent to
-   * the master and written beside the real PSD before the Proc phase (DESIGN.md §4). */
+   * the master and written beside the real PSD before the Proc phase (docs/shader-api.md). */
   char *shaderFullPSDName;
   char *shaderSetName;        /* The name of the layer set the shader is applied to (C string) */
   char *shaderFileName;       /* The full name of the shader file (C string) */
@@ -342,9 +342,9 @@ typedef struct {
   char *shaderFullPSDName;
 } EIShaderProcLayersRec, *EIShaderProcLayersPtr;
 
-/* ---- Plug-in information and life cycle (DESIGN.md §4) ------------------------------------
- * The document relies on the original EI shader API for these; DESIGN.md fixes their shapes.
- * No record starts with its own size (a habit of research/style.md): DESIGN.md fixes the
+/* ---- Plug-in information and life cycle (docs/shader-api.md) ------------------------------------
+ * The document relies on the original EI shader API for these; docs/shader-api.md fixes their shapes.
+ * No record starts with its own size (a habit of docs/conventions.md): docs/shader-api.md fixes the
  * fields, apiVersion tells the layout apart, and the reserved words leave room to grow. */
 typedef struct {
   UInt32 apiVersion;         /* out: EI_LAYERS_API_VERSION the shader was built with */

@@ -1,5 +1,5 @@
 // ShaderSet: the layer shaders of one render job in one process, and the layers they create —
-// what every process that renders or assembles a frame holds (DESIGN.md §4). load() loads the
+// what every process that renders or assembles a frame holds (docs/shader-api.md). load() loads the
 // bundled `standard` shader for settings.layers, then settings.shaders in order, runs their
 // InitLayers into one LayerRegistry and checks that the host can render every layer
 // (docs/shader-api.md, "Layers the host refuses"). processFrame() is a frame's Proc phase;

@@ -1,6 +1,6 @@
 // WireError and WireResult<T>: the outcome of a fallible wire call (decode, send, receive).
 //
-// proto/ never includes core (DESIGN.md §2), so it cannot use slabfarm::Result; this is its own
+// proto/ never includes core (docs/architecture.md), so it cannot use slabfarm::Result; this is its own
 // small equivalent with the same shape (ok(), value()), and error() in place of status().
 // A WireError's message is one line naming what was wrong and where ("payload frame 2 (layer 0
 // channel 1): 812 bytes, its row_lengths sum to 810"); callers prefix the peer and log it.
