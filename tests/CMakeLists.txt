@@ -41,3 +41,9 @@ add_test(NAME render_e2e
 set_tests_properties(render_e2e PROPERTIES
   TIMEOUT 600
   ENVIRONMENT "SLABFARM_BIN=$<TARGET_FILE:slabfarm>")
+
+# The library graph against docs/architecture.md and the CMake links (tests/architecture).
+add_test(NAME architecture_deps
+         COMMAND ${SLABFARM_VENV_PYTHON} -m pytest -q -p no:cacheprovider
+                 ${CMAKE_CURRENT_SOURCE_DIR}/architecture)
+set_tests_properties(architecture_deps PROPERTIES TIMEOUT 120)
