@@ -145,92 +145,109 @@ std::vector<std::string> shaderSearchDirectories(const ShaderSearchPath& searchP
 
 std::string LayerShader::label() const { return "shader '" + name_ + "' (" + fileName_ + ")"; }
 
+namespace {
+
+// The file a spec names: the path itself, or NAME.so in the first search folder holding it.
+// `name` gets the shader's name (the spec's, or the file's stem).
+Result<std::string> locateShaderFile(const ShaderSpec& spec, const ShaderSearchPath& searchPath,
+                                     std::string& name) {
+  if (shaderSpecIsPath(spec.nameOrPath)) {
+    name = fs::path(spec.nameOrPath).stem().string();
+    if (!isRegularFile(spec.nameOrPath))
+      return Status::ioError("shader '" + name + "' (" + spec.nameOrPath + "): no such file");
+    return spec.nameOrPath;
+  }
+  name = spec.nameOrPath;
+  const std::vector<std::string> dirs = shaderSearchDirectories(searchPath);
+  for (const std::string& dir : dirs) {
+    const std::string candidate = dir + "/" + spec.nameOrPath + ".so";
+    if (isRegularFile(candidate)) return candidate;
+  }
+  std::string list;
+  for (const std::string& dir : dirs) list += (list.empty() ? "" : ", ") + dir;
+  return Status::ioError("shader '" + spec.nameOrPath + "': " + spec.nameOrPath +
+                         ".so not found in " + (list.empty() ? "(no folders)" : list) +
+                         " (--shader-path, SLABFARM_SHADER_PATH, built-in)");
+}
+
+}  // namespace
+
 Result<std::unique_ptr<LayerShader>> LayerShader::load(const ShaderSpec& spec,
                                                        const ShaderSearchPath& searchPath) {
   if (spec.nameOrPath.empty()) return Status::invalidArgument("shader '': no name or path");
   std::unique_ptr<LayerShader> shader(new LayerShader());
-  std::string file;
-  if (shaderSpecIsPath(spec.nameOrPath)) {
-    shader->name_ = fs::path(spec.nameOrPath).stem().string();
-    if (!isRegularFile(spec.nameOrPath))
-      return Status::ioError("shader '" + shader->name_ + "' (" + spec.nameOrPath +
-                             "): no such file");
-    file = spec.nameOrPath;
-  } else {
-    shader->name_ = spec.nameOrPath;
-    const std::vector<std::string> dirs = shaderSearchDirectories(searchPath);
-    for (const std::string& dir : dirs) {
-      const std::string candidate = dir + "/" + spec.nameOrPath + ".so";
-      if (isRegularFile(candidate)) {
-        file = candidate;
-        break;
-      }
-    }
-    if (file.empty()) {
-      std::string list;
-      for (const std::string& dir : dirs) list += (list.empty() ? "" : ", ") + dir;
-      return Status::ioError("shader '" + spec.nameOrPath + "': " + spec.nameOrPath +
-                             ".so not found in " + (list.empty() ? "(no folders)" : list) +
-                             " (--shader-path, SLABFARM_SHADER_PATH, built-in)");
-    }
-  }
+  Result<std::string> file = locateShaderFile(spec, searchPath, shader->name_);
+  if (!file.ok()) return file.status();
   std::error_code ec;
-  const fs::path absolute = fs::absolute(file, ec);
-  shader->fileName_ = ec ? file : absolute.lexically_normal().string();
-  auto fail = [&](const std::string& what) {
-    return Status::invalidArgument(shader->label() + ": " + what);
-  };
+  const fs::path absolute = fs::absolute(file.value(), ec);
+  shader->fileName_ = ec ? file.value() : absolute.lexically_normal().string();
+  if (Status st = shader->open(); !st.isOk()) return st;
+  if (Status st = shader->readInformation(); !st.isOk()) return st;
+  if (Status st = shader->initialize(spec); !st.isOk()) return st;
+  return shader;
+}
 
+Status LayerShader::failure(const std::string& what) const {
+  return Status::invalidArgument(label() + ": " + what);
+}
+
+Status LayerShader::open() {
   // dlopen with a '/' in the name never searches LD_LIBRARY_PATH, so we open exactly this file.
-  shader->handle_ = dlopen(shader->fileName_.c_str(), RTLD_NOW | RTLD_LOCAL);
-  if (shader->handle_ == nullptr) {
+  handle_ = dlopen(fileName_.c_str(), RTLD_NOW | RTLD_LOCAL);
+  if (handle_ == nullptr) {
     const char* why = dlerror();
-    return fail(std::string("dlopen failed: ") + (why ? why : "unknown error"));
+    return failure(std::string("dlopen failed: ") + (why ? why : "unknown error"));
   }
-  auto symbol = [&](const char* name) { return dlsym(shader->handle_, name); };
-  auto information = reinterpret_cast<EIShaderInformationEntry>(symbol(EI_SYMBOL_SHADER_INFORMATION));
-  shader->initialize_ = reinterpret_cast<EIShaderInitializeEntry>(symbol(EI_SYMBOL_SHADER_INITIALIZE));
-  shader->cleanup_ = reinterpret_cast<EIShaderCleanupEntry>(symbol(EI_SYMBOL_SHADER_CLEANUP));
-  shader->initLayers_ = reinterpret_cast<EIShaderInitLayersEntry>(symbol(EI_SYMBOL_SHADER_INIT_LAYERS));
-  shader->fillLayers_ = reinterpret_cast<EIShaderFillLayersEntry>(symbol(EI_SYMBOL_SHADER_FILL_LAYERS));
-  shader->slabLayers_ = reinterpret_cast<EIShaderSlabLayersEntry>(symbol(EI_SYMBOL_SHADER_SLAB_LAYERS));
-  shader->procLayers_ = reinterpret_cast<EIShaderProcLayersEntry>(symbol(EI_SYMBOL_SHADER_PROC_LAYERS));
+  auto symbol = [&](const char* name) { return dlsym(handle_, name); };
+  information_ = reinterpret_cast<EIShaderInformationEntry>(symbol(EI_SYMBOL_SHADER_INFORMATION));
+  initialize_ = reinterpret_cast<EIShaderInitializeEntry>(symbol(EI_SYMBOL_SHADER_INITIALIZE));
+  cleanup_ = reinterpret_cast<EIShaderCleanupEntry>(symbol(EI_SYMBOL_SHADER_CLEANUP));
+  initLayers_ = reinterpret_cast<EIShaderInitLayersEntry>(symbol(EI_SYMBOL_SHADER_INIT_LAYERS));
+  fillLayers_ = reinterpret_cast<EIShaderFillLayersEntry>(symbol(EI_SYMBOL_SHADER_FILL_LAYERS));
+  slabLayers_ = reinterpret_cast<EIShaderSlabLayersEntry>(symbol(EI_SYMBOL_SHADER_SLAB_LAYERS));
+  procLayers_ = reinterpret_cast<EIShaderProcLayersEntry>(symbol(EI_SYMBOL_SHADER_PROC_LAYERS));
   const std::pair<const char*, bool> required[] = {
-      {EI_SYMBOL_SHADER_INFORMATION, information != nullptr},
-      {EI_SYMBOL_SHADER_INITIALIZE, shader->initialize_ != nullptr},
-      {EI_SYMBOL_SHADER_CLEANUP, shader->cleanup_ != nullptr},
-      {EI_SYMBOL_SHADER_INIT_LAYERS, shader->initLayers_ != nullptr}};
+      {EI_SYMBOL_SHADER_INFORMATION, information_ != nullptr},
+      {EI_SYMBOL_SHADER_INITIALIZE, initialize_ != nullptr},
+      {EI_SYMBOL_SHADER_CLEANUP, cleanup_ != nullptr},
+      {EI_SYMBOL_SHADER_INIT_LAYERS, initLayers_ != nullptr}};
   for (const auto& [name, found] : required)
-    if (!found) return fail(std::string("does not export ") + name + " (required)");
+    if (!found) return failure(std::string("does not export ") + name + " (required)");
+  return Status::ok();
+}
 
-  std::memset(&shader->info_, 0, sizeof shader->info_);  // the API: the host zeroes *info
+Status LayerShader::readInformation() {
+  std::memset(&info_, 0, sizeof info_);  // the API: the host zeroes *info
   SInt32 rc = 0;
-  if (!callShader([&] { return information(&shader->info_); }, rc))
-    return fail("EIShaderInformation threw an exception");
-  if (rc != 0) return fail("EIShaderInformation returned " + std::to_string(rc));
-  const uint32_t version = shader->info_.apiVersion;
+  if (!callShader([&] { return information_(&info_); }, rc))
+    return failure("EIShaderInformation threw an exception");
+  if (rc != 0) return failure("EIShaderInformation returned " + std::to_string(rc));
+  const uint32_t version = info_.apiVersion;
   if (EI_LAYERS_API_MAJOR(version) != EI_LAYERS_API_VERSION_MAJOR)
-    return fail("built for API " + versionText(version) + ", this host is " +
-                versionText(EI_LAYERS_API_VERSION));
-  const uint32_t features = shader->info_.shaderFeaturesFlag;
+    return failure("built for API " + versionText(version) + ", this host is " +
+                   versionText(EI_LAYERS_API_VERSION));
+  const uint32_t features = info_.shaderFeaturesFlag;
   constexpr uint32_t kKnownFeatures =
       shaderFillLayersFlag | shaderSlabLayersFlag | shaderProcLayersFlag | shaderProcPSDNameFlag;
   if (features & ~kKnownFeatures)
-    return fail("feature bits " + hex(features & ~kKnownFeatures) + " unknown to this host (API " +
-                versionText(EI_LAYERS_API_VERSION) + ")");
+    return failure("feature bits " + hex(features & ~kKnownFeatures) + " unknown to this host (API " +
+                   versionText(EI_LAYERS_API_VERSION) + ")");
   const struct { uint32_t flag; const char* flagName; const char* symbolName; bool found; } optional[] = {
-      {shaderFillLayersFlag, "shaderFillLayersFlag", EI_SYMBOL_SHADER_FILL_LAYERS, shader->fillLayers_ != nullptr},
-      {shaderSlabLayersFlag, "shaderSlabLayersFlag", EI_SYMBOL_SHADER_SLAB_LAYERS, shader->slabLayers_ != nullptr},
-      {shaderProcLayersFlag, "shaderProcLayersFlag", EI_SYMBOL_SHADER_PROC_LAYERS, shader->procLayers_ != nullptr}};
+      {shaderFillLayersFlag, "shaderFillLayersFlag", EI_SYMBOL_SHADER_FILL_LAYERS, fillLayers_ != nullptr},
+      {shaderSlabLayersFlag, "shaderSlabLayersFlag", EI_SYMBOL_SHADER_SLAB_LAYERS, slabLayers_ != nullptr},
+      {shaderProcLayersFlag, "shaderProcLayersFlag", EI_SYMBOL_SHADER_PROC_LAYERS, procLayers_ != nullptr}};
   for (const auto& o : optional)
     if ((features & o.flag) && !o.found)
-      return fail(std::string("sets ") + o.flagName + " but does not export " + o.symbolName);
+      return failure(std::string("sets ") + o.flagName + " but does not export " + o.symbolName);
   if ((features & shaderProcPSDNameFlag) && !(features & shaderProcLayersFlag))
-    return fail("sets shaderProcPSDNameFlag without shaderProcLayersFlag");
+    return failure("sets shaderProcPSDNameFlag without shaderProcLayersFlag");
   // The display name is informational: a bad one is replaced, not refused.
-  const size_t nameLength = std::min<size_t>(shader->info_.shaderName[0], 63);
-  shader->displayName_.assign(reinterpret_cast<const char*>(shader->info_.shaderName + 1), nameLength);
+  const size_t nameLength = std::min<size_t>(info_.shaderName[0], 63);
+  displayName_.assign(reinterpret_cast<const char*>(info_.shaderName + 1), nameLength);
+  return Status::ok();
+}
 
+Status LayerShader::initialize(const ShaderSpec& spec) {
   std::vector<EIShaderParam> params;
   params.reserve(spec.params.size());
   for (const auto& [key, value] : spec.params) params.push_back({key.c_str(), value.c_str()});
@@ -238,13 +255,14 @@ Result<std::unique_ptr<LayerShader>> LayerShader::load(const ShaderSpec& spec,
   std::memset(&init, 0, sizeof init);
   init.paramCount = UInt32(params.size());
   init.params = params.empty() ? nullptr : params.data();
-  init.shaderFileName = shader->fileName_.c_str();
-  if (!callShader([&] { return shader->initialize_(&init); }, rc))
-    return fail("EIShaderInitialize threw an exception");
-  if (rc != 0) return fail("EIShaderInitialize returned " + std::to_string(rc));
-  shader->shaderData_ = init.shaderData;
-  shader->initialized_ = true;
-  return shader;
+  init.shaderFileName = fileName_.c_str();
+  SInt32 rc = 0;
+  if (!callShader([&] { return initialize_(&init); }, rc))
+    return failure("EIShaderInitialize threw an exception");
+  if (rc != 0) return failure("EIShaderInitialize returned " + std::to_string(rc));
+  shaderData_ = init.shaderData;
+  initialized_ = true;
+  return Status::ok();
 }
 
 Status LayerShader::initLayers(LayerRegistry& registry) {

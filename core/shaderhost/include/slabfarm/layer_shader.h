@@ -83,10 +83,17 @@ class LayerShader {
 
  private:
   LayerShader() = default;
+  // The steps of load(), in order: dlopen and the entry points; EIShaderInformation and its
+  // checks (API version, features against exports); EIShaderInitialize with the spec's params.
+  Status open();
+  Status readInformation();
+  Status initialize(const ShaderSpec& spec);
+  Status failure(const std::string& what) const;  // "shader 'NAME' (FILE): what"
 
   std::string name_, fileName_, displayName_;
   void* handle_ = nullptr;
   EIShaderInfoRec info_{};
+  EIShaderInformationEntry information_ = nullptr;
   EIShaderInitializeEntry initialize_ = nullptr;
   EIShaderCleanupEntry cleanup_ = nullptr;
   EIShaderInitLayersEntry initLayers_ = nullptr;
