@@ -1,5 +1,6 @@
 # slabfarm_job: turning rendered slabs into frames — frame assembly (slab results + Proc layers
-# -> PSD document) and the in-process render of a whole job (`--workers 0`).
+# -> PSD document), the frame writer both the in-process render and the farm's master end every
+# frame with, and the in-process render of a whole job (`--workers 0`).
 # May use: base, psd, scene, layers, settings, render.
 slabfarm_library(job
   USES base psd scene layers settings render)

@@ -10,6 +10,7 @@
 #include <set>
 
 #include "slabfarm/relative_name.h"
+#include "slabfarm/text.h"
 
 namespace slabfarm {
 
@@ -21,21 +22,6 @@ std::string lowerExtension(const fs::path& file) {
   std::string e = file.extension().string();
   std::transform(e.begin(), e.end(), e.begin(), [](unsigned char c) { return char(std::tolower(c)); });
   return e;
-}
-
-// As core's glTF importer decodes URIs (scene_gltf.cpp), so both find the same file.
-std::string percentDecode(const std::string& s) {
-  auto hex = [](char c) { return std::isxdigit(static_cast<unsigned char>(c)) != 0; };
-  std::string out;
-  for (size_t i = 0; i < s.size(); ++i) {
-    if (s[i] == '%' && i + 2 < s.size() && hex(s[i + 1]) && hex(s[i + 2])) {
-      out.push_back(static_cast<char>(std::stoi(s.substr(i + 1, 2), nullptr, 16)));
-      i += 2;
-    } else {
-      out.push_back(s[i]);
-    }
-  }
-  return out;
 }
 
 std::string readAll(const fs::path& file) {
@@ -102,6 +88,7 @@ Status addGltfUris(Collector& c, const std::string& jsonText) {
       if (uri == item.end() || !uri->is_string()) continue;
       const std::string text = uri->get<std::string>();
       if (text.empty() || text.rfind("data:", 0) == 0) continue;
+      // Decoded as core's glTF importer decodes it (text.h), so both find the same file.
       if (Status s = c.addRelative(percentDecode(text), what); !s.isOk()) return s;
     }
   }

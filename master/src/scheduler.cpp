@@ -5,17 +5,15 @@
 #include <set>
 #include <utility>
 
+#include "slabfarm/text.h"
+
 namespace slabfarm::master {
 
 namespace {
 
-// Worker texts end up in one-line status fields and log lines.
-std::string firstLine(std::string_view text) {
-  constexpr size_t kMaxChars = 1000;
-  std::string line(text.substr(0, text.find_first_of("\r\n")));
-  if (line.size() > kMaxChars) line = line.substr(0, kMaxChars) + "...";
-  return line.empty() ? std::string("(no error text)") : line;
-}
+// Worker texts end up in one-line status fields and log lines (firstLine); one that says
+// nothing is shown as this.
+constexpr std::string_view kNoErrorText = "(no error text)";
 
 std::string countWorkers(size_t n) { return std::to_string(n) + (n == 1 ? " worker" : " workers"); }
 
@@ -119,7 +117,7 @@ ReportOutcome Scheduler::slabFailed(const std::string& worker, const SlabKey& ke
   SlabState& slab = *job->slab(key);
   a->state = AttemptState::kFailed;
   slab.failedOn.insert(worker);
-  slab.lastError = firstLine(error);
+  slab.lastError = firstLine(error, kNoErrorText);
   // With fewer alive workers than maxFailures, waiting for a fresh one could take forever.
   if (slab.failedOn.size() >= config_.maxFailures || !anyoneCanTake(*job, &slab)) {
     endJob(*job, JobPhase::kFailed,
@@ -139,7 +137,7 @@ ReportOutcome Scheduler::workerRefused(const std::string& worker, const std::str
   WorkerRegistry::Worker* w = workers_.find(worker);
   if (!job || !w) return ReportOutcome::kUnknown;
   job->refusedBy.insert(worker);
-  const std::string why = firstLine(reason);
+  const std::string why = firstLine(reason, kNoErrorText);
   std::vector<InFlightSlab> mine;
   for (const InFlightSlab& s : w->inFlight)
     if (s.slab.job == jobId) mine.push_back(s);
@@ -190,7 +188,7 @@ Status Scheduler::frameFailed(const std::string& id, int32_t frameNumber, std::s
   FrameState* frame = job->frame(frameNumber);
   if (!frame) return Status::invalidArgument(where + ": no such frame");
   if (frame->stage == FrameStage::kWritten) return Status::invalidArgument(where + ": already written");
-  endJob(*job, JobPhase::kFailed, "frame " + std::to_string(frameNumber) + ": " + firstLine(error));
+  endJob(*job, JobPhase::kFailed, "frame " + std::to_string(frameNumber) + ": " + firstLine(error, kNoErrorText));
   return Status::ok();
 }
 

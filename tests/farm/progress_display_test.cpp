@@ -1,5 +1,6 @@
 // ProgressDisplay's log lines (not a terminal): one per state change and per written frame,
-// the master's messages, and the terminal line's rewrite in place.
+// the master's messages, and the terminal line's rewrite in place; for a farm job and for an
+// in-process render.
 #include "progress_display.h"
 
 #include <gtest/gtest.h>
@@ -67,6 +68,49 @@ TEST(ProgressDisplay, ATerminalLineIsRewrittenInPlace) {
   EXPECT_NE(text.find("\r\033[Kslabfarm: job j3: frame 0 written\n\r\033[Kjob j3 running: slabs 2/8"),
             std::string::npos) << text;
   EXPECT_EQ(text.back(), '\n');
+}
+
+FrameProgress slab(int32_t frame, uint32_t index, uint32_t done) {
+  FrameProgress p;
+  p.frame = frame;
+  p.frameIndex = index;
+  p.frameCount = 2;
+  p.slabsDone = done;
+  p.slabsTotal = 3;
+  p.output = "/out/shot_" + std::to_string(frame) + ".psd";
+  return p;
+}
+
+TEST(ProgressDisplay, AnInProcessRenderLogsEachFramesEnd) {
+  std::FILE* f = std::tmpfile();
+  ASSERT_NE(f, nullptr);
+  ProgressDisplay display(false, f);
+  for (uint32_t done = 1; done <= 3; ++done) display.update(slab(7, 0, done));
+  display.message("frame 7: glow: blurring");
+  for (uint32_t done = 1; done <= 3; ++done) display.update(slab(8, 1, done));
+  display.finish();
+  const std::string text = contents(f);
+  std::fclose(f);
+  EXPECT_EQ(text.find('\r'), std::string::npos);
+  EXPECT_EQ(text.rfind("slabfarm: frame 7: 3 slabs in ", 0), 0u) << text;
+  EXPECT_NE(text.find(" s, writing /out/shot_7.psd\nslabfarm: frame 7: glow: blurring\nslabfarm: frame 8: 3 slabs in "),
+            std::string::npos) << text;
+  EXPECT_NE(text.find(" s, writing /out/shot_8.psd\n"), std::string::npos) << text;
+  EXPECT_EQ(std::count(text.begin(), text.end(), '\n'), 3) << text;
+}
+
+TEST(ProgressDisplay, AnInProcessRendersTerminalLineCountsTheWholeRun) {
+  std::FILE* f = std::tmpfile();
+  ASSERT_NE(f, nullptr);
+  ProgressDisplay display(true, f);
+  display.update(slab(8, 1, 2));
+  display.message("warning: late");
+  display.finish();
+  const std::string text = contents(f);
+  std::fclose(f);
+  EXPECT_EQ(text.rfind("\r\033[Kframe 8 [2/2]: slabs 2/3, ", 0), 0u) << text;
+  EXPECT_NE(text.find(" slabs/s, ETA "), std::string::npos) << text;
+  EXPECT_NE(text.find("\r\033[Kslabfarm: warning: late\n"), std::string::npos) << text;
 }
 
 TEST(ProgressDisplay, ClockText) {

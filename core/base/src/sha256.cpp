@@ -8,6 +8,8 @@
 #include <fstream>
 #include <vector>
 
+#include "slabfarm/text.h"
+
 namespace slabfarm {
 
 namespace {
@@ -17,13 +19,6 @@ namespace {
 void ensureSodium() {
   static const int initialised = sodium_init();
   (void)initialised;  // -1 is "could not initialise the RNG", which hashing does not use
-}
-
-int hexValue(char c) {
-  if (c >= '0' && c <= '9') return c - '0';
-  if (c >= 'a' && c <= 'f') return c - 'a' + 10;
-  if (c >= 'A' && c <= 'F') return c - 'A' + 10;
-  return -1;
 }
 
 }  // namespace
@@ -63,7 +58,7 @@ std::optional<Sha256> sha256FromHex(std::string_view hex) {
   if (hex.size() != 64) return std::nullopt;
   Sha256 out{};
   for (size_t i = 0; i < 32; ++i) {
-    const int hi = hexValue(hex[2 * i]), lo = hexValue(hex[2 * i + 1]);
+    const int hi = hexDigitValue(hex[2 * i]), lo = hexDigitValue(hex[2 * i + 1]);
     if (hi < 0 || lo < 0) return std::nullopt;
     out[i] = uint8_t(hi * 16 + lo);
   }

@@ -15,6 +15,7 @@
 #include <string>
 
 #include "scene_import.h"
+#include "slabfarm/text.h"
 
 namespace slabfarm::scene_import {
 namespace {

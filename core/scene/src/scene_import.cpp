@@ -127,19 +127,4 @@ void applyMetallicRoughness(const PbrInput& in, Material& out) {
   out.opacity = std::clamp(in.alpha, 0.0f, 1.0f);
 }
 
-std::string firstLine(const std::string& text, const std::string& fallback) {
-  std::size_t b = 0;
-  while (b < text.size()) {
-    std::size_t e = text.find('\n', b);
-    if (e == std::string::npos) e = text.size();
-    std::string line = text.substr(b, e - b);
-    while (!line.empty() && std::isspace(static_cast<unsigned char>(line.back()))) line.pop_back();
-    std::size_t s = 0;
-    while (s < line.size() && std::isspace(static_cast<unsigned char>(line[s]))) ++s;
-    if (s < line.size()) return line.substr(s);
-    b = e + 1;
-  }
-  return fallback;
-}
-
 }  // namespace slabfarm::scene_import

@@ -39,7 +39,4 @@ void applyMetallicRoughness(const PbrInput& in, Material& out);
 // in [1, 10000].
 float phongExponentFromRoughness(float roughness);
 
-// The first line of a library's message, trimmed, never empty.
-std::string firstLine(const std::string& text, const std::string& fallback);
-
 }  // namespace slabfarm::scene_import

@@ -16,7 +16,8 @@
 
 namespace slabfarm {
 
-// Progress of an in-process render: slabs done of the frame's total.
+// Progress of an in-process render: slabs done of the frame's total, after each slab, on the
+// calling thread.
 using RenderProgress = std::function<void(int32_t frame, uint32_t slabsDone, uint32_t slabsTotal)>;
 
 struct RenderedFrame {
@@ -29,7 +30,7 @@ struct RenderedFrame {
 using RenderLog = std::function<void(const std::string& line)>;
 
 // The in-process path (`--workers 0`): every frame of settings, slab by slab, then its Proc
-// phase, each written to frameOutputPath(outputPattern, frame, ...) through writePsd (temporary
+// phase, each written to frameOutputPath(outputPattern, frame, ...) through writeFrame (temporary
 // name + rename: a failed or cancelled frame leaves no PSD). `log` gets the renderer's warnings
 // and its Embree ISA before the first frame, and the Proc phase's status lines. `cancelled` is
 // polled between slabs and by the Proc phase; when it says so the render stops with a

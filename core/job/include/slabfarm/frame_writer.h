@@ -1,0 +1,39 @@
+// writeFrame: how every frame ends, in this process (renderFramesInProcess) and on the farm's
+// master (JobAssembler) alike — its slab results and Proc layers assembled into the frame's
+// document (assembleFrame) and written through writePsd (temporary name + rename, so a failed
+// write leaves no PSD). procStatusLines: the Proc phase's status strings as the log lines both
+// paths print.
+// Thread contract: pure functions of their arguments (writeFrame writes the one file it names;
+// the writer encodes with settings.threads).
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "slabfarm/layer_encoding.h"
+#include "slabfarm/layer_registry.h"
+#include "slabfarm/render_settings.h"
+#include "slabfarm/slab_result.h"
+#include "slabfarm/status.h"
+
+namespace slabfarm {
+
+// Frame `frame` from its slab results (any order; they must tile [0, height)) and its Proc
+// layers (by registry index; empty when there are none), written to `path` in the settings'
+// format. The rows are moved out. Errors: assembly's with "frame N: " before them; the
+// writer's as it gives them (they name the path).
+Status writeFrame(const LayerRegistry& layers, const RenderSettings& settings, int32_t frame,
+                  std::vector<SlabResult> slabs, std::vector<EncodedLayerChannels> processed,
+                  const std::string& path);
+
+// The Proc phase's status callback (status, lines written, total), as ShaderSet::processFrame
+// and FrameRenderer::renderProcessedLayers take it.
+using ProcStatus = std::function<void(const std::string& status, uint32_t lines, uint32_t total)>;
+
+// A ProcStatus that logs "frame N: <status>" each time a shader's status string changes (empty
+// ones are skipped): what the shader shows, not every line it writes. Null when `log` is.
+ProcStatus procStatusLines(int32_t frame, std::function<void(const std::string& line)> log);
+
+}  // namespace slabfarm

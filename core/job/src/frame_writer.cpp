@@ -1,0 +1,31 @@
+// writeFrame and procStatusLines (slabfarm/frame_writer.h).
+#include "slabfarm/frame_writer.h"
+
+#include <memory>
+
+#include "slabfarm/frame_assembly.h"
+#include "slabfarm/psd_writer.h"
+
+namespace slabfarm {
+
+Status writeFrame(const LayerRegistry& layers, const RenderSettings& settings, int32_t frame,
+                  std::vector<SlabResult> slabs, std::vector<EncodedLayerChannels> processed,
+                  const std::string& path) {
+  Result<PsdDocument> doc = assembleFrame(layers, settings, std::move(slabs), std::move(processed));
+  if (!doc.ok()) return doc.status().withContext("frame " + std::to_string(frame));
+  PsdWriteOptions options;
+  options.format = settings.format;
+  options.threads = settings.threads;
+  return writePsd(doc.value(), path, options);
+}
+
+ProcStatus procStatusLines(int32_t frame, std::function<void(const std::string& line)> log) {
+  if (!log) return {};
+  auto last = std::make_shared<std::string>();  // the callback is copied; its memory is shared
+  return [frame, log = std::move(log), last](const std::string& status, uint32_t, uint32_t) {
+    if (!status.empty() && status != *last) log("frame " + std::to_string(frame) + ": " + status);
+    *last = status;
+  };
+}
+
+}  // namespace slabfarm
