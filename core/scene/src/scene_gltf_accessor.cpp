@@ -74,6 +74,65 @@ Status viewRange(const tinygltf::Model& model, const std::string& who, int view,
   return Status::ok();
 }
 
+// An accessor's elements: components each, of componentSize bytes.
+struct Elements {
+  int comps = 0;
+  int csize = 0;
+  std::size_t size = 0;  // comps * csize
+};
+
+// The accessor's bufferView values into `out` (count x comps).
+Status readDense(const tinygltf::Model& model, const std::string& who, const tinygltf::Accessor& a, const Elements& el,
+                 std::vector<double>& out) {
+  if (static_cast<std::size_t>(a.bufferView) >= model.bufferViews.size())
+    return Status::corrupt(who + ": bufferView " + std::to_string(a.bufferView) + " does not exist");
+  const tinygltf::BufferView& v = model.bufferViews[static_cast<std::size_t>(a.bufferView)];
+  const std::size_t stride = v.byteStride ? v.byteStride : el.size;
+  if (stride < el.size) return Status::corrupt(who + ": byteStride smaller than an element");
+  const unsigned char* p = nullptr;
+  if (Status s = viewRange(model, who, a.bufferView, a.byteOffset, stride, el.size, a.count, p); !s.isOk()) return s;
+  for (std::size_t e = 0; e < a.count; ++e)
+    for (int c = 0; c < el.comps; ++c)
+      out[e * static_cast<std::size_t>(el.comps) + static_cast<std::size_t>(c)] =
+          component(p + e * stride + static_cast<std::size_t>(c * el.csize), a.componentType, a.normalized);
+  return Status::ok();
+}
+
+// The sparse substitutions over `out`: each index checked against the count.
+Status applySparse(const tinygltf::Model& model, const std::string& who, const tinygltf::Accessor& a, const Elements& el,
+                   std::vector<double>& out) {
+  const auto& sp = a.sparse;
+  if (sp.count < 0 || static_cast<std::size_t>(sp.count) > a.count)
+    return Status::corrupt(who + ": sparse count " + std::to_string(sp.count) + " out of range");
+  const int isize = tinygltf::GetComponentSizeInBytes(static_cast<std::uint32_t>(sp.indices.componentType));
+  if (sp.indices.componentType != TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE &&
+      sp.indices.componentType != TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT &&
+      sp.indices.componentType != TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT)
+    return Status::corrupt(who + ": sparse indices must be unsigned integers");
+  const std::size_t n = static_cast<std::size_t>(sp.count);
+  const unsigned char* ip = nullptr;
+  const unsigned char* vp = nullptr;
+  if (sp.indices.byteOffset < 0 || sp.values.byteOffset < 0) return Status::corrupt(who + ": negative sparse byteOffset");
+  if (Status s = viewRange(model, who + " sparse indices", sp.indices.bufferView, static_cast<std::size_t>(sp.indices.byteOffset),
+                           static_cast<std::size_t>(isize), static_cast<std::size_t>(isize), n, ip);
+      !s.isOk())
+    return s;
+  if (Status s = viewRange(model, who + " sparse values", sp.values.bufferView, static_cast<std::size_t>(sp.values.byteOffset),
+                           el.size, el.size, n, vp);
+      !s.isOk())
+    return s;
+  for (std::size_t k = 0; k < n; ++k) {
+    const double target = component(ip + k * static_cast<std::size_t>(isize), sp.indices.componentType, false);
+    if (!(target >= 0 && target < static_cast<double>(a.count)))
+      return Status::corrupt(who + ": sparse index " + std::to_string(static_cast<long long>(target)) + " out of range");
+    const std::size_t t = static_cast<std::size_t>(target);
+    for (int c = 0; c < el.comps; ++c)
+      out[t * static_cast<std::size_t>(el.comps) + static_cast<std::size_t>(c)] =
+          component(vp + k * el.size + static_cast<std::size_t>(c * el.csize), a.componentType, a.normalized);
+  }
+  return Status::ok();
+}
+
 }  // namespace
 
 Status bufferViewBytes(const tinygltf::Model& model, int index, const unsigned char*& data, std::size_t& size) {
@@ -103,52 +162,11 @@ Status readAccessor(const tinygltf::Model& model, int index, std::vector<double>
   if (comps > 4) return Status::unsupported(who + ": matrix accessors are not used by this renderer");
   if (a.count > kMaxCount) return Status::corrupt(who + ": count " + std::to_string(a.count) + " too large");
   components = comps;
-  const std::size_t elementSize = static_cast<std::size_t>(comps * csize);
+  const Elements elements{comps, csize, static_cast<std::size_t>(comps * csize)};
   out.assign(a.count * static_cast<std::size_t>(comps), 0.0);  // no bufferView: zeros (spec)
-  if (a.bufferView >= 0) {
-    if (static_cast<std::size_t>(a.bufferView) >= model.bufferViews.size())
-      return Status::corrupt(who + ": bufferView " + std::to_string(a.bufferView) + " does not exist");
-    const tinygltf::BufferView& v = model.bufferViews[static_cast<std::size_t>(a.bufferView)];
-    const std::size_t stride = v.byteStride ? v.byteStride : elementSize;
-    if (stride < elementSize) return Status::corrupt(who + ": byteStride smaller than an element");
-    const unsigned char* p = nullptr;
-    if (Status s = viewRange(model, who, a.bufferView, a.byteOffset, stride, elementSize, a.count, p); !s.isOk()) return s;
-    for (std::size_t e = 0; e < a.count; ++e)
-      for (int c = 0; c < comps; ++c)
-        out[e * static_cast<std::size_t>(comps) + static_cast<std::size_t>(c)] =
-            component(p + e * stride + static_cast<std::size_t>(c * csize), a.componentType, a.normalized);
-  }
-  if (a.sparse.isSparse) {
-    const auto& sp = a.sparse;
-    if (sp.count < 0 || static_cast<std::size_t>(sp.count) > a.count)
-      return Status::corrupt(who + ": sparse count " + std::to_string(sp.count) + " out of range");
-    const int isize = tinygltf::GetComponentSizeInBytes(static_cast<std::uint32_t>(sp.indices.componentType));
-    if (sp.indices.componentType != TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE &&
-        sp.indices.componentType != TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT &&
-        sp.indices.componentType != TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT)
-      return Status::corrupt(who + ": sparse indices must be unsigned integers");
-    const std::size_t n = static_cast<std::size_t>(sp.count);
-    const unsigned char* ip = nullptr;
-    const unsigned char* vp = nullptr;
-    if (sp.indices.byteOffset < 0 || sp.values.byteOffset < 0) return Status::corrupt(who + ": negative sparse byteOffset");
-    if (Status s = viewRange(model, who + " sparse indices", sp.indices.bufferView, static_cast<std::size_t>(sp.indices.byteOffset),
-                             static_cast<std::size_t>(isize), static_cast<std::size_t>(isize), n, ip);
-        !s.isOk())
-      return s;
-    if (Status s = viewRange(model, who + " sparse values", sp.values.bufferView, static_cast<std::size_t>(sp.values.byteOffset),
-                             elementSize, elementSize, n, vp);
-        !s.isOk())
-      return s;
-    for (std::size_t k = 0; k < n; ++k) {
-      const double target = component(ip + k * static_cast<std::size_t>(isize), sp.indices.componentType, false);
-      if (!(target >= 0 && target < static_cast<double>(a.count)))
-        return Status::corrupt(who + ": sparse index " + std::to_string(static_cast<long long>(target)) + " out of range");
-      const std::size_t t = static_cast<std::size_t>(target);
-      for (int c = 0; c < comps; ++c)
-        out[t * static_cast<std::size_t>(comps) + static_cast<std::size_t>(c)] =
-            component(vp + k * elementSize + static_cast<std::size_t>(c * csize), a.componentType, a.normalized);
-    }
-  }
+  if (a.bufferView >= 0)
+    if (Status s = readDense(model, who, a, elements, out); !s.isOk()) return s;
+  if (a.sparse.isSparse) return applySparse(model, who, a, elements, out);
   return Status::ok();
 }
 
