@@ -186,20 +186,14 @@ struct Builder {
   }
 };
 
-}  // namespace
+// The demo's textures, in the order makeDemoScene adds them.
+constexpr std::int32_t kBrick = 0, kChecker = 1, kSky = 2;
 
-Scene makeDemoScene() {
-  Builder b;
-  Scene& s = b.scene;
+// The mat is 2 cm thick; everything stands on its top at y = 0.02.
+constexpr float kFloor = 0.02f;
 
-  s.textures.push_back(pngTexture("demo brick", brickImage()));
-  s.textures.push_back(pngTexture("demo checker", checkerImage()));
-  s.textures.push_back(pngTexture("demo sky", environmentImage()));
-  constexpr std::int32_t kBrick = 0, kChecker = 1, kSky = 2;
-
-  // The mat is 2 cm thick; everything stands on its top at y = 0.02.
-  constexpr float kFloor = 0.02f;
-
+// The ground, the mat and the still objects on it.
+void addStillObjects(Builder& b) {
   b.addObject("ground", makePlane(200, 200), phong("ground", {0.50f, 0.47f, 0.42f}, grey(0.02f), 8), {0, 0, 0});
 
   Material checker = phong("checker mat", grey(1), grey(0.05f), 20);
@@ -224,8 +218,11 @@ Scene makeDemoScene() {
   glass.ior = 1.5f;
   glass.thinWalled = false;  // a closed sphere: the ray refracts in and out again
   b.addObject("glass sphere", makeUvSphere(0.6f, 40, 20), glass, {1.2f, kFloor + 0.6f, 1.2f});
+}
 
-  // Two Phong-transparent panes, the blue one in front of the green one as the camera sees them.
+// Two Phong-transparent panes, the blue one in front of the green one as the camera sees them,
+// and the glowing lamp.
+void addPanesAndLamp(Builder& b) {
   // makePlane faces +Y; a quarter turn about X stands it up facing the camera (+Z), upright.
   const Quat standUp = quatFromAxisAngle({1, 0, 0}, 90 * kDegree);
   Material blue = phong("blue pane", {0.15f, 0.35f, 0.9f}, grey(0.3f), 80);
@@ -242,9 +239,11 @@ Scene makeDemoScene() {
   Material lamp = phong("lamp", {0.1f, 0.05f, 0.02f}, grey(0.1f), 20);
   lamp.luminance = {2.0f, 0.45f, 0.08f};  // clips to a saturated orange at 8 bits
   b.addObject("lamp", makeCylinder(0.2f, 1.8f, 32), lamp, {1.85f, kFloor + 0.9f, -1.7f});
+}
 
-  // Slides along +X at 2 m/s through time 0 (frame 0): at 24 fps and shutter 0.5 it moves
-  // about 4 cm, a few pixels, while the shutter is open.
+// Slides along +X at 2 m/s through time 0 (frame 0): at 24 fps and shutter 0.5 it moves about
+// 4 cm, a few pixels, while the shutter is open.
+void addMovingSphere(Builder& b) {
   const Vec3 slideAt0{-0.3f, kFloor + 0.35f, 2.4f};
   const std::uint32_t moving = b.addObject(
       "moving sphere", makeUvSphere(0.35f, 24, 12), phong("yellow phong", {0.9f, 0.75f, 0.1f}, grey(0.4f), 40), slideAt0);
@@ -257,15 +256,18 @@ Scene makeDemoScene() {
   channel.times = {-1, 1};
   channel.values = {{slideAt0.x - 2, slideAt0.y, slideAt0.z, 0}, {slideAt0.x + 2, slideAt0.y, slideAt0.z, 0}};
   slide.channels.push_back(channel);
-  s.animations.push_back(slide);
+  b.scene.animations.push_back(slide);
+}
 
+// The camera, the key spot and the sun.
+void addCameraAndLights(Builder& b) {
   Camera camera;
   camera.name = "demo camera";
   camera.yfov = 38 * kDegree;
   camera.znear = 0.1f;
   const Vec3 eye{0.4f, 2.3f, 8.6f};
   camera.node = b.addFrameNode(camera.name, eye, Vec3{0.3f, 0.75f, 0} - eye);
-  s.cameras.push_back(camera);
+  b.scene.cameras.push_back(camera);
 
   Light key;
   key.name = "key spot";
@@ -276,7 +278,7 @@ Scene makeDemoScene() {
   key.outerCone = 32 * kDegree;
   const Vec3 keyAt{4.5f, 6.5f, 5.5f};
   key.node = b.addFrameNode(key.name, keyAt, Vec3{0.2f, 0.4f, 0.2f} - keyAt);
-  s.lights.push_back(key);
+  b.scene.lights.push_back(key);
 
   Light sun;
   sun.name = "sun";
@@ -284,8 +286,11 @@ Scene makeDemoScene() {
   sun.color = {1.0f, 0.97f, 0.9f};
   sun.intensity = 0.45f;
   sun.node = b.addFrameNode(sun.name, {0, 10, 0}, -kSunDirection);
-  s.lights.push_back(sun);
+  b.scene.lights.push_back(sun);
+}
 
+// Ambient light, fog towards the horizon's colour, and the sky texture as the environment.
+void setAtmosphere(Scene& s) {
   s.ambient = {0.09f, 0.10f, 0.13f};
 
   s.fog.mode = FogMode::kExponential;
@@ -295,7 +300,21 @@ Scene makeDemoScene() {
   s.environment.color = {1, 1, 1};
   s.environment.intensity = 1;
   s.environment.texture = kSky;
-  return s;
+}
+
+}  // namespace
+
+Scene makeDemoScene() {
+  Builder b;
+  b.scene.textures.push_back(pngTexture("demo brick", brickImage()));    // kBrick
+  b.scene.textures.push_back(pngTexture("demo checker", checkerImage()));  // kChecker
+  b.scene.textures.push_back(pngTexture("demo sky", environmentImage()));  // kSky
+  addStillObjects(b);
+  addPanesAndLamp(b);
+  addMovingSphere(b);
+  addCameraAndLights(b);
+  setAtmosphere(b.scene);
+  return std::move(b.scene);
 }
 
 }  // namespace slabfarm
