@@ -88,6 +88,119 @@ class Cursor {
 
 Status bundleError(const std::string& what) { return Status::corrupt("scene bundle: " + what); }
 
+// ---- packing
+
+// The referenced files that exist (a missing one is a warning, as in a local render), each a
+// regular file.
+Result<std::vector<fs::path>> presentFiles(const fs::path& scene, const SceneReferences& refs,
+                                           std::vector<std::string>& warnings) {
+  std::vector<fs::path> files;
+  std::error_code ec;
+  for (const SceneReference& r : refs.files) {
+    const fs::file_status st = fs::status(r.file, ec);
+    if (!fs::exists(st)) {
+      warnings.push_back(scene.filename().string() + ": " + r.what + ": " + r.file.string() +
+                         " not found; left out of the scene bundle");
+      continue;
+    }
+    if (!fs::is_regular_file(st))
+      return Status::invalidArgument(scene.string() + ": " + r.what + ": " + r.file.string() + " is not a regular file");
+    files.push_back(r.file);
+  }
+  return files;
+}
+
+using NamedFile = std::pair<std::string, fs::path>;  // bundle name, file
+
+// The scene first, then the other files in byte order of their names; names are relative to
+// the deepest folder that holds them all.
+Result<std::vector<NamedFile>> namedEntries(const fs::path& scene, const std::vector<fs::path>& files) {
+  fs::path root = scene.parent_path();
+  for (const fs::path& f : files) root = commonFolder(root, f.parent_path());
+  auto nameOf = [&](const fs::path& file) -> Result<std::string> {
+    const std::string name = file.lexically_relative(root).generic_string();
+    if (Status s = checkRelativeName(name); !s.isOk())
+      return s.withContext(file.string() + ": cannot go in a scene bundle");
+    return name;
+  };
+  Result<std::string> sceneName = nameOf(scene);
+  if (!sceneName.ok()) return sceneName.status();
+  std::vector<NamedFile> entries;
+  for (const fs::path& f : files) {
+    Result<std::string> n = nameOf(f);
+    if (!n.ok()) return n.status();
+    entries.emplace_back(n.value(), f);
+  }
+  std::sort(entries.begin(), entries.end());
+  entries.insert(entries.begin(), {sceneName.value(), scene});
+  return entries;
+}
+
+// The archive: its header, then each entry's header and bytes.
+Status pack(const std::vector<NamedFile>& entries, const BundleLimits& limits, std::vector<uint8_t>& bytes) {
+  bytes = bundleHeaderBytes(uint32_t(entries.size()));
+  for (const auto& [name, file] : entries) {
+    const size_t sizeAt = bytes.size() + 4 + name.size();
+    const std::vector<uint8_t> header = bundleEntryHeaderBytes(name, 0);
+    bytes.insert(bytes.end(), header.begin(), header.end());
+    const size_t dataAt = bytes.size();
+    if (Status s = appendFile(file, limits.maxBytes, bytes); !s.isOk()) return s;
+    // The size is known once the file is read (it is read once: no size/contents race).
+    putU64(bytes.data() + sizeAt, bytes.size() - dataAt);
+  }
+  return Status::ok();
+}
+
+// ---- reading
+
+// The names seen so far: name -> entry number (1-based), of files and of the folders above them.
+struct EntryNames {
+  std::map<std::string, uint32_t> files, folders;
+};
+
+// A name no earlier entry has, is a folder of, or lies below.
+Status checkNameFree(const std::string& name, uint32_t i, const std::string& where, EntryNames& seen) {
+  if (auto f = seen.files.find(name); f != seen.files.end())
+    return bundleError(where + ": name " + quotedName(name) + " repeats entry " + std::to_string(f->second));
+  if (auto f = seen.folders.find(name); f != seen.folders.end())
+    return bundleError(where + ": name " + quotedName(name) + " is a folder of entry " + std::to_string(f->second));
+  for (size_t slash = name.find('/'); slash != std::string::npos; slash = name.find('/', slash + 1)) {
+    const std::string folder = name.substr(0, slash);
+    if (auto f = seen.files.find(folder); f != seen.files.end())
+      return bundleError(where + ": name " + quotedName(name) + " goes below entry " + std::to_string(f->second) +
+                         ", a file");
+    seen.folders.emplace(folder, i);
+  }
+  seen.files.emplace(name, i);
+  return Status::ok();
+}
+
+// Entry `i` of `count` at the cursor: its name (checked), size and where its bytes are.
+Result<BundleEntry> readEntry(Cursor& c, uint32_t i, uint32_t count, EntryNames& seen) {
+  const std::string where = "entry " + std::to_string(i) + " of " + std::to_string(count);
+  auto truncated = [&] { return bundleError(where + ": truncated at byte " + std::to_string(c.pos())); };
+  if (!c.has(4)) return truncated();
+  const uint32_t nameBytes = c.u32();
+  if (nameBytes > kMaxRelativeNameBytes)
+    return bundleError(where + ": a name of " + std::to_string(nameBytes) + " bytes (at most " +
+                       std::to_string(kMaxRelativeNameBytes) + ")");
+  if (!c.has(nameBytes)) return truncated();
+  BundleEntry e;
+  e.name = c.text(nameBytes);
+  if (Status s = checkRelativeName(e.name); !s.isOk()) return bundleError(where + ": " + s.message());
+  if (Status s = checkNameFree(e.name, i, where, seen); !s.isOk()) return s;
+  if (!c.has(8)) return truncated();
+  e.size = c.u64();
+  e.offset = c.pos();
+  if (!c.has(e.size))
+    return bundleError(where + " " + quotedName(e.name) + ": " + std::to_string(e.size) + " bytes, only " +
+                       std::to_string(c.left()) + " left (truncated)");
+  c.skip(e.size);
+  return e;
+}
+
+// ---- unpacking
+
 // mkdir of every component of `relative` below `dir`; an existing component must be a real
 // folder (lstat: a link there would lead the files elsewhere).
 Status makeFolders(const fs::path& dir, const fs::path& relative) {
@@ -149,52 +262,15 @@ Result<SceneBundle> makeSceneBundle(const fs::path& scenePath, const BundleLimit
   if (!refs.ok()) return refs.status();
 
   SceneBundle bundle;
-  std::vector<fs::path> files;
-  fs::path root = scene.parent_path();
-  for (const SceneReference& r : refs.value().files) {
-    const fs::file_status st = fs::status(r.file, ec);
-    if (!fs::exists(st)) {
-      bundle.warnings.push_back(scene.filename().string() + ": " + r.what + ": " + r.file.string() +
-                                " not found; left out of the scene bundle");
-      continue;
-    }
-    if (!fs::is_regular_file(st))
-      return Status::invalidArgument(scene.string() + ": " + r.what + ": " + r.file.string() + " is not a regular file");
-    files.push_back(r.file);
-    root = commonFolder(root, r.file.parent_path());
-  }
-  if (files.size() + 1 > limits.maxEntries)
-    return Status::invalidArgument(scene.string() + ": " + std::to_string(files.size() + 1) +
+  Result<std::vector<fs::path>> files = presentFiles(scene, refs.value(), bundle.warnings);
+  if (!files.ok()) return files.status();
+  if (files.value().size() + 1 > limits.maxEntries)
+    return Status::invalidArgument(scene.string() + ": " + std::to_string(files.value().size() + 1) +
                                    " files, more than a scene bundle's " + std::to_string(limits.maxEntries));
-
-  auto nameOf = [&](const fs::path& file) -> Result<std::string> {
-    const std::string name = file.lexically_relative(root).generic_string();
-    if (Status s = checkRelativeName(name); !s.isOk())
-      return s.withContext(file.string() + ": cannot go in a scene bundle");
-    return name;
-  };
-  Result<std::string> sceneName = nameOf(scene);
-  if (!sceneName.ok()) return sceneName.status();
-  bundle.sceneName = sceneName.value();
-  std::vector<std::pair<std::string, fs::path>> entries;
-  for (const fs::path& f : files) {
-    Result<std::string> n = nameOf(f);
-    if (!n.ok()) return n.status();
-    entries.emplace_back(n.value(), f);
-  }
-  std::sort(entries.begin(), entries.end());
-  entries.insert(entries.begin(), {bundle.sceneName, scene});
-
-  bundle.bytes = bundleHeaderBytes(uint32_t(entries.size()));
-  for (const auto& [name, file] : entries) {
-    const size_t sizeAt = bundle.bytes.size() + 4 + name.size();
-    const std::vector<uint8_t> header = bundleEntryHeaderBytes(name, 0);
-    bundle.bytes.insert(bundle.bytes.end(), header.begin(), header.end());
-    const size_t dataAt = bundle.bytes.size();
-    if (Status s = appendFile(file, limits.maxBytes, bundle.bytes); !s.isOk()) return s;
-    // The size is known once the file is read (it is read once: no size/contents race).
-    putU64(bundle.bytes.data() + sizeAt, bundle.bytes.size() - dataAt);
-  }
+  Result<std::vector<NamedFile>> entries = namedEntries(scene, files.value());
+  if (!entries.ok()) return entries.status();
+  bundle.sceneName = entries.value().front().first;
+  if (Status s = pack(entries.value(), limits, bundle.bytes); !s.isOk()) return s;
   if (bundle.bytes.size() > limits.maxBytes)
     return Status::invalidArgument(scene.string() + ": the scene bundle would exceed " +
                                    std::to_string(limits.maxBytes) + " bytes");
@@ -218,39 +294,11 @@ Result<std::vector<BundleEntry>> readBundleIndex(std::span<const uint8_t> bytes,
     return bundleError(std::to_string(count) + " entries, more than the cap of " + std::to_string(limits.maxEntries));
 
   std::vector<BundleEntry> entries;
-  std::map<std::string, uint32_t> files, folders;  // name -> entry number (1-based)
+  EntryNames names;
   for (uint32_t i = 1; i <= count; ++i) {
-    const std::string where = "entry " + std::to_string(i) + " of " + std::to_string(count);
-    auto truncated = [&] { return bundleError(where + ": truncated at byte " + std::to_string(c.pos())); };
-    if (!c.has(4)) return truncated();
-    const uint32_t nameBytes = c.u32();
-    if (nameBytes > kMaxRelativeNameBytes)
-      return bundleError(where + ": a name of " + std::to_string(nameBytes) + " bytes (at most " +
-                         std::to_string(kMaxRelativeNameBytes) + ")");
-    if (!c.has(nameBytes)) return truncated();
-    BundleEntry e;
-    e.name = c.text(nameBytes);
-    if (Status s = checkRelativeName(e.name); !s.isOk()) return bundleError(where + ": " + s.message());
-    if (auto f = files.find(e.name); f != files.end())
-      return bundleError(where + ": name " + quotedName(e.name) + " repeats entry " + std::to_string(f->second));
-    if (auto f = folders.find(e.name); f != folders.end())
-      return bundleError(where + ": name " + quotedName(e.name) + " is a folder of entry " + std::to_string(f->second));
-    for (size_t slash = e.name.find('/'); slash != std::string::npos; slash = e.name.find('/', slash + 1)) {
-      const std::string folder = e.name.substr(0, slash);
-      if (auto f = files.find(folder); f != files.end())
-        return bundleError(where + ": name " + quotedName(e.name) + " goes below entry " + std::to_string(f->second) +
-                           ", a file");
-      folders.emplace(folder, i);
-    }
-    files.emplace(e.name, i);
-    if (!c.has(8)) return truncated();
-    e.size = c.u64();
-    e.offset = c.pos();
-    if (!c.has(e.size))
-      return bundleError(where + " " + quotedName(e.name) + ": " + std::to_string(e.size) + " bytes, only " +
-                         std::to_string(c.left()) + " left (truncated)");
-    c.skip(e.size);
-    entries.push_back(std::move(e));
+    Result<BundleEntry> e = readEntry(c, i, count, names);
+    if (!e.ok()) return e.status();
+    entries.push_back(std::move(e).value());
   }
   if (c.left() != 0) return bundleError(std::to_string(c.left()) + " bytes after the last entry");
   return entries;
