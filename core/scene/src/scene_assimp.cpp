@@ -138,41 +138,60 @@ class AssimpConverter {
     Material out;
     aiString name;
     if (m.Get(AI_MATKEY_NAME, name) == AI_SUCCESS) out.name = name.C_Str();
+    if (!applyPbr(m, out)) applyPhong(m, out);
+    out.luminanceTexture = texture(m, aiTextureType_EMISSIVE);
+    applyTransparency(m, out);
+    int i = 0;
+    if (m.Get(AI_MATKEY_TWOSIDED, i) == AI_SUCCESS) out.twoSided = i != 0;
+    else out.twoSided = true;  // most of these formats have no culling flag: render both sides
+    return out;
+  }
+
+  // PBR sources (FBX Stingray/3ds Max Physical): the glTF mapping applies. False when the
+  // material has no base colour and metallic factor.
+  bool applyPbr(const aiMaterial& m, Material& out) {
+    aiColor4D base;
     aiColor3D c;
     float f = 0;
-    int i = 0;
-    // PBR sources (FBX Stingray/3ds Max Physical): the glTF mapping applies.
-    aiColor4D base;
-    if (m.Get(AI_MATKEY_BASE_COLOR, base) == AI_SUCCESS && m.Get(AI_MATKEY_METALLIC_FACTOR, f) == AI_SUCCESS) {
-      PbrInput in;
-      in.baseColor = {base.r, base.g, base.b};
-      in.alpha = base.a;
-      in.metallic = f;
-      if (m.Get(AI_MATKEY_ROUGHNESS_FACTOR, f) == AI_SUCCESS) in.roughness = f;
-      if (m.Get(AI_MATKEY_COLOR_EMISSIVE, c) == AI_SUCCESS) in.emissive = toVec(c);
-      applyMetallicRoughness(in, out);
-      out.diffuseTexture = texture(m, aiTextureType_BASE_COLOR);
-      if (!out.diffuseTexture.valid()) out.diffuseTexture = texture(m, aiTextureType_DIFFUSE);
-    } else {
-      // Classic Phong/Lambert (OBJ Kd Ks Ka Ke Ns, FBX, Collada, 3DS).
-      if (m.Get(AI_MATKEY_COLOR_DIFFUSE, c) == AI_SUCCESS) out.diffuse = toVec(c);
-      out.ambient = out.diffuse;  // ambient light reflects like diffuse (Ka is usually 0 or a copy)
-      out.specular = {0, 0, 0};
-      if (m.Get(AI_MATKEY_COLOR_SPECULAR, c) == AI_SUCCESS) out.specular = toVec(c);
-      if (m.Get(AI_MATKEY_SHININESS_STRENGTH, f) == AI_SUCCESS && f >= 0) out.specular = out.specular * f;
-      // SHININESS is a Phong exponent for these formats (the 1 - roughness of the glTF importer is
-      // not involved: glTF goes through tinygltf). 0 or absent: a broad highlight.
-      out.phongExponent = 1;
-      if (m.Get(AI_MATKEY_SHININESS, f) == AI_SUCCESS && f > 1) out.phongExponent = std::min(f, 10000.0f);
-      if (m.Get(AI_MATKEY_COLOR_EMISSIVE, c) == AI_SUCCESS) out.luminance = toVec(c);
-      if (m.Get(AI_MATKEY_REFLECTIVITY, f) == AI_SUCCESS && f > 0) {
-        Vec3 rc{1, 1, 1};
-        if (m.Get(AI_MATKEY_COLOR_REFLECTIVE, c) == AI_SUCCESS) rc = toVec(c);
-        out.reflectivity = rc * std::min(f, 1.0f);
-      }
-      out.diffuseTexture = texture(m, aiTextureType_DIFFUSE);
+    if (m.Get(AI_MATKEY_BASE_COLOR, base) != AI_SUCCESS || m.Get(AI_MATKEY_METALLIC_FACTOR, f) != AI_SUCCESS)
+      return false;
+    PbrInput in;
+    in.baseColor = {base.r, base.g, base.b};
+    in.alpha = base.a;
+    in.metallic = f;
+    if (m.Get(AI_MATKEY_ROUGHNESS_FACTOR, f) == AI_SUCCESS) in.roughness = f;
+    if (m.Get(AI_MATKEY_COLOR_EMISSIVE, c) == AI_SUCCESS) in.emissive = toVec(c);
+    applyMetallicRoughness(in, out);
+    out.diffuseTexture = texture(m, aiTextureType_BASE_COLOR);
+    if (!out.diffuseTexture.valid()) out.diffuseTexture = texture(m, aiTextureType_DIFFUSE);
+    return true;
+  }
+
+  // Classic Phong/Lambert (OBJ Kd Ks Ka Ke Ns, FBX, Collada, 3DS).
+  void applyPhong(const aiMaterial& m, Material& out) {
+    aiColor3D c;
+    float f = 0;
+    if (m.Get(AI_MATKEY_COLOR_DIFFUSE, c) == AI_SUCCESS) out.diffuse = toVec(c);
+    out.ambient = out.diffuse;  // ambient light reflects like diffuse (Ka is usually 0 or a copy)
+    out.specular = {0, 0, 0};
+    if (m.Get(AI_MATKEY_COLOR_SPECULAR, c) == AI_SUCCESS) out.specular = toVec(c);
+    if (m.Get(AI_MATKEY_SHININESS_STRENGTH, f) == AI_SUCCESS && f >= 0) out.specular = out.specular * f;
+    // SHININESS is a Phong exponent for these formats (the 1 - roughness of the glTF importer is
+    // not involved: glTF goes through tinygltf). 0 or absent: a broad highlight.
+    out.phongExponent = 1;
+    if (m.Get(AI_MATKEY_SHININESS, f) == AI_SUCCESS && f > 1) out.phongExponent = std::min(f, 10000.0f);
+    if (m.Get(AI_MATKEY_COLOR_EMISSIVE, c) == AI_SUCCESS) out.luminance = toVec(c);
+    if (m.Get(AI_MATKEY_REFLECTIVITY, f) == AI_SUCCESS && f > 0) {
+      Vec3 rc{1, 1, 1};
+      if (m.Get(AI_MATKEY_COLOR_REFLECTIVE, c) == AI_SUCCESS) rc = toVec(c);
+      out.reflectivity = rc * std::min(f, 1.0f);
     }
-    out.luminanceTexture = texture(m, aiTextureType_EMISSIVE);
+    out.diffuseTexture = texture(m, aiTextureType_DIFFUSE);
+  }
+
+  // Opacity (or 1 - transparency), transmission and the index of refraction.
+  void applyTransparency(const aiMaterial& m, Material& out) {
+    float f = 0;
     if (m.Get(AI_MATKEY_OPACITY, f) == AI_SUCCESS) out.opacity = std::clamp(f, 0.0f, 1.0f);
     if (m.Get(AI_MATKEY_TRANSPARENCYFACTOR, f) == AI_SUCCESS && f > 0 && f <= 1 && out.opacity == 1) out.opacity = 1 - f;
     out.alphaMode = out.opacity < 1 ? AlphaMode::kBlend : AlphaMode::kOpaque;
@@ -181,9 +200,6 @@ class AssimpConverter {
       out.diffuse = out.diffuse * (1 - f);
     }
     if (m.Get(AI_MATKEY_REFRACTI, f) == AI_SUCCESS && f >= 1) out.ior = f;
-    if (m.Get(AI_MATKEY_TWOSIDED, i) == AI_SUCCESS) out.twoSided = i != 0;
-    else out.twoSided = true;  // most of these formats have no culling flag: render both sides
-    return out;
   }
 
   // --- meshes, nodes ------------------------------------------------------------------------
