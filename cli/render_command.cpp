@@ -11,7 +11,6 @@
 #include <filesystem>
 #include <cinttypes>
 #include <cstdio>
-#include <map>
 #include <memory>
 #include <mutex>
 #include <string>
@@ -23,11 +22,13 @@
 #include "demo_scene_file.h"
 #include "progress_display.h"
 #include "local_farm.h"
+#include "render_setting_flags.h"
 #include "slabfarm/demo_scene.h"
 #include "slabfarm/frame_renderer.h"
 #include "slabfarm/in_process_render.h"
 #include "slabfarm/render_job.h"
 #include "slabfarm/render_settings.h"
+#include "slabfarm/render_settings_doc.h"
 #include "slabfarm/scene.h"
 
 namespace slabfarm::cli {
@@ -41,39 +42,6 @@ int usageError(const std::string& message) {
 void warn(const std::string& message) {
   std::fprintf(stderr, "slabfarm: warning: %s\n", message.c_str());
 }
-
-// The settings flags: each takes the text applyRenderSetting reads, so a flag and the job key
-// of the same name accept the same values with the same messages.
-struct SettingFlag {
-  const char* setting;  // renderSettingNames() spelling
-  const char* flag;
-  const char* value;  // shown in --help
-  const char* help;
-};
-
-constexpr SettingFlag kSettingFlags[] = {
-    {"size", "--size", "WxH", "image size in pixels, each side 1..300000"},
-    {"subpixels", "--subpixels", "S", "S x S sub-pixels per pixel, 1..8"},
-    {"filter", "--filter", "NAME[:WIDTH]",
-     "anti-aliasing filter box, triangle, gaussian, mitchell or blackman-harris; WIDTH 1..16 "
-     "pixels"},
-    {"slab_rows", "--slab-rows", "H", "pixel rows per slab, 0..300000; 0: from a memory budget"},
-    {"frames", "--frames", "A-B", "frames A to B, or one frame A (frame numbers 0 or more)"},
-    {"fps", "--fps", "FPS", "frames per second (frame f shows scene time f / fps), up to 1000"},
-    {"shutter", "--shutter", "F", "open fraction of a frame, 0..1; 0: no motion blur"},
-    {"passes", "--passes", "N", "Phong transparency pass limit, 1..64"},
-    {"ray_depth", "--ray-depth", "N", "reflection/refraction bounces, 0..32"},
-    {"depth", "--depth", "8|16|32", "bits per channel"},
-    {"format", "--format", "psd|psb|auto", "file format; auto: PSB past 30000 px"},
-    {"transfer", "--transfer", "srgb|linear", "how 8/16-bit colour samples are stored"},
-    {"layers", "--layers", "LIST",
-     "standard layers: names (diffuse,lights,...,motion_blur), default, all or none"},
-    {"groups", "--groups", "none|kind",
-     "PSD groups: none, or kind (colour layers in 'Shading', data layers in 'Data')"},
-    {"threads", "--threads", "N", "render threads, 0..1024; 0: one per core"},
-    {"seed", "--seed", "N", "seed of the sample sequence"},
-    {"camera", "--camera", "NAME", "camera to render through (default: the scene's first)"},
-};
 
 // `-j N` beyond this is a typo, not a machine.
 constexpr int kMaxLocalWorkers = 256;
@@ -171,8 +139,8 @@ struct Options {
   bool demo = false;
   std::string output;
   std::string workers;
-  std::map<std::string, std::string> values;  // by setting name
-  std::map<std::string, CLI::Option*> given;  // by setting name
+  bool settingsTable = false;  // --settings-table: print docs/render-settings.md's table
+  RenderSettingFlags settings;  // --size, --subpixels, ...: one per row of the settings table
   std::vector<std::string> shaders;      // --shader, in order
   std::vector<std::string> shaderPath;   // --shader-path, in order
   CLI::Option* workersOption = nullptr;
@@ -180,6 +148,10 @@ struct Options {
 };
 
 int runRender(const Options& o) {
+  if (o.settingsTable) {
+    std::fputs(renderSettingsMarkdown().c_str(), stdout);
+    return 0;
+  }
   // 1. The job file, then the flags over it.
   RenderJob job;
   job.settings.layers = defaultLayers();
@@ -189,7 +161,7 @@ int runRender(const Options& o) {
     // (docs/demo-scene.md).
     job.settings.layers = allStandardLayers();
     job.settings.shutter = kDemoShutter;
-    if (o.shaders.empty() && o.given.at("layers")->count() == 0)
+    if (o.shaders.empty() && !o.settings.given("layers"))
       job.settings.shaders.push_back(ShaderSpec{"glow", {}});
   }
   if (!o.job.empty()) {
@@ -197,12 +169,7 @@ int runRender(const Options& o) {
     if (!loaded.ok()) return usageError(loaded.status().message());
     job = std::move(loaded).value();
   }
-  for (const SettingFlag& f : kSettingFlags) {
-    if (o.given.at(f.setting)->count() == 0) continue;
-    const std::string& text = o.values.at(f.setting);
-    Status st = applyRenderSetting(job.settings, f.setting, text);
-    if (!st.isOk()) return usageError(std::string(f.flag) + " " + text + ": " + st.message());
-  }
+  if (Status st = o.settings.applyTo(job.settings); !st.isOk()) return usageError(st.message());
   // Shaders named on the command line come after the job file's, in the order given.
   for (const std::string& text : o.shaders) {
     Result<ShaderSpec> spec = parseShaderSpec(text);
@@ -312,16 +279,9 @@ void addRenderCommand(CLI::App& app, CommandRun& run) {
       "-o,--output", o->output,
       "output pattern, e.g. shot_####.psd: the # run becomes the zero-padded frame number")
       ->type_name("OUT");
-  const RenderSettings defaults;
-  for (const SettingFlag& f : kSettingFlags) {
-    const std::string name = f.setting;
-    std::string help = f.help;
-    if (name == "layers")
-      help += " (default: diffuse..shade_color and coverage)";
-    else if (name != "camera")
-      help += " (default " + renderSettingText(defaults, name) + ")";
-    o->given[name] = cmd->add_option(f.flag, o->values[name], help)->type_name(f.value);
-  }
+  o->settings.addTo(*cmd);
+  cmd->add_flag("--settings-table", o->settingsTable,
+                "print the settings table of docs/render-settings.md (markdown) and exit");
   cmd->add_option("--shader", o->shaders,
                   "apply a layer shader, in order after the standard layers (repeatable); NAME is "
                   "looked up in --shader-path, SLABFARM_SHADER_PATH, then the bundled ones "

@@ -8,6 +8,8 @@ target_link_libraries(slabfarm_unit_tests PRIVATE ${SLABFARM_CORE_LIBRARIES} GTe
 # Unit tests may use the libraries' private headers (docs/conventions.md).
 file(GLOB SLABFARM_CORE_PRIVATE_DIRS LIST_DIRECTORIES true ${CMAKE_SOURCE_DIR}/core/*/src)
 target_include_directories(slabfarm_unit_tests PRIVATE ${SLABFARM_CORE_PRIVATE_DIRS})
+# Where the docs are: render_settings_doc_test compares docs/render-settings.md with the table.
+target_compile_definitions(slabfarm_unit_tests PRIVATE "SLABFARM_SOURCE_DIR=\"${CMAKE_SOURCE_DIR}\"")
 slabfarm_warnings(slabfarm_unit_tests)
 gtest_discover_tests(slabfarm_unit_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
 

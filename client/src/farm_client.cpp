@@ -10,7 +10,7 @@
 
 #include <zmq.hpp>
 
-#include "job_toml.h"
+#include "slabfarm/job_settings_wire.h"
 #include "slabfarm/scene_bundle.h"
 #include "slabfarm/proto/wire_codec.h"
 #include "slabfarm/sha256.h"
@@ -187,8 +187,6 @@ Result<Submitted> FarmClient::submit(const RenderJob& job, const std::filesystem
     return Status::invalidArgument("output '" + outputPattern +
                                    "': must be an absolute path (a path on the master's disk)");
   }
-  Result<std::string> toml = jobToml(job.settings);
-  if (!toml.ok()) return toml.status();
   Result<SceneBundle> packed = makeSceneBundle(scenePath);
   if (!packed.ok()) return packed.status();
   const SceneBundle& bundle = packed.value();
@@ -215,7 +213,7 @@ Result<Submitted> FarmClient::submit(const RenderJob& job, const std::filesystem
   // 2. The job.
   proto::WireMessage m;
   v1::JobSubmit* s = m.envelope.mutable_submit();
-  s->set_job_toml(toml.value());
+  setJobSubmitSettings(*s, job.settings);
   s->mutable_bundle()->set_sha256(hash);
   s->mutable_bundle()->set_size(total);
   s->mutable_bundle()->set_scene_path(bundle.sceneName);

@@ -5,11 +5,11 @@
 // (a late reply to an earlier call that timed out, progress events of an earlier watch).
 //
 // submit packs the scene bundle (makeSceneBundle), uploads it as bundle_chunk messages of
-// 1 MiB in offset order, then sends the JobSubmit (job TOML from jobToml, bundle reference,
-// output pattern, priority). wait watches a job until it is done, failed or cancelled: it
-// sends `watch` for the master's progress events and asks `status` every statusEvery (and at
-// once after each event), so it ends even if an event is lost and notices a master that stops
-// answering.
+// 1 MiB in offset order, then sends the JobSubmit (the job's settings as job_settings_wire.h
+// writes them, bundle reference, output pattern, priority). wait watches a job until it is
+// done, failed or cancelled: it sends `watch` for the master's progress events and asks
+// `status` every statusEvery (and at once after each event), so it ends even if an event is
+// lost and notices a master that stops answering.
 //
 // Errors are one line naming the master: "master tcp://127.0.0.1:7450: no answer in 10 s",
 // "master tcp://...: job j9: unknown job" (the master's own text after the endpoint).

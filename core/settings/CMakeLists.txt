@@ -1,5 +1,7 @@
-# slabfarm_settings: RenderSettings (the settings table, validation, text forms), shader specs
-# and TOML job files (toml++ stays out of the public headers).
+# slabfarm_settings: RenderSettings and the settings table (every setting declared once: name,
+# TOML type, range, flag, doc, parser; validation, text forms and the docs' table derive from
+# it), shader specs, and TOML job files read and written (toml++ stays out of the public
+# headers).
 # May use: base, psd, layers.
 slabfarm_library(settings
   USES base psd layers

@@ -12,8 +12,8 @@
 #include "clock.h"
 #include "job_assembler.h"
 #include "scheduler.h"
+#include "slabfarm/job_settings_wire.h"
 #include "slabfarm/proto/wire_codec.h"
-#include "slabfarm/render_job.h"
 #include "slabfarm/sha256.h"
 
 namespace slabfarm::master {
@@ -284,9 +284,9 @@ void MasterServer::Impl::onSubmit(const std::string& route, const v1::JobSubmit&
   if (!hash || !bundles->has(*hash)) return refuse("submit: the scene bundle was not uploaded (send its bundle_chunks first)");
   if (s.output_pattern().empty() || !fs::path(s.output_pattern()).is_absolute())
     return refuse("submit: the output pattern must be an absolute path on the master");
-  Result<RenderJob> parsed = parseRenderJob(s.job_toml(), "submitted job");
-  if (!parsed.ok()) return refuse(parsed.status().message());
-  const RenderSettings& settings = parsed.value().settings;
+  Result<RenderSettings> submitted = jobSubmitSettings(s);
+  if (!submitted.ok()) return refuse(submitted.status().message());
+  const RenderSettings& settings = submitted.value();
   if (Status st = validateRenderSettings(settings); !st.isOk()) return refuse(st.message());
   std::error_code ec;
   const fs::path folder = fs::path(s.output_pattern()).parent_path();
@@ -295,13 +295,10 @@ void MasterServer::Impl::onSubmit(const std::string& route, const v1::JobSubmit&
   if (!assembler.ok()) return refuse(assembler.status().message());
   JobRecord record;
   record.bundle = s.bundle();
-  // What the workers get: every setting as text (one parser on both sides) and the job's own
-  // shaders with the hashes of the master's copies (workers load their own and compare).
-  for (const std::string& name : renderSettingNames()) {
-    v1::KeyValue* kv = record.settings.add_settings();
-    kv->set_key(name);
-    kv->set_value(renderSettingText(settings, name));
-  }
+  // What the workers get: the settings as the client sent them (job_settings_wire.h) and the
+  // job's own shaders named as the master loaded them, with the hashes of the master's copies
+  // (workers load their own and compare).
+  record.settings = jobSettingsToWire(settings);
   JobSpec spec;
   spec.priority = s.priority();
   const auto& loaded = assembler.value()->shaders();
@@ -310,13 +307,8 @@ void MasterServer::Impl::onSubmit(const std::string& route, const v1::JobSubmit&
     const LayerShader& shader = *loaded[first + i];
     Result<Sha256> sha = sha256OfFile(shader.fileName());
     if (!sha.ok()) return refuse(sha.status().message());
-    v1::ShaderUse* use = record.settings.add_shaders();
+    v1::ShaderUse* use = record.settings.mutable_shaders(int(i));
     use->set_name(shader.name());
-    for (const auto& [k, v] : settings.shaders[i].params) {
-      v1::KeyValue* kv = use->add_params();
-      kv->set_key(k);
-      kv->set_value(v);
-    }
     use->set_sha256(std::string(sha.value().begin(), sha.value().end()));
     spec.shaders.push_back(ShaderIdentity{shader.name(), sha.value(), shader.fileName()});
   }

@@ -1,13 +1,13 @@
 # The farm's client side and the farm end to end (docs/farm.md):
-# - slabfarm_client_tests: job TOML round trips, FarmClient against a fake master (a ROUTER in
-#   the test on loopback), the progress display;
+# - slabfarm_client_tests: FarmClient against a fake master (a ROUTER in the test on loopback;
+#   the submit's settings read as the master reads them), the progress display;
 # - farm_e2e: pytest over the real binary — `render -j N` byte-identical to `--workers 0`, a
 #   master with two workers and `submit --wait`, status/workers --json, cancel, a failing job
 #   beside a good one, a worker SIGKILLed mid-frame, and `systemd-analyze verify` of deploy/.
 include(GoogleTest)
 file(GLOB CLIENT_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_LIST_DIR}/*.cpp)
 add_executable(slabfarm_client_tests ${CLIENT_TEST_SOURCES})
-target_link_libraries(slabfarm_client_tests PRIVATE slabfarm_client slabfarm_proto GTest::gtest_main)
+target_link_libraries(slabfarm_client_tests PRIVATE slabfarm_client slabfarm_farm slabfarm_proto GTest::gtest_main)
 slabfarm_warnings(slabfarm_client_tests)
 gtest_discover_tests(slabfarm_client_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120)
 

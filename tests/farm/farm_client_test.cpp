@@ -8,6 +8,7 @@
 #include <random>
 
 #include "fake_master.h"
+#include "slabfarm/job_settings_wire.h"
 #include "slabfarm/render_job.h"
 #include "slabfarm/sha256.h"
 
@@ -116,11 +117,12 @@ TEST(FarmClient, SubmitUploadsTheBundleInOrderThenTheJob) {
   EXPECT_EQ(sub.bundle().scene_path(), "tri.obj");
   EXPECT_EQ(sub.output_pattern(), "/farm/out/shot_####.psd");
   EXPECT_EQ(sub.priority(), 5);
-  Result<RenderJob> back = parseRenderJob(sub.job_toml(), "submit");
+  ASSERT_TRUE(sub.has_settings()) << "the settings travel as JobSettings";
+  Result<RenderSettings> back = jobSubmitSettings(sub);  // what the master reads
   ASSERT_TRUE(back.ok()) << back.status().message();
-  EXPECT_EQ(back.value().settings.subpixels, 2);
-  ASSERT_EQ(back.value().settings.shaders.size(), 1u);
-  EXPECT_EQ(back.value().settings.shaders[0].nameOrPath, "idfile");
+  EXPECT_EQ(back.value().subpixels, 2);
+  ASSERT_EQ(back.value().shaders.size(), 1u);
+  EXPECT_EQ(back.value().shaders[0].nameOrPath, "idfile");
 }
 
 TEST(FarmClient, SubmitRefusesARelativeOutputAndAnUnreadableScene) {

@@ -14,6 +14,7 @@
 #include "slabfarm/demo_scene.h"
 #include "slabfarm/frame_renderer.h"
 #include "slabfarm/in_process_render.h"
+#include "slabfarm/job_settings_wire.h"
 #include "slabfarm/proto/wire_codec.h"
 #include "slabfarm/render_job.h"
 #include "slabfarm/sha256.h"
@@ -95,7 +96,9 @@ const char* kJob =
 
 RenderSettings jobSettings() { return parseRenderJob(kJob, "job").value().settings; }
 
-std::string uploadAndSubmit(Peer& client, const fs::path& out) {
+// Uploads a bundle and submits kJob; `oldClient` sends it as a client before
+// JobSubmit.settings did (job_toml only).
+std::string uploadAndSubmit(Peer& client, const fs::path& out, bool oldClient = false) {
   const std::string bundle = "a scene bundle the master only stores and serves";
   const Sha256 hash = sha256Of(std::span(reinterpret_cast<const uint8_t*>(bundle.data()), bundle.size()));
   const std::string hashBytes(hash.begin(), hash.end());
@@ -108,7 +111,11 @@ std::string uploadAndSubmit(Peer& client, const fs::path& out) {
   WireMessage submit;
   submit.envelope.set_request_id(7);
   v1::JobSubmit* s = submit.envelope.mutable_submit();
-  s->set_job_toml(kJob);
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wdeprecated-declarations"
+  if (oldClient) s->set_job_toml(kJob);
+#pragma GCC diagnostic pop
+  if (!oldClient) setJobSubmitSettings(*s, jobSettings());
   s->mutable_bundle()->set_sha256(hashBytes);
   s->mutable_bundle()->set_size(bundle.size());
   s->set_output_pattern(out.string());
@@ -149,8 +156,9 @@ void fakeWorker(Peer& worker, int slabs, const std::vector<FakeFile>& files = {}
     ASSERT_TRUE(a) << "no assignment " << k;
     const v1::SlabAssignment& as = a->envelope.assignment();
     if (!renderer) {
-      for (const v1::KeyValue& kv : as.settings().settings())
-        ASSERT_TRUE(applyRenderSetting(settings, kv.key(), kv.value()).isOk()) << kv.key() << " = " << kv.value();
+      Result<RenderSettings> read = jobSettingsFromWire(as.settings());
+      ASSERT_TRUE(read.ok()) << read.status().message();
+      settings = read.value();
       renderer = FrameRenderer::create(makeDemoScene(), settings).value();
     }
     Result<SlabResult> r = renderer->renderSlab(as.y0(), as.y1());
@@ -229,6 +237,22 @@ TEST(MasterServer, RendersAJobFromAWorkersSlabsIntoTheSamePsdAsInProcess) {
   }
   EXPECT_EQ(status->envelope.status().jobs(0).state(), v1::JobStatus::DONE);
   EXPECT_EQ(status->envelope.status().jobs(0).outputs(0), (dir / "farm.psd").string());
+}
+
+// A client from before JobSubmit.settings sends the job file's text: the master still reads it,
+// and the job renders the same bytes.
+TEST(MasterServer, AnOldClientsJobTomlRendersTheSameJob) {
+  const fs::path dir = scratch("oldclient");
+  RunningMaster master(dir / "spool");
+  Peer client(master.endpoint(), "client");
+  Peer worker(master.endpoint(), "worker");
+  ASSERT_EQ(uploadAndSubmit(client, dir / "farm.psd", /*oldClient=*/true), "j1");
+  fakeWorker(worker, 3);
+  const auto deadline = std::chrono::steady_clock::now() + 20s;
+  while (!fs::exists(dir / "farm.psd") && std::chrono::steady_clock::now() < deadline) std::this_thread::sleep_for(20ms);
+  ASSERT_TRUE(fs::exists(dir / "farm.psd"));
+  ASSERT_TRUE(renderFramesInProcess(makeDemoScene(), jobSettings(), (dir / "local.psd").string()).ok());
+  EXPECT_EQ(readFile(dir / "farm.psd"), readFile(dir / "local.psd"));
 }
 
 // Shader files travel only as plain names beside the PSD: "../x", an absolute name or a folder
@@ -332,7 +356,7 @@ TEST(MasterServer, HostileInputLeavesItServing) {
   const std::string bigBytes = big.SerializeAsString();
   (void)attacker.socket.send(zmq::buffer(bigBytes));
   WireMessage submit;
-  submit.envelope.mutable_submit()->set_job_toml("demo = true\n");
+  setJobSubmitSettings(*submit.envelope.mutable_submit(), RenderSettings{});
   attacker.send(std::move(submit));
   std::optional<WireMessage> refused = attacker.next(v1::Envelope::kError);
   ASSERT_TRUE(refused);

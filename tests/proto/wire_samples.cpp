@@ -89,7 +89,10 @@ WireMessage withBody(int fieldNumber) {
       break;
     case v1::Envelope::kSubmit: {
       v1::JobSubmit* s = e.mutable_submit();
-      s->set_job_toml("[render]\nsubpixels = 4\n");
+      v1::KeyValue* kv = s->mutable_settings()->add_settings();
+      kv->set_key("subpixels");
+      kv->set_value("4");
+      s->mutable_settings()->add_shaders()->set_name("glow");
       *s->mutable_bundle() = bundleRef();
       s->set_output_pattern("/srv/out/shot_####.psd");
       s->set_priority(5);

@@ -3,6 +3,7 @@
 // key, the file:line + key + value of each job-file error, relative paths, and flags applied
 // over a loaded job (how the CLI overrides a job file).
 #include "slabfarm/render_job.h"
+#include "slabfarm/render_setting_values.h"
 
 #include <gtest/gtest.h>
 

@@ -3,8 +3,8 @@
 
 #include <filesystem>
 
+#include "slabfarm/job_settings_wire.h"
 #include "slabfarm/relative_name.h"
-#include "slabfarm/render_job.h"
 
 namespace slabfarm::worker {
 
@@ -29,21 +29,15 @@ Result<AssignedSlab> readAssignment(const v1::SlabAssignment& a) {
   t.y0 = a.y0();
   t.y1 = a.y1();
   t.outputFileName = a.output_name();
-  // The job's settings over the defaults, one by one, as a job file's [render] table is read.
-  for (const v1::KeyValue& kv : a.settings().settings()) {
-    if (Status s = applyRenderSetting(t.settings, kv.key(), kv.value()); !s.isOk())
-      return s.withContext("setting " + quotedName(kv.key()) + " = " + quotedName(kv.value()));
-  }
+  Result<RenderSettings> settings = jobSettingsFromWire(a.settings());
+  if (!settings.ok()) return settings.status();
+  t.settings = std::move(settings).value();
+  // Each shader as the master's copy is: the same bytes, by SHA-256.
   for (const v1::ShaderUse& use : a.settings().shaders()) {
-    if (use.name().empty()) return Status::invalidArgument("shader: no name");
     const std::optional<Sha256> sha = sha256FromBytes(use.sha256());
     if (!sha)
       return Status::invalidArgument("shader " + quotedName(use.name()) + ": sha256 of " +
                                      std::to_string(use.sha256().size()) + " bytes, expected 32");
-    ShaderSpec spec;
-    spec.nameOrPath = use.name();
-    for (const v1::KeyValue& kv : use.params()) spec.params.emplace_back(kv.key(), kv.value());
-    t.settings.shaders.push_back(std::move(spec));
     t.requiredShaders.push_back({requiredShaderName(use.name()), *sha, ""});
   }
   return out;

@@ -1,8 +1,7 @@
 // SlabAssignment -> what the slab runner takes: the master's message read into core's types.
-// Settings arrive as text keyed by renderSettingNames() and are applied over RenderSettings{}
-// with core's applyRenderSetting (the parser the job file uses, so both ends agree); shaders
-// arrive as names, parameters and the master's SHA-256 of each (docs/worker.md, "The socket
-// loop").
+// The settings and shaders are read by jobSettingsFromWire (farm's job_settings_wire.h, the
+// conversion the master wrote them with); each shader also carries the master's SHA-256
+// (docs/worker.md, "The socket loop").
 // Pure functions of the message; thread-safe.
 #pragma once
 

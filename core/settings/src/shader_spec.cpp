@@ -4,6 +4,8 @@
 #include <functional>
 #include <set>
 
+#include "slabfarm/relative_name.h"
+
 namespace slabfarm {
 
 Result<ShaderSpec> parseShaderSpec(std::string_view text) {
@@ -32,6 +34,21 @@ Result<ShaderSpec> parseShaderSpec(std::string_view text) {
     rest = rest.substr(comma + 1);
   }
   return spec;
+}
+
+Status checkShaderSpec(const ShaderSpec& spec) {
+  if (spec.nameOrPath.empty()) return Status::invalidArgument("shader: no name");
+  const std::string shader = "shader " + quotedName(spec.nameOrPath) + ": ";
+  std::set<std::string, std::less<>> seen;
+  for (const auto& [key, value] : spec.params) {
+    if (key.empty()) return Status::invalidArgument(shader + "a parameter without a key");
+    if (key.find_first_of(",=") != std::string::npos || value.find(',') != std::string::npos)
+      return Status::invalidArgument(shader + "parameter " + quotedName(key) +
+                                     ": keys and values must not contain ',' (nor keys '=')");
+    if (!seen.insert(key).second)
+      return Status::invalidArgument(shader + "parameter " + quotedName(key) + " given twice");
+  }
+  return Status::ok();
 }
 
 bool shaderSpecIsPath(std::string_view s) {

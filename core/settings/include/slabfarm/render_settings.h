@@ -1,10 +1,12 @@
 // RenderSettings: everything a render needs besides the scene — image size, sampling, filter,
 // slabs, frames, shutter, transparency passes, ray depth, output depth/format and the standard
-// layers. Filled from a TOML job file and/or command-line flags (render_job.h); the in-process
-// renderer, and later the farm's workers, read it.
+// layers. Filled from a TOML job file and/or command-line flags (render_job.h) or the farm's
+// wire (farm/job_settings_wire.h); the in-process renderer and the farm's workers read it.
 //
-// Plain copyable data; validateRenderSettings is pure. Defaults are what `slabfarm render`
-// uses when neither the job file nor a flag sets a value (docs/render-settings.md).
+// Each setting is one row of the settings table (render_setting_table.h); the functions below
+// look the name up there. Plain copyable data; the functions are pure. Defaults are what
+// `slabfarm render` uses when neither the job file nor a flag sets a value
+// (docs/render-settings.md).
 #pragma once
 
 #include <cstdint>
@@ -59,7 +61,8 @@ struct RenderSettings {
 // (`standard:contents=diffuse+lights+...,groups=kind`; docs/bundled-shaders.md).
 ShaderSpec standardShaderSpec(const RenderSettings& settings);
 
-// Limits shared by validateRenderSettings and the job-file / flag parsers (render_job.h).
+// The limits the settings table's rows check (render_setting_table.cpp), by name for code that
+// needs one.
 inline constexpr uint32_t kMaxImageSide = kPsbMaxSide;  // 300000: PSB's limit
 inline constexpr int kMinSubpixels = 1, kMaxSubpixels = 8;
 inline constexpr uint32_t kMaxSlabRows = kPsbMaxSide;
@@ -69,19 +72,23 @@ inline constexpr uint32_t kMaxRayDepth = 32;
 inline constexpr uint32_t kMaxRenderThreads = 1024;
 
 // The settings by name: the keys of a job file's [render] table, in documentation order
-// ("size", "subpixels", ..., "camera"). "width" and "height" are spellings of part of "size".
+// ("size", "subpixels", ..., "camera"). "width" and "height" are spellings of part of "size"
+// (the table's rows with partOf), accepted by the functions below but not listed here.
 const std::vector<std::string>& renderSettingNames();
 
 // One setting's value as text the flag parsers read back ("1920x1080", "mitchell:4",
 // "diffuse,lights", "0.5"). Empty for an unknown name.
 std::string renderSettingText(const RenderSettings& settings, std::string_view name);
 
+// Sets one setting from its text form (what the flag takes and the wire carries: "1920x1080",
+// "mitchell:4", "0.5"). The setting is range-checked on its own; on error `settings` is
+// unchanged and the status is the reason only ("must be 1..8"). An unknown name is an error.
+Status applyRenderSetting(RenderSettings& settings, std::string_view name, std::string_view text);
+
 // Why one setting is out of range, without the name or the value ("must be 1..8"), or OK.
 // Only the setting itself is looked at; validateRenderSettings adds the checks across settings.
 // An unknown name is an error.
 Status checkRenderSetting(const RenderSettings& settings, std::string_view name);
-
-
 
 // Checks ranges and consistency; the error names the setting ("subpixels 9: must be 1..8").
 Status validateRenderSettings(const RenderSettings& settings);

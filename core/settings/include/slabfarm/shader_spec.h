@@ -22,6 +22,13 @@ struct ShaderSpec {
 // an item without '=' or with an empty key, a repeated key.
 Result<ShaderSpec> parseShaderSpec(std::string_view text);
 
+// What parseShaderSpec guarantees, for a spec built otherwise (read from the wire): a name, and
+// parameters whose text form "NAME:key=value,..." reads back the same — each with a key, no ','
+// in keys or values, no '=' in keys, no key twice. Errors: "shader: no name", "shader 'glow':
+// a parameter without a key", "shader 'glow': parameter 'a=b': keys and values must not contain
+// ',' (nor keys '=')", "shader 'glow': parameter 'radius' given twice".
+Status checkShaderSpec(const ShaderSpec& spec);
+
 // Whether a spec names a file (contains '/' or ends in ".so") rather than a name to search.
 bool shaderSpecIsPath(std::string_view nameOrPath);
 

@@ -1,12 +1,12 @@
-// jobToml: the TOML a client submits reads back, through the job-file parser the master uses,
-// as the same settings and shaders.
-#include "job_toml.h"
+// jobToml: the TOML it writes reads back, through the job-file parser, as the same settings
+// and shaders.
+#include "slabfarm/job_toml.h"
 
 #include <gtest/gtest.h>
 
 #include "slabfarm/render_job.h"
 
-namespace slabfarm::client {
+namespace slabfarm {
 namespace {
 
 RenderJob parsed(const RenderSettings& settings) {
@@ -91,4 +91,4 @@ TEST(JobToml, EscapesStrings) {
 }
 
 }  // namespace
-}  // namespace slabfarm::client
+}  // namespace slabfarm
