@@ -16,8 +16,9 @@ gtest_discover_tests(slabfarm_unit_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT
 # The C API's own tests: EILayers.h as C99, a plug-in written in C (tests/abi/CMakeLists.txt).
 add_subdirectory(abi)
 
-# The farm's own test binaries, one per folder they test (proto/, master/, worker/).
-foreach(part proto master worker farm)
+# The farm's own test binaries, one per folder they test (proto/, master/, worker/, the client
+# in farm/, the farm library in farmlib/).
+foreach(part proto master worker farm farmlib)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${part}/CMakeLists.txt)
     add_subdirectory(${part})
   endif()

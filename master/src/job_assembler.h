@@ -1,15 +1,15 @@
 // JobAssembler: one job on the master apart from its scheduling — its settings and shaders (a
 // ShaderSet: the same InitLayers as on the workers, for the layer registry and the Proc phase),
 // the slab results accepted for each frame, and the writing of a complete frame: the files the
-// workers' shaders wrote go beside the output, then the Proc phase, then the PSD (temporary
-// name + rename). Results arrive as the wire's header and raw frames; decode() checks them
-// against the job (rows, layers, sizes, file names) before anything is kept.
+// workers' shaders wrote go beside the output, then the Proc phase, then the PSD (core's
+// writeFrame: temporary name + rename). Results arrive as the wire's header and raw frames;
+// decode() checks them against the job (farm's decodeSlabResult: rows, layers, sizes, file
+// names) before anything is kept.
 //
 // Ownership: owns its ShaderSet and the kept rows. Thread contract: one thread (the master's).
 #pragma once
 
 #include <cstdint>
-#include <filesystem>
 #include <functional>
 #include <map>
 #include <memory>
@@ -21,28 +21,11 @@
 #include "slabfarm/frame_renderer.h"
 #include "slabfarm/render_settings.h"
 #include "slabfarm/shader_set.h"
+#include "slabfarm/slab_result_wire.h"
 #include "slabfarm/status.h"
 #include "slabfarm/v1/farm.pb.h"
 
 namespace slabfarm::master {
-
-struct ShaderFileData {
-  std::string name;   // relative to the output folder; checked
-  std::string bytes;
-};
-
-struct ReceivedSlab {
-  int32_t frame = 0;
-  uint32_t slabIndex = 0;
-  SlabResult result;
-  std::vector<ShaderFileData> files;
-  bool perspective = true;
-};
-
-struct ShaderFileLimits {
-  uint64_t maxFileBytes = uint64_t(256) << 20;
-  uint32_t maxFiles = 64;  // per slab
-};
 
 class JobAssembler {
  public:
@@ -57,9 +40,9 @@ class JobAssembler {
   std::string outputPath(int32_t frame) const;
 
   // A worker's result as core types, or why it does not fit this job (one line).
-  Result<ReceivedSlab> decode(const v1::SlabResultHeader& header, std::vector<zmq::message_t>& payload,
+  Result<SlabDelivery> decode(const v1::SlabResultHeader& header, const std::vector<zmq::message_t>& payload,
                               uint32_t expectedY0, uint32_t expectedY1) const;
-  void keep(ReceivedSlab slab);
+  void keep(SlabDelivery slab);
 
   // Writes frame `frame` from its kept slabs: shader files, Proc phase, PSD. Returns the path.
   Result<std::string> writeFrame(int32_t frame, const std::function<bool()>& cancelled,
@@ -73,8 +56,8 @@ class JobAssembler {
   RenderSettings settings_;
   std::string pattern_;
   std::unique_ptr<ShaderSet> shaders_;
-  std::map<int32_t, std::vector<ReceivedSlab>> frames_;
-  ShaderFileLimits fileLimits_;
+  std::map<int32_t, std::vector<SlabDelivery>> frames_;
+  SlabFileLimits fileLimits_;
 };
 
 }  // namespace slabfarm::master

@@ -7,13 +7,15 @@
 //     when this worker lacks a shader or has another version of it;
 //   the slab rendered by SlabRunner on a render thread while this loop keeps reading and
 //     sending heartbeats (every `heartbeat`, with the slab in progress); the result (encoded
-//     rows + shader files, slab_result_message.h), then work_request{1} again;
+//     rows + shader files in farm's layout, slab_result_wire.h), then work_request{1} again;
 //   cancel: a slab's (its result is not sent) or a whole job's (its renderer is dropped too);
 //   a master silent for `deadAfter` (no valid message): the socket is closed and a new one
 //     connects after a back-off of backoffMin, doubling to backoffMax, reset by any valid
 //     message from the master (the Paranoid Pirate worker, docs/protocol.md "ZeroMQ patterns").
 // A malformed or unexpected message is logged (one line) and dropped: nothing the master sends
 // ends the loop.
+//
+// The loop itself is WorkerLoop (worker_loop.h); the options' checks are worker_options.h.
 //
 // Ownership: runWorkerDaemon owns its ZeroMQ context, socket, bundle cache, slab runner and
 // render thread; all are gone when it returns. Thread contract: runWorkerDaemon blocks the

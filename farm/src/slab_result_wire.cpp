@@ -1,0 +1,212 @@
+// The slab-result layout, both ways (slabfarm/slab_result_wire.h).
+#include "slabfarm/slab_result_wire.h"
+
+#include <memory>
+#include <utility>
+
+#include "slabfarm/relative_name.h"
+#include "slabfarm/text.h"
+
+namespace slabfarm {
+namespace {
+
+// ---- encoding (the worker)
+
+// A frame owning the vector's buffer: ZeroMQ calls the free function when it has sent it.
+zmq::message_t frameOf(std::vector<uint8_t>&& bytes) {
+  if (bytes.empty()) return zmq::message_t();
+  auto* owned = new std::vector<uint8_t>(std::move(bytes));
+  return zmq::message_t(owned->data(), owned->size(),
+                        [](void*, void* hint) { delete static_cast<std::vector<uint8_t>*>(hint); }, owned);
+}
+
+void addChannel(v1::EncodedLayer& layer, EncodedRows&& rows, std::vector<zmq::message_t>& payload) {
+  v1::EncodedChannel* c = layer.add_channels();
+  c->set_compression(uint32_t(rows.compression));
+  for (uint32_t length : rows.rowLengths) c->add_row_lengths(length);
+  payload.push_back(frameOf(std::move(rows.bytes)));
+}
+
+// The record order of a PSD layer's channels: alpha (-1), red, green, blue.
+void addChannels(v1::EncodedLayer& layer, EncodedLayerChannels&& channels, std::vector<zmq::message_t>& payload) {
+  addChannel(layer, std::move(channels.alpha), payload);
+  addChannel(layer, std::move(channels.red), payload);
+  addChannel(layer, std::move(channels.green), payload);
+  addChannel(layer, std::move(channels.blue), payload);
+}
+
+// The header naming the slab `a` names: an assignment, or the header of a result already made
+// (both have the same six fields).
+template <class SlabNamer>
+v1::SlabResultHeader& headerFor(proto::WireMessage& m, const SlabNamer& a) {
+  v1::SlabResultHeader& h = *m.envelope.mutable_result();
+  h.set_job_id(a.job_id());
+  h.set_frame(a.frame());
+  h.set_slab_index(a.slab_index());
+  h.set_y0(a.y0());
+  h.set_y1(a.y1());
+  h.set_attempt(a.attempt());
+  return h;
+}
+
+void addStatistics(v1::SlabResultHeader& h, const RenderStatistics& s) {
+  v1::SlabStatistics* stats = h.mutable_statistics();
+  for (uint64_t rays : s.rays) stats->add_rays(rays);
+  stats->set_trace_seconds(s.traceSeconds);
+  stats->set_resolve_seconds(s.resolveSeconds);
+  stats->set_encode_seconds(s.encodeSeconds);
+}
+
+template <class SlabNamer>
+proto::WireMessage failureFor(const SlabNamer& slab, std::string_view error, bool refused) {
+  proto::WireMessage m;
+  v1::SlabResultHeader& h = headerFor(m, slab);
+  h.set_ok(false);
+  h.set_refused(refused);
+  h.set_error(firstLine(error));
+  return m;
+}
+
+// ---- decoding (the master)
+
+// One encoded channel from its description and frame (the codec checked the frame's size
+// against the row lengths' sum).
+Result<EncodedRows> channelFrom(const v1::EncodedChannel& c, const zmq::message_t& frame, uint32_t rows,
+                                const std::string& what) {
+  if (uint32_t(c.row_lengths_size()) != rows)
+    return Status::invalidArgument(what + ": " + std::to_string(c.row_lengths_size()) + " rows, expected " +
+                                   std::to_string(rows));
+  if (c.compression() > uint32_t(PsdCompression::kRle))
+    return Status::invalidArgument(what + ": compression " + std::to_string(c.compression()) + " unknown");
+  EncodedRows out;
+  out.compression = PsdCompression(c.compression());
+  out.rowLengths.assign(c.row_lengths().begin(), c.row_lengths().end());
+  const auto* p = static_cast<const uint8_t*>(frame.data());
+  out.bytes.assign(p, p + frame.size());
+  return out;
+}
+
+Result<EncodedLayerChannels> layerFrom(const v1::EncodedLayer& l, const std::vector<zmq::message_t>& payload,
+                                       size_t& next, uint32_t rows, const std::string& what) {
+  if (l.channels_size() != 4)
+    return Status::invalidArgument(what + ": " + std::to_string(l.channels_size()) + " channels, expected 4");
+  if (next + 4 > payload.size()) return Status::invalidArgument(what + ": payload frames missing");
+  EncodedLayerChannels out;
+  EncodedRows* channels[4] = {&out.alpha, &out.red, &out.green, &out.blue};
+  for (int c = 0; c < 4; ++c) {
+    Result<EncodedRows> r = channelFrom(l.channels(c), payload[next++], rows, what + " channel " + std::to_string(c));
+    if (!r.ok()) return r.status();
+    *channels[c] = std::move(r).value();
+  }
+  return out;
+}
+
+// Every layer the job's slabs carry, once each, then the composite.
+Status layersFrom(const v1::SlabResultHeader& h, const std::vector<zmq::message_t>& payload, size_t& next,
+                  const LayerRegistry& registry, uint32_t rows, const std::string& where, SlabResult& out) {
+  const auto& layers = registry.layers();
+  out.layers.resize(layers.size());
+  std::vector<char> seen(layers.size(), 0);
+  for (const v1::EncodedLayer& l : h.layers()) {
+    const uint32_t li = l.registry_index();
+    if (li >= layers.size() || !slabCarriesLayer(layers[li]) || seen[li])
+      return Status::invalidArgument(where + ": layer index " + std::to_string(li) +
+                                     " is not one of the job's slab layers (or repeated)");
+    seen[li] = 1;
+    Result<EncodedLayerChannels> c = layerFrom(l, payload, next, rows, where + " layer '" + layers[li].description.name + "'");
+    if (!c.ok()) return c.status();
+    out.layers[li] = std::move(c).value();
+  }
+  for (size_t li = 0; li < layers.size(); ++li)
+    if (slabCarriesLayer(layers[li]) && !seen[li])
+      return Status::invalidArgument(where + ": layer '" + layers[li].description.name + "' missing");
+  if (!h.has_composite()) return Status::invalidArgument(where + ": no composite");
+  Result<EncodedLayerChannels> comp = layerFrom(h.composite(), payload, next, rows, where + " composite");
+  if (!comp.ok()) return comp.status();
+  out.composite = std::move(comp).value();
+  return Status::ok();
+}
+
+// The shader files: plain names only, since shaders write beside the PSD (no folders, no "..",
+// not absolute), and within the limits.
+Status filesFrom(const v1::SlabResultHeader& h, const std::vector<zmq::message_t>& payload, size_t& next,
+                 const SlabFileLimits& limits, const std::string& where, std::vector<SlabFile>& out) {
+  if (uint32_t(h.files_size()) > limits.maxFiles)
+    return Status::invalidArgument(where + ": " + std::to_string(h.files_size()) + " shader files, at most " +
+                                   std::to_string(limits.maxFiles));
+  for (const v1::ShaderFile& f : h.files()) {
+    const std::string file = where + ": shader file " + quotedName(f.relative_name());
+    if (Status st = checkRelativeName(f.relative_name()); !st.isOk())
+      return Status::invalidArgument(file + ": " + st.message());
+    if (f.relative_name().find('/') != std::string::npos)
+      return Status::invalidArgument(file + ": must lie beside the PSD (no folders)");
+    if (f.size() > limits.maxFileBytes) return Status::invalidArgument(file + ": too large");
+    if (next >= payload.size()) return Status::invalidArgument(where + ": payload frames missing");
+    const zmq::message_t& m = payload[next++];
+    const auto* p = static_cast<const uint8_t*>(m.data());
+    out.push_back({f.relative_name(), std::vector<uint8_t>(p, p + m.size())});
+  }
+  return Status::ok();
+}
+
+}  // namespace
+
+proto::WireMessage encodeSlabResult(const v1::SlabAssignment& assignment, SlabDelivery&& slab,
+                                    const std::vector<uint32_t>& carriedLayers) {
+  proto::WireMessage m;
+  v1::SlabResultHeader& h = headerFor(m, assignment);
+  h.set_ok(true);
+  h.set_perspective(slab.perspective);
+  SlabResult& result = slab.result;
+  for (uint32_t index : carriedLayers) {
+    if (index >= result.layers.size()) continue;  // the caller lists only layers the slab has
+    v1::EncodedLayer* layer = h.add_layers();
+    layer->set_registry_index(index);
+    addChannels(*layer, std::move(result.layers[index]), m.payload);
+  }
+  addChannels(*h.mutable_composite(), std::move(result.composite), m.payload);
+  for (SlabFile& f : slab.files) {
+    v1::ShaderFile* file = h.add_files();
+    file->set_relative_name(f.name);
+    file->set_size(f.bytes.size());
+    m.payload.push_back(frameOf(std::move(f.bytes)));
+  }
+  addStatistics(h, result.statistics);
+  return m;
+}
+
+
+
+proto::WireMessage encodeSlabFailure(const v1::SlabAssignment& assignment, std::string_view error, bool refused) {
+  return failureFor(assignment, error, refused);
+}
+
+proto::WireMessage encodeSlabFailure(const v1::SlabResultHeader& of, std::string_view error, bool refused) {
+  return failureFor(of, error, refused);
+}
+
+Result<SlabDelivery> decodeSlabResult(const v1::SlabResultHeader& h, const std::vector<zmq::message_t>& payload,
+                                      const LayerRegistry& registry, uint32_t expectedY0, uint32_t expectedY1,
+                                      const SlabFileLimits& limits) {
+  const std::string where = "job " + h.job_id() + " frame " + std::to_string(h.frame()) + " slab " +
+                            std::to_string(h.slab_index());
+  if (h.y0() != expectedY0 || h.y1() != expectedY1)
+    return Status::invalidArgument(where + ": rows " + std::to_string(h.y0()) + "-" + std::to_string(h.y1()) +
+                                   ", assigned " + std::to_string(expectedY0) + "-" + std::to_string(expectedY1));
+  SlabDelivery out;
+  out.frame = h.frame();
+  out.slabIndex = h.slab_index();
+  out.perspective = h.perspective();
+  out.result.frame = h.frame();
+  out.result.y0 = h.y0();
+  out.result.y1 = h.y1();
+  size_t next = 0;
+  if (Status st = layersFrom(h, payload, next, registry, expectedY1 - expectedY0, where, out.result); !st.isOk())
+    return st;
+  if (Status st = filesFrom(h, payload, next, limits, where, out.files); !st.isOk()) return st;
+  if (next != payload.size())
+    return Status::invalidArgument(where + ": " + std::to_string(payload.size() - next) + " extra payload frames");
+  return out;
+}
+
+}  // namespace slabfarm

@@ -1,0 +1,179 @@
+// MasterServer::Impl: jobs (master_loop.h; docs/master.md, "The socket loop"): a submit checked
+// and scheduled, cancel and watch, the scheduler's events (a complete frame written through the
+// job's assembler), watchers' progress, and the end of a job.
+#include <algorithm>
+#include <filesystem>
+
+#include "master_loop.h"
+#include "slabfarm/job_settings_wire.h"
+#include "slabfarm/sha256.h"
+
+namespace slabfarm::master {
+namespace {
+
+namespace fs = std::filesystem;
+
+// Every frame of the job cut into slabs of `rows` rows (the last one shorter), of equal cost.
+std::vector<FrameSpec> framesOf(const RenderSettings& settings, uint32_t rows) {
+  std::vector<FrameSpec> frames;
+  for (int32_t f = settings.frameFirst; f <= settings.frameLast; ++f) {
+    FrameSpec frame;
+    frame.frame = f;
+    for (uint32_t y0 = 0; y0 < settings.height; y0 += rows) frame.slabs.push_back({y0, std::min(settings.height, y0 + rows), 1.0});
+    frames.push_back(std::move(frame));
+  }
+  return frames;
+}
+
+// The job's own shaders in `wire` named as the master loaded them, with the SHA-256 of the
+// master's copies, and the same identities for the scheduler (who may take the job).
+Status nameJobShaders(const JobAssembler& assembler, const RenderSettings& settings, v1::JobSettings& wire,
+                      std::vector<ShaderIdentity>& identities) {
+  const auto& loaded = assembler.shaders();
+  const size_t first = settings.layers.empty() ? 0 : 1;  // the standard shader comes first
+  for (size_t i = 0; i < settings.shaders.size(); ++i) {
+    const LayerShader& shader = *loaded[first + i];
+    Result<Sha256> sha = sha256OfFile(shader.fileName());
+    if (!sha.ok()) return sha.status();
+    v1::ShaderUse* use = wire.mutable_shaders(int(i));
+    use->set_name(shader.name());
+    use->set_sha256(std::string(sha.value().begin(), sha.value().end()));
+    identities.push_back(ShaderIdentity{shader.name(), sha.value(), shader.fileName()});
+  }
+  return Status::ok();
+}
+
+}  // namespace
+
+void MasterServer::Impl::onSubmit(const std::string& route, const v1::JobSubmit& s, uint64_t request) {
+  auto refuse = [&](const std::string& why) { sendError(route, v1::ErrorReply::REFUSED, why, request); };
+  const std::optional<Sha256> hash = sha256FromBytes(s.bundle().sha256());
+  if (!hash || !bundles->has(*hash)) return refuse("submit: the scene bundle was not uploaded (send its bundle_chunks first)");
+  if (s.output_pattern().empty() || !fs::path(s.output_pattern()).is_absolute())
+    return refuse("submit: the output pattern must be an absolute path on the master");
+  Result<RenderSettings> submitted = jobSubmitSettings(s);
+  if (!submitted.ok()) return refuse(submitted.status().message());
+  const RenderSettings& settings = submitted.value();
+  if (Status st = validateRenderSettings(settings); !st.isOk()) return refuse(st.message());
+  std::error_code ec;
+  const fs::path folder = fs::path(s.output_pattern()).parent_path();
+  if (!fs::is_directory(folder, ec)) return refuse("submit: output folder " + folder.string() + " does not exist on the master");
+  Result<std::unique_ptr<JobAssembler>> assembler = JobAssembler::create(settings, s.output_pattern(), options.shaderPath);
+  if (!assembler.ok()) return refuse(assembler.status().message());
+  JobRecord record;
+  record.bundle = s.bundle();
+  // What the workers get: the settings as the client sent them (job_settings_wire.h) and the
+  // job's own shaders named as the master loaded them, with the hashes of the master's copies
+  // (workers load their own and compare).
+  record.settings = jobSettingsToWire(settings);
+  JobSpec spec;
+  spec.priority = s.priority();
+  if (Status st = nameJobShaders(*assembler.value(), settings, record.settings, spec.shaders); !st.isOk())
+    return refuse(st.message());
+  spec.frames = framesOf(settings, settings.slabRows > 0 ? settings.slabRows : options.defaultSlabRows);
+  Result<std::string> id = scheduler.submit(spec);
+  if (!id.ok()) return refuse(id.status().message());
+  record.assembler = std::move(assembler).value();
+  record.atSubmit = counters;
+  record.submitted = std::chrono::steady_clock::now();
+  jobs[id.value()] = std::move(record);
+  log("job " + id.value() + " submitted: " + std::to_string(spec.frames.size()) + " frames of " +
+      std::to_string(spec.frames.empty() ? 0 : spec.frames[0].slabs.size()) + " slabs");
+  proto::WireMessage m;
+  m.envelope.set_request_id(request);
+  m.envelope.mutable_submitted()->set_job_id(id.value());
+  send(route, std::move(m));
+}
+
+void MasterServer::Impl::onJobCancel(const std::string& route, const std::string& job, uint64_t request) {
+  if (Status st = scheduler.cancelJob(job); !st.isOk()) {
+    sendError(route, v1::ErrorReply::UNKNOWN_JOB, st.message(), request);
+    return;
+  }
+  processEvents();
+  replyStatus(route, job, request);
+}
+
+void MasterServer::Impl::onWatch(const std::string& route, const std::string& job, uint64_t request) {
+  auto it = jobs.find(job);
+  if (it == jobs.end()) {
+    sendError(route, v1::ErrorReply::UNKNOWN_JOB, "job " + job + ": unknown", request);
+    return;
+  }
+  it->second.watchers.insert(route);
+  replyStatus(route, it->first, request);  // where it stands now; progress events follow
+}
+
+void MasterServer::Impl::processEvents() {
+  for (Event& event : scheduler.takeEvents()) {
+    if (auto* c = std::get_if<CancelSlab>(&event)) {
+      sendCancel(*c);
+    } else if (auto* f = std::get_if<FrameComplete>(&event)) {
+      writeFrame(*f);
+    } else if (auto* d = std::get_if<JobDone>(&event)) {
+      log("job " + d->job + " done");
+      finishJob(d->job);
+    } else if (auto* x = std::get_if<JobFailed>(&event)) {
+      log("job " + x->job + " failed: " + x->error);
+      finishJob(x->job);
+    } else if (auto* k = std::get_if<JobCancelled>(&event)) {
+      log("job " + k->job + " cancelled");
+      finishJob(k->job);
+    } else if (auto* w = std::get_if<WorkerDied>(&event)) {
+      log("worker " + w->worker + " is silent: dead, " + std::to_string(w->requeued.size()) + " slabs re-queued");
+    } else if (auto* r = std::get_if<SlabRequeued>(&event)) {
+      log(describe(r->slab) + " re-queued: " + r->reason);
+    }
+  }
+}
+
+// Shader files, Proc phase and PSD through the job's assembler; the time it takes counts as the
+// master's share of the job (wire_traffic.h).
+void MasterServer::Impl::writeFrame(const FrameComplete& f) {
+  JobRecord& job = jobs.at(f.job);
+  const auto t0 = std::chrono::steady_clock::now();
+  Result<std::string> written = job.assembler->writeFrame(f.frame, {}, [this](const std::string& l) { log(l); });
+  counters.assemblySeconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  if (written.ok()) {
+    job.outputs.push_back(written.value());
+    log("job " + f.job + ": wrote " + written.value());
+    (void)scheduler.frameWritten(f.job, f.frame);
+    notifyWatchers(f.job, "wrote " + written.value());
+  } else {
+    log("job " + f.job + ": " + written.status().message());
+    (void)scheduler.frameFailed(f.job, f.frame, written.status().message());
+  }
+}
+
+void MasterServer::Impl::notifyWatchers(const std::string& job, const std::string& message) {
+  auto it = jobs.find(job);
+  if (it == jobs.end() || it->second.watchers.empty()) return;
+  const std::optional<JobStatus> s = scheduler.jobStatus(job);
+  for (const std::string& route : it->second.watchers) {
+    proto::WireMessage m;
+    v1::ProgressEvent* p = m.envelope.mutable_progress();
+    p->set_job_id(job);
+    if (s) {
+      p->set_slabs_done(s->slabsDone);
+      p->set_slabs_total(s->slabsTotal);
+    }
+    p->set_message(message);
+    send(route, std::move(m));
+  }
+}
+
+// The job ended (done, failed, cancelled): its share of the traffic is logged, its shaders
+// clean up, its watchers get the final status (a `status` message whose job state is final
+// ends a watch).
+void MasterServer::Impl::finishJob(const std::string& job) {
+  auto it = jobs.find(job);
+  if (it == jobs.end() || it->second.finished) return;
+  it->second.finished = true;
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - it->second.submitted).count();
+  log(trafficLine(job, counters, it->second.atSubmit, wall));
+  if (Status st = it->second.assembler->finish(); !st.isOk()) log("job " + job + ": " + st.message());
+  for (const std::string& route : it->second.watchers) replyStatus(route, job, 0);
+  it->second.watchers.clear();
+}
+
+}  // namespace slabfarm::master

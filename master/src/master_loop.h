@@ -1,0 +1,113 @@
+// MasterServer::Impl: the master's socket loop (master_server.h) — its state and a handler per
+// message, by file: the loop and the dispatch of each message (master_server.cpp); workers:
+// hello, work requests, heartbeats, results, assignments (master_workers.cpp); scene bundles
+// served and uploaded (master_bundles.cpp); jobs: submit, cancel, watch, the scheduler's
+// events, writing frames, the end of a job (master_jobs.cpp); status and workers replies
+// (master_queries.cpp). Private to master/src.
+//
+// Ownership: Impl owns the ZeroMQ context and socket, the scheduler, the bundle store and the
+// jobs (each with its JobAssembler). Thread contract: every member on the thread that runs the
+// loop (MasterServer::run); nothing is locked.
+#pragma once
+
+#include <chrono>
+#include <map>
+#include <memory>
+#include <optional>
+#include <set>
+#include <string>
+#include <vector>
+
+#include <zmq.hpp>
+
+#include "bundle_store.h"
+#include "clock.h"
+#include "job_assembler.h"
+#include "master_server.h"
+#include "scheduler.h"
+#include "slabfarm/proto/wire_codec.h"
+#include "slabfarm/text.h"
+#include "wire_traffic.h"
+
+namespace slabfarm::master {
+
+// A job the master serves, beside its scheduling state (the Scheduler's).
+struct JobRecord {
+  WireCounters atSubmit;  // the counters when the job was submitted
+  std::chrono::steady_clock::time_point submitted;
+  std::unique_ptr<JobAssembler> assembler;
+  v1::JobSettings settings;  // what every assignment of the job carries
+  v1::BundleRef bundle;
+  std::vector<std::string> outputs;
+  std::set<std::string> watchers;  // clients' routing ids
+  bool finished = false;           // the assembler's shaders were cleaned up
+};
+
+struct MasterServer::Impl {
+  MasterOptions options;
+  zmq::context_t context{1};
+  zmq::socket_t socket{context, zmq::socket_type::router};
+  proto::WireLimits limits;
+  SteadyClock clock;
+  Scheduler scheduler{clock};
+  std::optional<BundleStore> bundles;
+  std::map<std::string, JobRecord> jobs;
+  std::map<std::string, std::string> routeOfWorker;  // worker id -> routing id
+  std::map<std::string, std::string> workerOfRoute;
+  std::map<std::string, v1::WorkerHello> helloOf;  // worker id -> its latest hello
+  std::chrono::steady_clock::time_point lastHeartbeat{};
+  std::string endpoint;
+  WireCounters counters;
+
+  explicit Impl(MasterOptions o) : options(std::move(o)), scheduler(clock, SchedulerConfig{options.deadAfter}) {}
+
+  void log(const std::string& line) const {
+    if (options.log) options.log(line);
+  }
+  void send(const std::string& route, proto::WireMessage&& m) {
+    counters.wire += messageBytes(m) + route.size();
+    if (proto::WireStatus st = proto::sendTo(socket, route, std::move(m)); !st.ok()) log(st.error().message);
+  }
+  void sendError(const std::string& route, v1::ErrorReply::Code code, const std::string& text, uint64_t request) {
+    proto::WireMessage m;
+    m.envelope.set_request_id(request);
+    m.envelope.mutable_error()->set_code(code);
+    m.envelope.mutable_error()->set_message(firstLine(text));
+    send(route, std::move(m));
+  }
+
+  // The loop (master_server.cpp).
+  Status drainMessages();  // what arrived, up to 256 messages; an error only for the socket's own
+  void handle(const std::string& route, proto::WireMessage&& m);
+
+  // Workers (master_workers.cpp).
+  std::string workerAt(const std::string& route) const;  // empty: no hello from that peer
+  void onHello(const std::string& route, const v1::WorkerHello& h);
+  void onWorkRequest(const std::string& route, uint32_t credits);
+  void onHeartbeat(const std::string& route);
+  void onResultFrom(const std::string& route, proto::WireMessage&& m);
+  void onResult(const std::string& worker, proto::WireMessage&& m);
+  void sendAssignments();
+  void sendCancel(const CancelSlab& c);
+  void heartbeats();
+
+  // Scene bundles (master_bundles.cpp).
+  void onBundleRequest(const std::string& route, const v1::BundleChunkRequest& r, uint64_t request);
+  void onBundleChunk(const std::string& route, proto::WireMessage&& m);
+
+  // Jobs (master_jobs.cpp).
+  void onSubmit(const std::string& route, const v1::JobSubmit& s, uint64_t request);
+  void onJobCancel(const std::string& route, const std::string& job, uint64_t request);
+  void onWatch(const std::string& route, const std::string& job, uint64_t request);
+  void processEvents();
+  void writeFrame(const FrameComplete& f);
+  void notifyWatchers(const std::string& job, const std::string& message);
+  void finishJob(const std::string& job);
+
+  // Queries (master_queries.cpp).
+  void replyStatus(const std::string& route, const std::string& job, uint64_t request);
+  void replyWorkers(const std::string& route, uint64_t request);
+  v1::JobStatus statusMessage(const JobStatus& s) const;
+};
+
+}  // namespace slabfarm::master

@@ -1,0 +1,68 @@
+// MasterServer::Impl: what clients ask (master_loop.h): a job's status, or every job's, and the
+// workers with their latest hellos (docs/master.md, "Queries"; docs/farm.md, status/workers).
+#include <algorithm>
+
+#include "master_loop.h"
+
+namespace slabfarm::master {
+namespace {
+
+v1::JobStatus::State stateOf(JobPhase p) {
+  switch (p) {
+    case JobPhase::kQueued: return v1::JobStatus::QUEUED;
+    case JobPhase::kRunning: return v1::JobStatus::RUNNING;
+    case JobPhase::kDone: return v1::JobStatus::DONE;
+    case JobPhase::kFailed: return v1::JobStatus::FAILED;
+    case JobPhase::kCancelled: return v1::JobStatus::CANCELLED;
+  }
+  return v1::JobStatus::STATE_UNSPECIFIED;
+}
+
+}  // namespace
+
+v1::JobStatus MasterServer::Impl::statusMessage(const JobStatus& s) const {
+  v1::JobStatus out;
+  out.set_job_id(s.id);
+  out.set_state(stateOf(s.phase));
+  out.set_frames_done(s.framesDone);
+  out.set_frames_total(s.framesTotal);
+  out.set_slabs_done(s.slabsDone);
+  out.set_slabs_total(s.slabsTotal);
+  out.set_error(!s.error.empty() ? s.error : s.waiting);
+  if (auto it = jobs.find(s.id); it != jobs.end())
+    for (const std::string& o : it->second.outputs) out.add_outputs(o);
+  return out;
+}
+
+void MasterServer::Impl::replyStatus(const std::string& route, const std::string& job, uint64_t request) {
+  proto::WireMessage m;
+  m.envelope.set_request_id(request);
+  v1::JobStatusList* list = m.envelope.mutable_status();
+  if (job.empty()) {
+    for (const JobStatus& s : scheduler.jobs()) *list->add_jobs() = statusMessage(s);
+  } else if (std::optional<JobStatus> s = scheduler.jobStatus(job)) {
+    *list->add_jobs() = statusMessage(*s);
+  } else {
+    sendError(route, v1::ErrorReply::UNKNOWN_JOB, "job " + job + ": unknown", request);
+    return;
+  }
+  send(route, std::move(m));
+}
+
+void MasterServer::Impl::replyWorkers(const std::string& route, uint64_t request) {
+  proto::WireMessage m;
+  m.envelope.set_request_id(request);
+  v1::WorkerList* list = m.envelope.mutable_workers();
+  for (const WorkerStatus& w : scheduler.workers()) {
+    v1::WorkerStatus* out = list->add_workers();
+    if (auto h = helloOf.find(w.id); h != helloOf.end()) *out->mutable_hello() = h->second;
+    out->mutable_hello()->set_worker_id(w.id);
+    out->mutable_hello()->set_threads(w.threads);
+    out->set_alive(w.alive);
+    out->set_slabs_in_flight(w.slabsInFlight);
+    out->set_milliseconds_since_heartbeat(uint64_t(std::max<int64_t>(w.millisecondsSinceHeard, 0)));
+  }
+  send(route, std::move(m));
+}
+
+}  // namespace slabfarm::master

@@ -1,0 +1,78 @@
+// renderSlabTask (slab_render_task.h).
+#include "slab_render_task.h"
+
+#include <chrono>
+#include <optional>
+#include <utility>
+
+#include "duration_text.h"
+#include "slabfarm/slab_result_wire.h"
+#include "slabfarm/text.h"
+
+namespace slabfarm::worker {
+namespace {
+
+namespace fs = std::filesystem;
+using Clock = std::chrono::steady_clock;
+
+// The runner's output as farm's result layout carries it (the staged files become the
+// result's shader files, by name beside the PSD).
+SlabDelivery deliveryOf(SlabOutput&& output) {
+  SlabDelivery d;
+  d.frame = output.slab.frame;
+  d.result = std::move(output.slab);
+  d.perspective = output.perspective;
+  for (StagedFile& f : output.files) d.files.push_back({std::move(f.relativeName), std::move(f.bytes)});
+  return d;
+}
+
+// The scene of the slab's bundle, put into the cache first when it was just fetched.
+// nullopt with `out` filled when there is nothing to render.
+std::optional<fs::path> sceneOf(BundleCache& cache, const SlabRenderInput& in, TaskOutcome& out) {
+  if (!in.bundleBytes.empty()) {
+    if (Status s = cache.put(in.assigned.bundle, in.bundleBytes); !s.isOk()) {
+      out.message = encodeSlabFailure(in.assignment, s.message(), false);
+      return std::nullopt;
+    }
+  }
+  Result<fs::path> scene = cache.scenePath(in.assigned.bundle);
+  if (scene.ok()) return scene.value();
+  // A damaged cached copy was removed: fetch it again rather than fail the slab.
+  if (scene.status().code() == StatusCode::kCorrupt && in.bundleBytes.empty()) out.refetch = true;
+  else out.message = encodeSlabFailure(in.assignment, scene.status().message(), false);
+  out.log.push_back(in.name + ": " + scene.status().message());
+  return std::nullopt;
+}
+
+}  // namespace
+
+TaskOutcome renderSlabTask(BundleCache& cache, SlabRunner& runner, SlabRenderInput in) {
+  TaskOutcome out;
+  out.slab = true;
+  try {
+    std::optional<fs::path> scene = sceneOf(cache, in, out);
+    if (!scene) return out;
+    SlabTask task = in.assigned.task;
+    task.scenePath = *scene;
+    task.stagingRoot = in.stagingRoot;
+    const Clock::time_point t0 = Clock::now();
+    Result<SlabOutput> output = runner.run(task, [cancelled = in.cancelled] { return cancelled->load(); });
+    if (!output.ok()) {
+      if (output.status().code() != StatusCode::kCancelled)
+        out.message = encodeSlabFailure(in.assignment, output.status().message(), false);
+      out.log.push_back(in.name + ": " + firstLine(output.status().message()));
+      return out;
+    }
+    for (const std::string& w : output.value().warnings) out.log.push_back(in.name + ": warning: " + firstLine(w));
+    out.log.push_back(in.name + ": rendered in " + secondsText(Clock::now() - t0));
+    const std::vector<uint32_t> carried = std::move(output.value().carriedLayers);
+    out.message = encodeSlabResult(in.assignment, deliveryOf(std::move(output).value()), carried);
+  } catch (const std::exception& e) {
+    // Core does not throw; memory can still run out (a bundle or a slab too large).
+    out.message = encodeSlabFailure(in.assignment, std::string("worker: ") + e.what(), false);
+    out.log.push_back(in.name + ": " + e.what());
+  }
+  return out;
+}
+
+}  // namespace slabfarm::worker
