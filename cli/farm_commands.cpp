@@ -10,7 +10,6 @@
 #include <sys/prctl.h>
 #include <unistd.h>
 
-#include <atomic>
 #include <cerrno>
 #include <csignal>
 #include <cstdio>
@@ -29,6 +28,7 @@
 #include "master_server.h"
 #include "progress_display.h"
 #include "slabfarm/render_job.h"
+#include "stop_signal.h"
 #include "worker_daemon.h"
 
 namespace slabfarm::cli {
@@ -37,20 +37,6 @@ namespace {
 namespace fs = std::filesystem;
 using nlohmann::ordered_json;
 using namespace std::chrono_literals;
-
-std::atomic<bool> gStop{false};  // lock-free: written from the signal handler
-static_assert(std::atomic<bool>::is_always_lock_free);
-
-void onStopSignal(int) { gStop = true; }
-
-void installStopHandler() {
-  struct sigaction action {};
-  action.sa_handler = &onStopSignal;
-  sigemptyset(&action.sa_mask);
-  action.sa_flags = SA_RESETHAND;
-  sigaction(SIGINT, &action, nullptr);
-  sigaction(SIGTERM, &action, nullptr);
-}
 
 int usageError(const std::string& message) {
   std::fprintf(stderr, "slabfarm: error: %s\n", message.c_str());
@@ -104,11 +90,11 @@ int runMaster(const MasterCommand& o) {
   if (ec) return reportError("--spool " + o.spool + ": " + ec.message());
   Result<std::unique_ptr<master::MasterServer>> server = master::MasterServer::bind(mo);
   if (!server.ok()) return reportError(server.status());
-  installStopHandler();
+  const StopSignal stop;
   // The endpoint on stdout (a port chosen with :0 is known only now) for scripts and tests.
   std::printf("%s\n", server.value()->endpoint().c_str());
   std::fflush(stdout);
-  Status st = server.value()->run(gStop);
+  Status st = server.value()->run(stop.flag());
   if (!st.isOk()) return reportError(st);
   logLine("master stopped");
   return 0;
@@ -159,8 +145,8 @@ int runWorker(const WorkerCommand& o) {
   } else {
     wo.stagingDir = o.staging;
   }
-  installStopHandler();
-  Status st = worker::runWorkerDaemon(wo, gStop);
+  const StopSignal stop;
+  Status st = worker::runWorkerDaemon(wo, stop.flag());
   if (!ownStaging.empty()) fs::remove_all(ownStaging, ec);
   if (!st.isOk()) return reportError(st);
   return 0;
@@ -204,10 +190,10 @@ int runSubmit(const SubmitCommand& o) {
   std::fflush(stdout);
   if (!o.wait) return 0;
 
-  installStopHandler();
+  const StopSignal stop;
   client::ProgressDisplay display(::isatty(STDERR_FILENO) == 1, stderr);
   Result<client::FarmJobStatus> final = farm.value().wait(
-      id, [&](const client::FarmProgress& p) { display.update(p); }, [] { return gStop.load(); },
+      id, [&](const client::FarmProgress& p) { display.update(p); }, [&stop] { return stop.requested(); },
       client::WaitOptions{500ms, std::max<std::chrono::milliseconds>(
                                      120s, std::chrono::milliseconds(int64_t(o.client.timeoutSeconds * 1000)))});
   display.finish();

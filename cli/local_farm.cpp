@@ -25,6 +25,7 @@
 #include "farm_client.h"
 #include "master_server.h"
 #include "progress_display.h"
+#include "stop_signal.h"
 
 extern char** environ;
 
@@ -33,30 +34,6 @@ namespace {
 
 namespace fs = std::filesystem;
 using namespace std::chrono_literals;
-
-volatile std::sig_atomic_t gInterrupted = 0;
-void onInterrupt(int) { gInterrupted = 1; }
-
-// SIGINT/SIGTERM set the flag for the run; the previous handlers come back at the end.
-class InterruptHandler {
- public:
-  InterruptHandler() {
-    gInterrupted = 0;
-    struct sigaction action {};
-    action.sa_handler = &onInterrupt;
-    sigemptyset(&action.sa_mask);
-    action.sa_flags = SA_RESETHAND;  // a second Ctrl-C ends the process (the workers follow)
-    sigaction(SIGINT, &action, &oldInt_);
-    sigaction(SIGTERM, &action, &oldTerm_);
-  }
-  ~InterruptHandler() {
-    sigaction(SIGINT, &oldInt_, nullptr);
-    sigaction(SIGTERM, &oldTerm_, nullptr);
-  }
-
- private:
-  struct sigaction oldInt_ {}, oldTerm_ {};
-};
 
 // A fresh folder under the system's temporary folder, removed with everything in it.
 class TempFolder {
@@ -251,7 +228,8 @@ Result<std::string> selfExecutable() {
 }  // namespace
 
 int renderWithLocalFarm(const RenderJob& job, const fs::path& scene, const std::string& outputPattern, int workers) {
-  InterruptHandler interrupts;
+  // SIGINT/SIGTERM cancel the job; a second one ends the process (the workers follow).
+  const StopSignal interrupts;
   const bool terminal = ::isatty(STDERR_FILENO) == 1;
   Result<std::string> self = selfExecutable();
   if (!self.ok()) return reportError(self.status());
@@ -330,7 +308,7 @@ int renderWithLocalFarm(const RenderJob& job, const fs::path& scene, const std::
   };
   auto interrupted = [&] {
     drain();
-    if (gInterrupted) stopped = "cancelled";
+    if (interrupts.requested()) stopped = "cancelled";
     else if (master.ended()) stopped = "the master stopped: " + master.result().message();
     else if (children.running() == 0) stopped = "every worker process ended (see the warnings above)";
     return !stopped.empty();

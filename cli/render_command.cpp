@@ -5,14 +5,10 @@
 // override the job file. Exit codes: 0 rendered; 1 the scene or the render failed; 2 the
 // command line, its values or the job file are wrong (nothing but the job file was read).
 #include <unistd.h>
-#include <csignal>
 
-#include <chrono>
 #include <filesystem>
-#include <cinttypes>
 #include <cstdio>
 #include <memory>
-#include <mutex>
 #include <string>
 #include <thread>
 #include <algorithm>
@@ -30,6 +26,7 @@
 #include "slabfarm/render_settings.h"
 #include "slabfarm/render_settings_doc.h"
 #include "slabfarm/scene.h"
+#include "stop_signal.h"
 
 namespace slabfarm::cli {
 namespace {
@@ -46,92 +43,18 @@ void warn(const std::string& message) {
 // `-j N` beyond this is a typo, not a machine.
 constexpr int kMaxLocalWorkers = 256;
 
-volatile std::sig_atomic_t gCancelled = 0;
-
-void onInterrupt(int) { gCancelled = 1; }
-
-void installCancelHandler() {
-  struct sigaction action {};
-  action.sa_handler = &onInterrupt;
-  sigemptyset(&action.sa_mask);
-  action.sa_flags = SA_RESETHAND;  // the second Ctrl-C gets the default: the process ends
-  sigaction(SIGINT, &action, nullptr);
-  sigaction(SIGTERM, &action, nullptr);
+// One slab of the in-process render as the progress display takes it.
+client::FrameProgress frameProgress(const RenderSettings& settings, const std::string& pattern, int32_t frame,
+                                    uint32_t done, uint32_t total) {
+  client::FrameProgress p;
+  p.frame = frame;
+  p.frameIndex = uint32_t(frame - settings.frameFirst);
+  p.frameCount = uint32_t(settings.frameLast - settings.frameFirst + 1);
+  p.slabsDone = done;
+  p.slabsTotal = total;
+  p.output = frameOutputPath(pattern, frame, p.frameCount > 1);
+  return p;
 }
-
-using client::clockText;  // one clock format for every progress display
-
-// The progress display: one line rewritten in place on a terminal, plain log lines (each
-// frame's end, and at most one every 10 s in between) when stderr is a file or a pipe.
-class ProgressReport {
- public:
-  ProgressReport(const RenderSettings& settings, std::string pattern)
-      : first_(settings.frameFirst),
-        frames_(int64_t(settings.frameLast) - settings.frameFirst + 1),
-        pattern_(std::move(pattern)),
-        tty_(isatty(STDERR_FILENO) == 1),
-        start_(Clock::now()),
-        lastLog_(start_),
-        frameStart_(start_) {}
-
-  void update(int32_t frame, uint32_t done, uint32_t total) {
-    std::lock_guard<std::mutex> lock(mutex_);
-    const Clock::time_point now = Clock::now();
-    if (frame != currentFrame_) {
-      currentFrame_ = frame;
-      frameStart_ = now;
-    }
-    const double elapsed = seconds(start_, now);
-    const int64_t index = int64_t(frame) - first_;
-    const double slabsDone = double(index) * total + done;
-    const double slabsAll = double(frames_) * total;
-    const double rate = elapsed > 0 ? slabsDone / elapsed : 0;
-    const double eta = slabsDone > 0 ? elapsed * (slabsAll - slabsDone) / slabsDone : -1;
-    char line[256];
-    std::snprintf(line, sizeof line,
-                  "frame %" PRId32 " [%" PRId64 "/%" PRId64 "]: slabs %u/%u, %.2f slabs/s, ETA %s",
-                  frame, index + 1, frames_, done, total, rate, clockText(eta).c_str());
-    if (tty_) {
-      std::fprintf(stderr, "\r\033[K%s", line);
-      std::fflush(stderr);
-      lineShown_ = true;
-      return;
-    }
-    if (total > 0 && done == total) {
-      std::fprintf(stderr, "slabfarm: frame %" PRId32 ": %u slab%s in %.1f s, writing %s\n", frame,
-                   total, total == 1 ? "" : "s", seconds(frameStart_, now),
-                   frameOutputPath(pattern_, frame, frames_ > 1).c_str());
-      lastLog_ = now;
-    } else if (seconds(lastLog_, now) >= 10) {
-      std::fprintf(stderr, "slabfarm: %s\n", line);
-      lastLog_ = now;
-    }
-  }
-
-  // Ends the terminal line so that later messages start on their own line.
-  void finish() {
-    std::lock_guard<std::mutex> lock(mutex_);
-    if (lineShown_) std::fputc('\n', stderr);
-    lineShown_ = false;
-  }
-
-  double elapsedSeconds() const { return seconds(start_, Clock::now()); }
-
- private:
-  using Clock = std::chrono::steady_clock;
-  static double seconds(Clock::time_point a, Clock::time_point b) {
-    return std::chrono::duration<double>(b - a).count();
-  }
-  const int32_t first_;
-  const int64_t frames_;
-  const std::string pattern_;
-  const bool tty_;
-  const Clock::time_point start_;
-  Clock::time_point lastLog_, frameStart_;
-  int32_t currentFrame_ = INT32_MIN;
-  bool lineShown_ = false;
-  std::mutex mutex_;
-};
 
 struct Options {
   std::string scene;
@@ -247,15 +170,15 @@ int runRender(const Options& o) {
 
   // 4. Render. Ctrl-C cancels: the frame in progress is not written, a shader's Proc phase is
   // told through HostLayersWriteSlabLineProc; a second Ctrl-C kills the process.
-  installCancelHandler();
-  ProgressReport progress(job.settings, pattern);
+  const StopSignal stop;
+  client::ProgressDisplay progress(isatty(STDERR_FILENO) == 1, stderr);
   Result<std::vector<RenderedFrame>> frames = renderFramesInProcess(
       scene, job.settings, pattern,
-      [&progress](int32_t frame, uint32_t done, uint32_t total) {
-        progress.update(frame, done, total);
+      [&](int32_t frame, uint32_t done, uint32_t total) {
+        progress.update(frameProgress(job.settings, pattern, frame, done, total));
       },
-      [](const std::string& line) { std::fprintf(stderr, "slabfarm: %s\n", line.c_str()); },
-      [] { return gCancelled != 0; });
+      [&progress](const std::string& line) { progress.message(line); },
+      [&stop] { return stop.requested(); });
   progress.finish();
   if (!frames.ok()) return reportError(frames.status());
   for (const RenderedFrame& f : frames.value()) std::printf("%s\n", f.path.c_str());
