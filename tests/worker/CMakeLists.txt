@@ -1,6 +1,6 @@
-# slabfarm_worker_tests: the worker (docs/worker.md) — relative names, scene bundles (glTF and
-# OBJ scenes, hostile archives), the bundle cache, shader identities, staged files, the slab
-# runner (the bundled idfile shader, determinism), bundle fetching, and the socket loop against
+# slabfarm_worker_tests: the worker (docs/worker.md) — relative names, the bundle cache, shader
+# identities, staged files, the slab runner (the bundled idfile shader, determinism), bundle
+# fetching, and the socket loop against
 # a fake master on loopback (worker_daemon_test.cpp).
 include(GoogleTest)
 file(GLOB WORKER_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
