@@ -70,12 +70,27 @@ struct Options {
   CLI::Option* outputOption = nullptr;
 };
 
-int runRender(const Options& o) {
-  if (o.settingsTable) {
-    std::fputs(renderSettingsMarkdown().c_str(), stdout);
-    return 0;
+// -j N / --workers N (or the job's workers = N): N > 0 renders through a local farm.
+Status applyWorkerCount(const Options& o, RenderJob& job) {
+  const std::string range = "0.." + std::to_string(kMaxLocalWorkers);
+  if (o.workersOption->count() == 0) {
+    if (job.workers <= kMaxLocalWorkers) return Status::ok();
+    return Status::invalidArgument(o.job + ": workers = " + std::to_string(job.workers) + ": must be " + range);
   }
-  // 1. The job file, then the flags over it.
+  // A bare -j: one worker process per core (docs/commands.md).
+  const std::string workers =
+      o.workers.empty() ? std::to_string(std::max(1u, std::thread::hardware_concurrency())) : o.workers;
+  const bool number = !workers.empty() && workers.size() <= 4 &&
+                      workers.find_first_not_of("0123456789") == std::string::npos;
+  if (!number || std::stoi(workers) > kMaxLocalWorkers)
+    return Status::invalidArgument("--workers " + workers + ": must be a whole number " + range +
+                                   " (a bare -j, last, means one per core)");
+  job.workers = std::stoi(workers);
+  return Status::ok();
+}
+
+// Step 1: the job file, then the flags over it. Errors are usage errors (exit 2).
+Result<RenderJob> jobFromOptions(const Options& o) {
   RenderJob job;
   job.settings.layers = defaultLayers();
   if (o.demo && o.job.empty()) {
@@ -89,38 +104,26 @@ int runRender(const Options& o) {
   }
   if (!o.job.empty()) {
     Result<RenderJob> loaded = loadRenderJob(o.job);
-    if (!loaded.ok()) return usageError(loaded.status().message());
+    if (!loaded.ok()) return loaded.status();
     job = std::move(loaded).value();
   }
-  if (Status st = o.settings.applyTo(job.settings); !st.isOk()) return usageError(st.message());
+  if (Status st = o.settings.applyTo(job.settings); !st.isOk()) return st;
   // Shaders named on the command line come after the job file's, in the order given.
   for (const std::string& text : o.shaders) {
     Result<ShaderSpec> spec = parseShaderSpec(text);
-    if (!spec.ok()) return usageError("--shader " + text + ": " + spec.status().message());
+    if (!spec.ok()) return spec.status().withContext("--shader " + text);
     job.settings.shaders.push_back(std::move(spec).value());
   }
   job.settings.shaderPath.insert(job.settings.shaderPath.begin(), o.shaderPath.begin(), o.shaderPath.end());
-  // -j N / --workers N (or the job's workers = N): N > 0 renders through a local farm.
-  if (o.workersOption->count() > 0) {
-    // A bare -j: one worker process per core (docs/commands.md).
-    const std::string workers =
-        o.workers.empty() ? std::to_string(std::max(1u, std::thread::hardware_concurrency())) : o.workers;
-    const bool number = !workers.empty() && workers.size() <= 4 &&
-                        workers.find_first_not_of("0123456789") == std::string::npos;
-    if (!number || std::stoi(workers) > kMaxLocalWorkers) {
-      return usageError("--workers " + workers + ": must be a whole number 0.." +
-                        std::to_string(kMaxLocalWorkers) + " (a bare -j, last, means one per core)");
-    }
-    job.workers = std::stoi(workers);
-  } else if (job.workers > kMaxLocalWorkers) {
-    return usageError(o.job + ": workers = " + std::to_string(job.workers) + ": must be 0.." +
-                      std::to_string(kMaxLocalWorkers));
-  }
-  if (Status st = validateRenderSettings(job.settings); !st.isOk())
-    return usageError(st.message());
+  if (Status st = applyWorkerCount(o, job); !st.isOk()) return st;
+  if (Status st = validateRenderSettings(job.settings); !st.isOk()) return st;
+  return job;
+}
 
-  // 2. Exactly one scene source: the SCENE argument, --demo (or the job's demo = true), or the
-  // job's scene.
+// Step 2: exactly one scene source — the SCENE argument, --demo (or the job's demo = true), or
+// the job's scene — and an output pattern whose folder exists (found now rather than after the
+// first frame has rendered). Returns the pattern; errors are usage errors.
+Result<std::string> checkSceneAndOutput(const Options& o, const RenderJob& job) {
   std::vector<std::string> sources;
   if (!o.scene.empty()) sources.push_back("the SCENE argument");
   if (o.demo || job.demo) sources.push_back(o.demo ? "--demo" : o.job + "'s demo = true");
@@ -129,37 +132,31 @@ int runRender(const Options& o) {
     std::string given;
     for (size_t i = 0; i < sources.size(); ++i)
       given += (i == 0 ? "" : i + 1 == sources.size() ? " and " : ", ") + sources[i];
-    return usageError("give exactly one of SCENE, --demo or a job file's scene/demo" +
-                      (sources.empty() ? std::string(" (none given)") : " (got " + given + ")"));
+    return Status::invalidArgument("give exactly one of SCENE, --demo or a job file's scene/demo" +
+                                   (sources.empty() ? std::string(" (none given)") : " (got " + given + ")"));
   }
   const std::string pattern = o.outputOption->count() > 0 ? o.output : job.output;
-  if (pattern.empty()) return usageError("no output: give -o OUT or output in the job file");
-  // Found now rather than after the first frame has rendered.
+  if (pattern.empty()) return Status::invalidArgument("no output: give -o OUT or output in the job file");
   const std::filesystem::path folder =
       std::filesystem::path(frameOutputPath(pattern, job.settings.frameFirst, false)).parent_path();
   std::error_code ec;
   if (!folder.empty() && !std::filesystem::is_directory(folder, ec))
-    return usageError(pattern + ": folder " + folder.string() + " does not exist");
+    return Status::invalidArgument(pattern + ": folder " + folder.string() + " does not exist");
+  return pattern;
+}
 
-  // The farm packs the scene file (a bundle) for its worker processes.
-  if (job.workers > 0) {
-    // The built-in demo travels as a .sfdemo file: the workers build the same scene from it.
-    const DemoSceneFile demoFile(o.demo || job.demo);
-    if (!demoFile.status().isOk()) return reportError(demoFile.status());
-    const std::filesystem::path scene = (o.demo || job.demo) ? demoFile.path()
-                                        : o.scene.empty() ? job.scene : std::filesystem::path(o.scene);
-    return renderWithLocalFarm(job, scene, pattern, job.workers);
-  }
+std::filesystem::path scenePath(const Options& o, const RenderJob& job) {
+  return o.scene.empty() ? job.scene : std::filesystem::path(o.scene);
+}
 
-  // 3. The scene.
+// Step 3 of the in-process path: the scene, with a camera and a light added where it has none.
+Result<Scene> loadRenderScene(const Options& o, const RenderJob& job) {
   Scene scene;
   if (o.demo || job.demo) {
     scene = makeDemoScene();
   } else {
-    const std::filesystem::path path =
-        o.scene.empty() ? job.scene : std::filesystem::path(o.scene);
-    Result<Scene> loaded = loadScene(path);
-    if (!loaded.ok()) return reportError(loaded.status());
+    Result<Scene> loaded = loadScene(scenePath(o, job));
+    if (!loaded.ok()) return loaded.status();
     scene = std::move(loaded).value();
   }
   for (const std::string& w : scene.warnings) warn(w);
@@ -167,9 +164,13 @@ int runRender(const Options& o) {
       addDefaultsWhereMissing(scene, float(job.settings.width) / float(job.settings.height));
   if (added.camera) warn("the scene has no camera: rendering through one that frames it");
   if (added.light) warn("the scene has no light: rendering with a key light and ambient");
+  return scene;
+}
 
-  // 4. Render. Ctrl-C cancels: the frame in progress is not written, a shader's Proc phase is
-  // told through HostLayersWriteSlabLineProc; a second Ctrl-C kills the process.
+// Step 4: render in this process. Ctrl-C cancels: the frame in progress is not written, a
+// shader's Proc phase is told through HostLayersWriteSlabLineProc; a second Ctrl-C kills the
+// process.
+int renderInThisProcess(const Scene& scene, const RenderJob& job, const std::string& pattern) {
   const StopSignal stop;
   client::ProgressDisplay progress(isatty(STDERR_FILENO) == 1, stderr);
   Result<std::vector<RenderedFrame>> frames = renderFramesInProcess(
@@ -185,6 +186,29 @@ int runRender(const Options& o) {
   std::fprintf(stderr, "slabfarm: %zu frame%s in %.1f s\n", frames.value().size(),
                frames.value().size() == 1 ? "" : "s", progress.elapsedSeconds());
   return 0;
+}
+
+int runRender(const Options& o) {
+  if (o.settingsTable) {
+    std::fputs(renderSettingsMarkdown().c_str(), stdout);
+    return 0;
+  }
+  Result<RenderJob> job = jobFromOptions(o);
+  if (!job.ok()) return usageError(job.status().message());
+  Result<std::string> pattern = checkSceneAndOutput(o, job.value());
+  if (!pattern.ok()) return usageError(pattern.status().message());
+  if (job.value().workers > 0) {
+    // The farm packs the scene file (a bundle) for its worker processes; the built-in demo
+    // travels as a .sfdemo file, from which the workers build the same scene.
+    const bool demo = o.demo || job.value().demo;
+    const DemoSceneFile demoFile(demo);
+    if (!demoFile.status().isOk()) return reportError(demoFile.status());
+    return renderWithLocalFarm(job.value(), demo ? demoFile.path() : scenePath(o, job.value()), pattern.value(),
+                               job.value().workers);
+  }
+  Result<Scene> scene = loadRenderScene(o, job.value());
+  if (!scene.ok()) return reportError(scene.status());
+  return renderInThisProcess(scene.value(), job.value(), pattern.value());
 }
 
 }  // namespace
