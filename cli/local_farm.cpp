@@ -225,6 +225,63 @@ Result<std::string> selfExecutable() {
   return self.string();
 }
 
+// Starts `workers` worker processes of this binary on `endpoint`, sharing one bundle cache in
+// `temp`, each with its own staging folder and log, the render threads split between them.
+Status spawnWorkers(const RenderJob& job, const std::string& self, const std::string& endpoint,
+                    const fs::path& temp, int workers, WorkerProcesses& children) {
+  // Workers look shaders up by name in their own path (docs/worker.md): a shader given as a
+  // file is found through its folder.
+  std::vector<std::string> shaderPath = job.settings.shaderPath;
+  for (const ShaderSpec& s : job.settings.shaders) {
+    if (!shaderSpecIsPath(s.nameOrPath)) continue;
+    shaderPath.push_back(fs::absolute(fs::path(s.nameOrPath)).parent_path().string());
+  }
+  const uint32_t cores = std::max(1u, std::thread::hardware_concurrency());
+  const uint32_t total = job.settings.threads > 0 ? job.settings.threads : cores;
+  const uint32_t threads = std::max<uint32_t>(1, total / uint32_t(workers));
+  for (int i = 1; i <= workers; ++i) {
+    const std::string id = "local-" + std::to_string(i);
+    std::vector<std::string> args = {self, "worker", "--master", endpoint,
+                                     "--cache", (temp / "cache").string(),
+                                     "--staging", (temp / ("staging-" + id)).string(),
+                                     "--threads", std::to_string(threads),
+                                     "--id", id, "--parent-pid", std::to_string(::getpid())};
+    for (const std::string& dir : shaderPath) {
+      args.push_back("--shader-path");
+      args.push_back(dir);
+    }
+    if (Status st = children.spawn(args, temp / (id + ".log")); !st.isOk()) return st;
+  }
+  return Status::ok();
+}
+
+// Returns once `workers` workers are alive (or after 10 s): the scheduler judges a failing slab
+// against the workers alive at that moment, and the first slabs should go to all of them.
+void waitForWorkers(client::FarmClient& farm, int workers) {
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+  while (std::chrono::steady_clock::now() < deadline) {
+    Result<std::vector<client::FarmWorkerStatus>> joined = farm.workers();
+    if (joined.ok() && std::count_if(joined.value().begin(), joined.value().end(),
+                                     [](const client::FarmWorkerStatus& w) { return w.alive; }) >= workers)
+      return;
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+}
+
+// The job's end: its outputs on stdout and a summary line, or its failure (after `explain`).
+int reportDone(const client::FarmJobStatus& s, double seconds, int workers, const std::function<void()>& explain) {
+  if (s.state != client::JobState::kDone) {
+    explain();
+    return reportError("job " + s.jobId + " " + client::jobStateName(s.state) +
+                       (s.error.empty() ? std::string() : ": " + s.error));
+  }
+  for (const std::string& out : s.outputs) std::printf("%s\n", out.c_str());
+  std::fflush(stdout);
+  std::fprintf(stderr, "slabfarm: %zu frame%s in %.1f s (%d local workers)\n", s.outputs.size(),
+               s.outputs.size() == 1 ? "" : "s", seconds, workers);
+  return 0;
+}
+
 }  // namespace
 
 int renderWithLocalFarm(const RenderJob& job, const fs::path& scene, const std::string& outputPattern, int workers) {
@@ -250,45 +307,14 @@ int renderWithLocalFarm(const RenderJob& job, const fs::path& scene, const std::
   const std::string endpoint = bound.value()->endpoint();
   MasterThread master(std::move(bound).value());
 
-  // Workers look shaders up by name in their own path (docs/worker.md): a shader given as a
-  // file is found through its folder.
-  std::vector<std::string> shaderPath = job.settings.shaderPath;
-  for (const ShaderSpec& s : job.settings.shaders) {
-    if (!shaderSpecIsPath(s.nameOrPath)) continue;
-    const std::string folder = fs::absolute(fs::path(s.nameOrPath)).parent_path().string();
-    shaderPath.push_back(folder);
-  }
-  const uint32_t cores = std::max(1u, std::thread::hardware_concurrency());
-  const uint32_t total = job.settings.threads > 0 ? job.settings.threads : cores;
-  const uint32_t threads = std::max<uint32_t>(1, total / uint32_t(workers));
   WorkerProcesses children;
-  for (int i = 1; i <= workers; ++i) {
-    const std::string id = "local-" + std::to_string(i);
-    std::vector<std::string> args = {self.value(), "worker", "--master", endpoint,
-                                     "--cache", (temp.path() / "cache").string(),
-                                     "--staging", (temp.path() / ("staging-" + id)).string(),
-                                     "--threads", std::to_string(threads),
-                                     "--id", id, "--parent-pid", std::to_string(::getpid())};
-    for (const std::string& dir : shaderPath) {
-      args.push_back("--shader-path");
-      args.push_back(dir);
-    }
-    if (Status st = children.spawn(args, temp.path() / (id + ".log")); !st.isOk()) return reportError(st);
-  }
+  if (Status st = spawnWorkers(job, self.value(), endpoint, temp.path(), workers, children); !st.isOk())
+    return reportError(st);
 
   Result<client::FarmClient> connected = client::FarmClient::connect(endpoint);
   if (!connected.ok()) return reportError(connected.status());
   client::FarmClient& farm = connected.value();
-  // Submit once every worker has said hello: the scheduler judges a failing slab against the
-  // workers alive at that moment, and the first slabs should go to all of them.
-  const auto joinDeadline = std::chrono::steady_clock::now() + std::chrono::seconds(10);
-  while (std::chrono::steady_clock::now() < joinDeadline) {
-    Result<std::vector<client::FarmWorkerStatus>> joined = farm.workers();
-    if (joined.ok() && std::count_if(joined.value().begin(), joined.value().end(),
-                                     [](const client::FarmWorkerStatus& w) { return w.alive; }) >= workers)
-      break;
-    std::this_thread::sleep_for(std::chrono::milliseconds(20));
-  }
+  waitForWorkers(farm, workers);
   const std::string pattern = fs::absolute(fs::path(outputPattern)).string();
   Result<client::Submitted> submitted = farm.submit(job, scene, pattern, 0);
   for (const std::string& line : masterLog.take())
@@ -333,17 +359,7 @@ int renderWithLocalFarm(const RenderJob& job, const fs::path& scene, const std::
     explain();
     return reportError(final.status());
   }
-  const client::FarmJobStatus& s = final.value();
-  if (s.state != client::JobState::kDone) {
-    explain();
-    return reportError("job " + s.jobId + " " + client::jobStateName(s.state) +
-                       (s.error.empty() ? std::string() : ": " + s.error));
-  }
-  for (const std::string& out : s.outputs) std::printf("%s\n", out.c_str());
-  std::fflush(stdout);
-  std::fprintf(stderr, "slabfarm: %zu frame%s in %.1f s (%d local workers)\n", s.outputs.size(),
-               s.outputs.size() == 1 ? "" : "s", display.elapsedSeconds(), workers);
-  return 0;
+  return reportDone(final.value(), display.elapsedSeconds(), workers, explain);
 }
 
 }  // namespace slabfarm::cli
