@@ -28,6 +28,7 @@ endif()
 
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_SOURCE_DIR}/cmake)
 include(SlabfarmWarnings)
+include(SlabfarmSanitizers)
 include(SlabfarmDependencies)
 include(SlabfarmLibrary)
 

@@ -2,7 +2,7 @@
 BUILD ?= build
 CMAKE_FLAGS ?= -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo $(if $(CI),-DSLABFARM_WERROR=ON)
 
-.PHONY: all setup configure build test demo bench clean
+.PHONY: all setup configure build test demo bench tsan clean
 all: build
 
 setup:
@@ -25,6 +25,37 @@ bench: build
 	$(BUILD)/bin/bench_psd_write
 	$(BUILD)/bin/bench_render
 	python3 bench/farm/farm_bench.py --slabfarm $(BUILD)/bin/slabfarm
+
+# ThreadSanitizer (docs/testing.md): every target built with SLABFARM_SANITIZE=thread into its own
+# folder, then the gtest binaries, the render determinism and golden tests and the farm end to
+# end run under it. Each process logs its reports to $(TSAN_BUILD)/tsan-logs (halting at the
+# first); any report there fails the target, even one from a daemon a test did not wait for.
+# Not in .ci/run: it takes longer than the rest of CI together (docs/testing.md).
+TSAN_BUILD ?= build-tsan
+TSAN_LOGS = $(abspath $(TSAN_BUILD))/tsan-logs
+TSAN_ENV = TSAN_OPTIONS="halt_on_error=1 exitcode=66 second_deadlock_stack=1 suppressions=$(abspath tests/tsan.supp) log_path=$(TSAN_LOGS)/report" \
+           SLABFARM_BIN=$(abspath $(TSAN_BUILD))/bin/slabfarm SLABFARM_DEPLOY_DIR=$(abspath deploy)
+TSAN_GTESTS = slabfarm_unit_tests slabfarm_proto_tests slabfarm_master_tests slabfarm_worker_tests slabfarm_client_tests
+TSAN_PYTEST = timeout 1800 .venv/bin/python -m pytest -q -p no:cacheprovider
+# Its 7 s render runs 60 s and more under TSAN, past the test's own 60 s budgets.
+TSAN_FARM_SKIP = --deselect tests/farm/test_daemons.py::test_a_worker_killed_mid_frame_is_replaced_and_the_frame_is_identical
+
+tsan: setup
+	cmake -S . -B $(TSAN_BUILD) -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DSLABFARM_SANITIZE=thread $(if $(CI),-DSLABFARM_WERROR=ON)
+	cmake --build $(TSAN_BUILD) -j2 --target slabfarm slabfarm_shaders $(TSAN_GTESTS)
+	rm -rf $(TSAN_LOGS) && mkdir -p $(TSAN_LOGS)
+	@failed=""; \
+	for t in $(TSAN_GTESTS); do \
+	  echo "tsan: $$t"; \
+	  $(TSAN_ENV) timeout 1800 $(TSAN_BUILD)/bin/$$t --gtest_brief=1 || failed="$$failed $$t"; \
+	done; \
+	echo "tsan: tests/render (determinism, golden outputs)"; \
+	$(TSAN_ENV) $(TSAN_PYTEST) tests/render/test_determinism.py tests/render/test_golden_outputs.py || failed="$$failed render"; \
+	echo "tsan: tests/farm"; \
+	$(TSAN_ENV) $(TSAN_PYTEST) tests/farm $(TSAN_FARM_SKIP) || failed="$$failed farm"; \
+	if [ -n "$$(ls -A $(TSAN_LOGS))" ]; then cat $(TSAN_LOGS)/*; failed="$$failed (ThreadSanitizer reports above)"; fi; \
+	if [ -n "$$failed" ]; then echo "make tsan: failed:$$failed"; exit 1; fi; \
+	echo "make tsan: clean"
 
 clean:
 	rm -rf $(BUILD)

@@ -3,10 +3,10 @@
 # -> Proc -> PSD) and the socket loop (master_server.h).
 # Headers are included by file name ("scheduler.h"): the folder is the target's PUBLIC include
 # directory, for the socket loop, the CLI and tests/master.
-# May use: base, psd, settings, shaderhost, render, job, farm, proto.
+# May use: base, settings, shaderhost, render, job, farm, proto.
 file(GLOB MASTER_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
 add_library(slabfarm_master STATIC ${MASTER_SOURCES})
 target_include_directories(slabfarm_master PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
-target_link_libraries(slabfarm_master PUBLIC slabfarm_base slabfarm_psd slabfarm_settings slabfarm_shaderhost
+target_link_libraries(slabfarm_master PUBLIC slabfarm_base slabfarm_settings slabfarm_shaderhost
                                              slabfarm_render slabfarm_job slabfarm_farm slabfarm_proto)
 slabfarm_warnings(slabfarm_master)

@@ -1,6 +1,7 @@
 // The slab-result layout, both ways (slabfarm/slab_result_wire.h).
 #include "slabfarm/slab_result_wire.h"
 
+#include <atomic>
 #include <memory>
 #include <utility>
 
@@ -12,12 +13,26 @@ namespace {
 
 // ---- encoding (the worker)
 
-// A frame owning the vector's buffer: ZeroMQ calls the free function when it has sent it.
+// A frame owning the vector's buffer: ZeroMQ calls the free function when it has sent it, on
+// its I/O thread. ZeroMQ orders that call after the send through lock-free pipes of its own,
+// which ThreadSanitizer cannot see; the release/acquire pair on `handedOver` states the same
+// order where it can (docs/testing.md).
+struct OwnedBytes {
+  std::vector<uint8_t> bytes;
+  std::atomic<bool> handedOver{false};
+};
+
 zmq::message_t frameOf(std::vector<uint8_t>&& bytes) {
   if (bytes.empty()) return zmq::message_t();
-  auto* owned = new std::vector<uint8_t>(std::move(bytes));
-  return zmq::message_t(owned->data(), owned->size(),
-                        [](void*, void* hint) { delete static_cast<std::vector<uint8_t>*>(hint); }, owned);
+  auto* owned = new OwnedBytes{std::move(bytes)};
+  auto release = [](void*, void* hint) {
+    auto* o = static_cast<OwnedBytes*>(hint);
+    (void)o->handedOver.load(std::memory_order_acquire);
+    delete o;
+  };
+  zmq::message_t frame(owned->bytes.data(), owned->bytes.size(), release, owned);
+  owned->handedOver.store(true, std::memory_order_release);  // this thread's last touch
+  return frame;
 }
 
 void addChannel(v1::EncodedLayer& layer, EncodedRows&& rows, std::vector<zmq::message_t>& payload) {

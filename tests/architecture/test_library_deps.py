@@ -5,7 +5,8 @@ whose header comment carries one line `# May use: a, b, c.` (or `nothing of ours
 hold, for each library:
   - the "May use:" line names exactly the project libraries its CMake target links directly
     (slabfarm_library's USES, or the slabfarm_* names of target_link_libraries);
-  - every `#include "..."` in its files resolves to its own headers or to a library on that line;
+  - every `#include "..."` in its files resolves to its own headers or to a library on that line,
+    and every library on that line is included somewhere (no stale arrows);
   - the rules that keep the layers apart: core never reaches the network (proto, farm, master,
     worker, client, cli), proto uses nothing of ours, master and worker never use each other, and
     the client uses neither;
@@ -117,9 +118,13 @@ def test_may_use_line_matches_cmake(lib):
 @pytest.mark.parametrize("lib", ALL)
 def test_includes_stay_within_may_use(lib):
     allowed = declared(lib)
-    stray = {o: files for o, files in used(lib, header_owners()).items() if o not in allowed}
+    uses = used(lib, header_owners())
+    stray = {o: files for o, files in uses.items() if o not in allowed}
     assert not stray, f"{lib} uses libraries its CMakeLists does not name: " + "; ".join(
         f"{o}: {files[0]}" for o, files in sorted(stray.items()))
+    # And no stale arrow: every library named is really used.
+    unused = allowed - set(uses)
+    assert not unused, f"{lib} names {sorted(unused)} but includes none of their headers"
 
 
 def test_layering_rules():

@@ -1,6 +1,6 @@
 // FrameRenderer end to end in-process: render -> PSD -> our reader. The layer identity, the
-// pass combination of docs/rendering.md, slab-split invariance of the slab results, and the
-// standard layers' names and modes.
+// pass combination of docs/rendering.md, slab-split invariance of the slab results, the
+// standard layers' names and modes, and slabs sharing the process's thread pool.
 #include "slabfarm/frame_renderer.h"
 #include "slabfarm/in_process_render.h"
 #include "test_support.h"
@@ -14,6 +14,7 @@
 #include "slabfarm/demo_scene.h"
 #include "slabfarm/mesh_primitives.h"
 #include "slabfarm/psd_reader.h"
+#include "slabfarm/thread_pool.h"
 
 namespace slabfarm {
 namespace {
@@ -182,6 +183,18 @@ TEST(FrameRenderer, SlabResultsDoNotDependOnTheSplitOrThreads) {
   const auto whole = renderAll(23, 2);
   EXPECT_EQ(renderAll(1, 2), whole);
   EXPECT_EQ(renderAll(7, 1), whole);
+}
+
+TEST(FrameRenderer, SlabsShareThePersistentPool) {
+  RenderSettings s = linearSettings(24, 12);
+  s.threads = 3;
+  Result<std::unique_ptr<FrameRenderer>> fr = FrameRenderer::create(makeDemoScene(), s);
+  ASSERT_TRUE(fr.ok()) << fr.status().message();
+  ASSERT_TRUE(fr.value()->renderSlab(0, 4).ok());
+  const size_t helpers = ThreadPool::shared().helperCount();
+  EXPECT_GE(helpers, 2u);  // threads - 1 helpers beside the caller
+  for (uint32_t y = 4; y < 12; y += 4) ASSERT_TRUE(fr.value()->renderSlab(y, y + 4).ok());
+  EXPECT_EQ(ThreadPool::shared().helperCount(), helpers);  // no thread started per slab
 }
 
 TEST(FrameRenderer, BadSettingsAndUnknownCameraAreErrors) {

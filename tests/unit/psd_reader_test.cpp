@@ -30,6 +30,23 @@
 namespace {
 thread_local bool tTrackAllocations = false;
 thread_local size_t tLargestAllocation = 0;
+}  // namespace
+
+#ifdef __SANITIZE_THREAD__
+// Under ThreadSanitizer (make tsan) the sanitizer's malloc hook sees the same requests: a
+// replaced global operator new would send every library's allocations through this binary,
+// where TSAN no longer tells them from ours (tests/tsan.supp).
+extern "C" int __sanitizer_install_malloc_and_free_hooks(void (*)(const volatile void*, size_t),
+                                                         void (*)(const volatile void*));
+namespace {
+void trackAllocation(const volatile void*, size_t n) {
+  if (tTrackAllocations && n > tLargestAllocation) tLargestAllocation = n;
+}
+void ignoreFree(const volatile void*) {}
+[[maybe_unused]] const int kAllocationHook = __sanitizer_install_malloc_and_free_hooks(trackAllocation, ignoreFree);
+}  // namespace
+#else
+namespace {
 // Out of line, so GCC does not pair the free() with a new-expression it sees inlined
 // (-Wmismatched-new-delete): new below allocates with malloc, so free is the match.
 [[gnu::noinline]] void releaseHeap(void* p) noexcept { std::free(p); }
@@ -42,6 +59,7 @@ void* operator new(std::size_t n) {
 }
 void operator delete(void* p) noexcept { releaseHeap(p); }
 void operator delete(void* p, std::size_t) noexcept { releaseHeap(p); }
+#endif
 
 namespace slabfarm {
 namespace {

@@ -4,7 +4,6 @@
 #include <algorithm>
 #include <cstring>
 #include <optional>
-#include <system_error>
 
 #include "slabfarm/psd_row_codec.h"
 
@@ -74,18 +73,20 @@ ChannelEncodeQueue::ChannelEncodeQueue(std::vector<ChannelEncodeJob> jobs, unsig
 }
 
 ChannelEncodeQueue::~ChannelEncodeQueue() {
-  for (auto& f : running_) f.wait();
+  // Channels encoded ahead but never taken (the write failed): not worth finishing. Each task
+  // handle then waits for a task already running.
+  for (auto& ahead : running_) ahead->dropped = true;
 }
 
 void ChannelEncodeQueue::launchUpTo(size_t count) {
   while (running_.size() < count && launched_ < jobs_.size()) {
     const ChannelEncodeJob* job = &jobs_[launched_++];
-    auto encode = [job] { return encodeChannel(*job); };
-    try {
-      running_.push_back(std::async(std::launch::async, encode));
-    } catch (const std::system_error&) {  // no thread to be had: encode when taken
-      running_.push_back(std::async(std::launch::deferred, encode));
-    }
+    auto ahead = std::make_unique<Ahead>();
+    Ahead* slot = ahead.get();  // stable: the Ahead lives on the heap until taken
+    ahead->task = ThreadPool::shared().run([job, slot] {
+      if (!slot->dropped) slot->rows = encodeChannel(*job);
+    });
+    running_.push_back(std::move(ahead));
   }
 }
 
@@ -96,8 +97,10 @@ const ChannelEncodeJob* ChannelEncodeQueue::peek() const {
 EncodedRows ChannelEncodeQueue::take() {
   if (taken_ >= jobs_.size()) return {};
   if (threads_ <= 1) return encodeChannel(jobs_[taken_++]);
-  EncodedRows rows = running_.front().get();
+  std::unique_ptr<Ahead> ahead = std::move(running_.front());
   running_.pop_front();
+  ahead->task.wait();
+  EncodedRows rows = std::move(ahead->rows);
   ++taken_;
   launchUpTo(threads_);
   return rows;

@@ -1,20 +1,24 @@
 // Channel encoding for the PSD writer: reading a channel row by row (RowReader), encoding a
 // whole plane channel into PSD rows (encodeChannel), and ChannelEncodeQueue, which encodes
-// the plane channels of a document ahead of the writer on worker threads and hands them
-// back in submission order, so the file bytes never depend on the thread count.
+// the plane channels of a document ahead of the writer as tasks of the process's thread pool
+// (thread_pool.h) and hands them back in submission order, so the file bytes never depend on
+// the thread count.
 //
 // Ownership: jobs borrow the document's planes (they must outlive the queue); each encoded
-// channel is returned by value. Memory: at most `threads` encoded channels wait in the queue.
-// Thread contract: a ChannelEncodeQueue is used by one thread; its workers only read planes.
+// channel is returned by value. Memory: at most `threads` channels are queued or encoded ahead
+// (so at most `threads` encode at once). Thread contract: a ChannelEncodeQueue is used by one
+// thread; its tasks only read planes and write their own slot.
 #pragma once
 
+#include <atomic>
 #include <cstddef>
 #include <cstdint>
 #include <deque>
-#include <future>
+#include <memory>
 #include <vector>
 
 #include "slabfarm/psd_document.h"
+#include "slabfarm/thread_pool.h"
 
 namespace slabfarm {
 
@@ -45,22 +49,27 @@ class ChannelEncodeQueue {
  public:
   // threads <= 1 encodes each job when it is asked for, on the caller's thread.
   ChannelEncodeQueue(std::vector<ChannelEncodeJob> jobs, unsigned threads);
-  ~ChannelEncodeQueue();  // waits for the jobs still running
+  ~ChannelEncodeQueue();  // waits for the tasks still queued or running
   ChannelEncodeQueue(const ChannelEncodeQueue&) = delete;
   ChannelEncodeQueue& operator=(const ChannelEncodeQueue&) = delete;
 
   // The job that comes next in submission order; nullptr when all were taken.
   const ChannelEncodeJob* peek() const;
-  // Its encoded rows (blocks until they are ready).
+  // Its encoded rows (blocks until they are ready; encodes them here if no helper has begun).
   EncodedRows take();
 
  private:
+  struct Ahead {  // a job handed to the pool; the task writes `rows`, take() reads it after wait()
+    EncodedRows rows;
+    std::atomic<bool> dropped{false};  // the queue is going away: skip the encoding
+    ThreadPool::Task task;
+  };
   void launchUpTo(size_t count);
 
   std::vector<ChannelEncodeJob> jobs_;
   unsigned threads_;
   size_t taken_ = 0, launched_ = 0;
-  std::deque<std::future<EncodedRows>> running_;
+  std::deque<std::unique_ptr<Ahead>> running_;
 };
 
 }  // namespace slabfarm

@@ -1,7 +1,7 @@
 // writePsd: the layered PSD/PSB writer (docs/psd-format.md §7 profile; see psd_writer.h).
 //
 // The file is streamed: records are written with placeholder lengths that are patched once
-// the channel data behind them is out. Plane channels are encoded ahead on worker threads
+// the channel data behind them is out. Plane channels are encoded ahead on the thread pool
 // (psd_channel_encoder.h) and written in file order; other channels stream row by row.
 #include "slabfarm/psd_writer.h"
 
@@ -12,12 +12,12 @@
 #include <memory>
 #include <set>
 #include <string>
-#include <thread>
 #include <vector>
 
 #include "psd_channel_encoder.h"
 #include "slabfarm/atomic_file.h"
 #include "slabfarm/psd_row_codec.h"
+#include "slabfarm/thread_pool.h"
 #include "slabfarm/utf8.h"
 
 namespace slabfarm {
@@ -64,9 +64,7 @@ class PsdFileWriter {
     return psdRowCompression(width, doc_.depth, psb_, options_.oiio24Safe);
   }
 
-  unsigned encodeThreads() const {
-    return options_.threads ? options_.threads : std::max(1u, std::thread::hardware_concurrency());
-  }
+  unsigned encodeThreads() const { return resolveThreadCount(options_.threads); }
 
   // Every plane channel in the order the file holds them: layer channels record by record,
   // then the composite's. writeChannel and writeComposite take them back in this order.

@@ -166,4 +166,16 @@ bool flushDenormalsToZeroEnabled() {
   return _MM_GET_FLUSH_ZERO_MODE() == _MM_FLUSH_ZERO_ON && _MM_GET_DENORMALS_ZERO_MODE() == _MM_DENORMALS_ZERO_ON;
 }
 
+namespace {
+constexpr unsigned kDenormalModeBits = _MM_FLUSH_ZERO_MASK | _MM_DENORMALS_ZERO_MASK;
+}
+
+FlushDenormalsToZeroScope::FlushDenormalsToZeroScope() : savedModeBits_(_mm_getcsr() & kDenormalModeBits) {
+  enableFlushDenormalsToZero();
+}
+
+FlushDenormalsToZeroScope::~FlushDenormalsToZeroScope() {
+  _mm_setcsr((_mm_getcsr() & ~kDenormalModeBits) | savedModeBits_);
+}
+
 }  // namespace slabfarm

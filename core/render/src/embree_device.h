@@ -73,4 +73,18 @@ void enableFlushDenormalsToZero();
 // True when both FTZ and DAZ are set on the calling thread.
 bool flushDenormalsToZeroEnabled();
 
+// FTZ and DAZ on the calling thread for one scope; the thread's previous FTZ/DAZ bits come back
+// after it (pool threads run other work between render items). Thread contract: the scope
+// must end on the thread that opened it.
+class FlushDenormalsToZeroScope {
+ public:
+  FlushDenormalsToZeroScope();
+  ~FlushDenormalsToZeroScope();
+  FlushDenormalsToZeroScope(const FlushDenormalsToZeroScope&) = delete;
+  FlushDenormalsToZeroScope& operator=(const FlushDenormalsToZeroScope&) = delete;
+
+ private:
+  unsigned savedModeBits_;
+};
+
 }  // namespace slabfarm

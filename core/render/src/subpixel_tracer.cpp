@@ -312,4 +312,12 @@ void SubpixelTracer::tracePixel(uint32_t px, uint32_t py, TraceScratch& s) const
   }
 }
 
+uint64_t facetMaskOf(const TraceScratch& s, uint32_t n, uint64_t facet) {
+  uint64_t mask = 0;
+  if (facet == 0) return 0;
+  for (uint32_t j = 0; j < n; ++j)
+    if (s.passCount[j] > 0 && s.passes[size_t(j) * s.stride].facet == facet) mask |= uint64_t(1) << j;
+  return mask;
+}
+
 }  // namespace slabfarm

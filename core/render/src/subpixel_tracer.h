@@ -90,6 +90,10 @@ struct TraceScratch {
   uint32_t stride = 0;
 };
 
+// The sub-pixels of the pixel last traced into `s` (bits, row-major inside it, n of them) whose
+// first surface is `facet`; 0 for facet 0 (nothing hit).
+uint64_t facetMaskOf(const TraceScratch& s, uint32_t n, uint64_t facet);
+
 class SubpixelTracer {
  public:
   explicit SubpixelTracer(const FrameContext& frame) : f_(frame) {}
