@@ -30,14 +30,15 @@ bench: build
 # folder, then the gtest binaries, the render determinism and golden tests and the farm end to
 # end run under it. Each process logs its reports to $(TSAN_BUILD)/tsan-logs (halting at the
 # first); any report there fails the target, even one from a daemon a test did not wait for.
-# Not in .ci/run: it takes longer than the rest of CI together (docs/testing.md).
+# Not in .ci/run: from an empty folder it takes over 20 minutes here (docs/testing.md).
 TSAN_BUILD ?= build-tsan
 TSAN_LOGS = $(abspath $(TSAN_BUILD))/tsan-logs
 TSAN_ENV = TSAN_OPTIONS="halt_on_error=1 exitcode=66 second_deadlock_stack=1 suppressions=$(abspath tests/tsan.supp) log_path=$(TSAN_LOGS)/report" \
            SLABFARM_BIN=$(abspath $(TSAN_BUILD))/bin/slabfarm SLABFARM_DEPLOY_DIR=$(abspath deploy)
 TSAN_GTESTS = slabfarm_unit_tests slabfarm_proto_tests slabfarm_master_tests slabfarm_worker_tests slabfarm_client_tests
 TSAN_PYTEST = timeout 1800 .venv/bin/python -m pytest -q -p no:cacheprovider
-# Its 7 s render runs 60 s and more under TSAN, past the test's own 60 s budgets.
+# Its 7 s render runs 60 s and more under TSAN, past the test's own 60 s budgets (with budgets
+# five times as long it still timed out, 31 of 68 slabs done in 300 s, with no report).
 TSAN_FARM_SKIP = --deselect tests/farm/test_daemons.py::test_a_worker_killed_mid_frame_is_replaced_and_the_frame_is_identical
 
 tsan: setup

@@ -13,7 +13,7 @@
 namespace slabfarm {
 
 // One parallelFor in flight; lives on its caller's stack. Guarded by the pool's mutex except
-// `next` (the item counter) and `failed`.
+// `next`, the item counter, which every participant advances.
 struct ThreadPool::Loop {
   std::size_t count = 0;
   const std::function<void(std::size_t, unsigned)>* fn = nullptr;
@@ -183,7 +183,8 @@ void ThreadPool::parallelFor(std::size_t count, unsigned threads,
   for (std::size_t k = 0; k + 1 < participants; ++k) wake_.notify_one();
   std::exception_ptr error = runItems(loop, 0);
   std::unique_lock<std::mutex> lock(mutex_);
-  loops_.erase(std::find(loops_.begin(), loops_.end(), &loop));
+  // (Gone already only in a fork child that forked from inside fn.)
+  if (auto it = std::find(loops_.begin(), loops_.end(), &loop); it != loops_.end()) loops_.erase(it);
   loop.done.wait(lock, [&] { return loop.helpersRunning == 0; });
   if (!error) error = loop.error;
   lock.unlock();

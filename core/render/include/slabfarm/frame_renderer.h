@@ -13,7 +13,8 @@
 // Ownership: a FrameRenderer owns its ray scene, texture system, layer registry and the loaded
 // shaders; it keeps a copy of the Scene. SlabResults own their encoded rows.
 // Thread contract: one caller at a time per FrameRenderer (setFrame, renderSlab); renderSlab
-// uses settings.threads worker threads internally. Separate FrameRenderers may run at once.
+// runs its steps on the process's thread pool (thread_pool.h), on at most settings.threads
+// threads, the calling thread among them. Separate FrameRenderers may run at once.
 #pragma once
 
 #include <array>
