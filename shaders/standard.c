@@ -18,6 +18,9 @@
  *   mode=XXXX                    a four-char PSD blend key for every layer (groups stay 'pass')
  *   groups=none|kind             kind: a "Shading" group and a "Data" group (default none)
  *   group=NAME                   every layer inside one group of that name
+ *   shade=hidden|visible         the Shade Color layer's visibility (default hidden: in a linear
+ *                                document the passes below rebuild it; the host asks for visible
+ *                                in sRGB documents, where they cannot: docs/psd-profile.md)
  * An unknown key or a bad value fails EIShaderInitialize with one of the codes below.
  *
  * Private data: one StandardData, written by Initialize, read by InitLayers (serial calls). */
@@ -35,7 +38,8 @@ enum {
   kErrBadMode = 5,        /* mode: not an EI_MODE_* key (pass excluded) */
   kErrBadGroups = 6,      /* groups: not none or kind */
   kErrBadGroupName = 7,   /* group: empty or longer than 63 bytes */
-  kErrGroupConflict = 8   /* group=NAME together with groups=kind */
+  kErrGroupConflict = 8,  /* group=NAME together with groups=kind */
+  kErrBadShade = 9        /* shade: not hidden or visible */
 };
 
 #define kContentCount 16
@@ -62,7 +66,7 @@ static const StandardLayer kLayers[kContentCount] = {
     /* what passes 2.. add (Phong transparency), so it starts at pass 2 */
     {"transparency", LCONTENT_TRANSPARENCY, "Transparency", EI_MODE_LINEAR_DODGE, 2, 0, 0},
     {"fog", LCONTENT_FOG, "Fog", EI_MODE_LINEAR_DODGE, 1, 1, 0},
-    /* the final colour: normal and opaque, so written hidden (it would cover the others) */
+    /* the final colour: normal and opaque, so hidden unless asked (it covers the others) */
     {"shade_color", LCONTENT_SHADE_COLOR, "Shade Color", EI_MODE_NORMAL, 0, 0, 0},
     {"coverage", LCONTENT_COVERAGE, "Coverage", EI_MODE_NORMAL, 0, 0, 1},
     {"group_id", LCONTENT_GROUP_ID, "Group ID", EI_MODE_NORMAL, 0, 0, 1},
@@ -90,6 +94,7 @@ typedef struct {
   UInt32 mode;                 /* 0: each layer's own mode (the table) */
   int groupsKind;              /* groups=kind was given */
   PStr63 groupName;            /* group=NAME; length 0 when not given */
+  int shadeVisible;            /* shade=visible was given */
 } StandardData;
 
 static void setPStr63(PStr63 out, const char *text) { /* text: at most 63 bytes */
@@ -150,6 +155,12 @@ static SInt32 parseParam(StandardData *data, const EIShaderParam *p) {
     if (strcmp(p->value, "none") == 0) data->groupsKind = 0;
     else if (strcmp(p->value, "kind") == 0) data->groupsKind = 1;
     else return kErrBadGroups;
+    return EI_ERR_NONE;
+  }
+  if (strcmp(p->key, "shade") == 0) {
+    if (strcmp(p->value, "hidden") == 0) data->shadeVisible = 0;
+    else if (strcmp(p->value, "visible") == 0) data->shadeVisible = 1;
+    else return kErrBadShade;
     return EI_ERR_NONE;
   }
   if (strcmp(p->key, "group") == 0) {
@@ -216,7 +227,8 @@ static SInt32 createLayer(EIShaderInitLayersRec *host, const StandardData *data,
   EI_LayerInfoRec info;
   memset(&info, 0, sizeof info);
   info.layerFlag = LFLAG_LAYER;
-  if (layer->isData || layer->content == LCONTENT_SHADE_COLOR) info.layerFlag |= LFLAG_HIDDEN;
+  if (layer->isData || (layer->content == LCONTENT_SHADE_COLOR && !data->shadeVisible))
+    info.layerFlag |= LFLAG_HIDDEN;
   info.layerContentID = layer->content;
   info.layerTransRange[0] = layer->passFirst;
   info.layerTransRange[1] = layer->passLast;

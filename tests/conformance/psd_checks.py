@@ -21,7 +21,7 @@ from psd_doc import (DTYPES, OIIO_FORMAT, Doc, ascii_name_ok, blend_key,
 
 def check_resources(wk: psd_walk.Walk):
     ids = [r[0] for r in wk.resources]
-    assert set(ids) <= {1005, 1057}, f"unexpected image resources {ids}"
+    assert set(ids) <= {1005, 1039, 1057}, f"unexpected image resources {ids}"
     assert len(ids) == len(set(ids)), f"duplicate image resources {ids}"
     res = wk.resource(1005)
     if res is not None:
@@ -33,6 +33,14 @@ def check_resources(wk: psd_walk.Walk):
     if ver is not None:
         assert struct.unpack_from(">I", ver, 0)[0] == 1
         assert ver[4] == 1, "1057 hasRealMergedData must be 1: the composite is real"
+    icc = wk.resource(1039)
+    if icc is not None:
+        # Little CMS (through Pillow) must read it as an RGB display profile.
+        import io
+        from PIL import ImageCms
+        prof = ImageCms.ImageCmsProfile(io.BytesIO(bytes(icc)))
+        assert prof.profile.xcolor_space.strip() == "RGB", prof.profile.xcolor_space
+        assert prof.profile.device_class.strip() == "mntr", prof.profile.device_class
 
 
 def check_structure(wk: psd_walk.Walk, doc: Doc, rle_expected: bool | None = None):

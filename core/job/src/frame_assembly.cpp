@@ -4,6 +4,9 @@
 
 #include "slabfarm/frame_assembly.h"
 
+#include "slabfarm/composite_blend.h"
+#include "slabfarm/icc_profile.h"
+
 namespace slabfarm {
 namespace {
 
@@ -82,6 +85,23 @@ std::vector<PsdLayer> layerTree(const LayerRegistry& registry, std::vector<PsdLa
   return top;
 }
 
+// The visible layers the render's final image does not contain, bottom first: layers of custom
+// content (the Proc phase's, shaders' own) that are shown, inside shown groups. Standard
+// contents are the final image's terms (docs/psd-output.md, "Composite"). Groups blend as
+// pass-through whatever their key: the standard shader's groups are pass-through.
+void layersOverTheImage(const LayerRegistry& registry, const std::vector<PsdLayer>& level,
+                        std::vector<const PsdLayer*>& out) {
+  for (const PsdLayer& l : level) {
+    if (l.hidden) continue;
+    if (l.isGroup) {
+      layersOverTheImage(registry, l.children, out);
+      continue;
+    }
+    const RegisteredLayer* r = registry.find(l.id);
+    if (r != nullptr && r->description.content == LayerContent::kCustom && !l.rect.empty()) out.push_back(&l);
+  }
+}
+
 }  // namespace
 
 Result<PsdDocument> assembleFrame(const LayerRegistry& registry, const RenderSettings& settings,
@@ -92,6 +112,10 @@ Result<PsdDocument> assembleFrame(const LayerRegistry& registry, const RenderSet
   doc.height = settings.height;
   doc.depth = settings.depth;
   doc.compositeHasAlpha = false;
+  const bool srgb = documentTransfer(settings) == LayerTransfer::kSrgb;
+  Result<std::vector<uint8_t>> icc = iccProfile(srgb ? IccEncoding::kSrgb : IccEncoding::kLinearSrgb);
+  if (!icc.ok()) return icc.status();
+  doc.iccProfile = std::move(icc).value();
   // Layers in creation order.
   const auto& layers = registry.layers();
   std::vector<PsdLayer> built(layers.size());
@@ -108,6 +132,14 @@ Result<PsdDocument> assembleFrame(const LayerRegistry& registry, const RenderSet
   composite.reserve(slabs.size());
   for (SlabResult& s : slabs) composite.push_back(std::move(s.composite));
   doc.composite = assembleEncodedChannels(std::move(composite));
+  // The composite is what the file shows: the final image with the visible layers above it.
+  std::vector<const PsdLayer*> over;
+  layersOverTheImage(registry, doc.layers, over);
+  if (!over.empty()) {
+    const auto& blocks = doc.composite.red.encodedBlocks();
+    const PsdCompression compression = blocks.empty() ? PsdCompression::kRle : blocks.front().compression;
+    if (Status st = blendOntoComposite(doc, over, compression); !st.isOk()) return st.withContext("frame composite");
+  }
   return doc;
 }
 

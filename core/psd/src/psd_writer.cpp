@@ -197,6 +197,15 @@ class PsdFileWriter {
     unicodeString(out_, app);
     out_.u32(1);
     if (size % 2) out_.u8(0);
+    // 1039 ICC profile: how the samples are encoded, so editors need not guess.
+    if (!doc_.iccProfile.empty()) {
+      out_.write("8BIM", 4);
+      out_.u16(1039);
+      out_.u16(0);
+      out_.u32(uint32_t(doc_.iccProfile.size()));
+      out_.write(doc_.iccProfile.data(), doc_.iccProfile.size());
+      if (doc_.iccProfile.size() % 2) out_.u8(0);
+    }
     out_.patchU32(lengthAt, uint32_t(out_.tell() - lengthAt - 4));
   }
 

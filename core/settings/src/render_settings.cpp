@@ -40,6 +40,10 @@ Status checkRenderSetting(const RenderSettings& s, std::string_view name) {
   return row != nullptr ? row->check(s) : unknownSetting(name);
 }
 
+LayerTransfer documentTransfer(const RenderSettings& s) {
+  return s.depth == 32 ? LayerTransfer::kLinear : s.transfer;
+}
+
 ShaderSpec standardShaderSpec(const RenderSettings& settings) {
   ShaderSpec spec;
   spec.nameOrPath = "standard";
@@ -47,6 +51,9 @@ ShaderSpec standardShaderSpec(const RenderSettings& settings) {
   for (LayerContent c : settings.layers) contents += (contents.empty() ? "" : "+") + std::string(layerContentName(c));
   spec.params.emplace_back("contents", contents);
   if (settings.groups == LayerGrouping::kByKind) spec.params.emplace_back("groups", "kind");
+  // In an sRGB document the passes cannot add up to the final image (sums of sRGB values are
+  // not sums of light), so the final image itself is the visible picture (docs/psd-profile.md).
+  if (documentTransfer(settings) == LayerTransfer::kSrgb) spec.params.emplace_back("shade", "visible");
   return spec;
 }
 

@@ -17,7 +17,10 @@ namespace slabfarm {
 // The frame's PSD document from its slab results (any order; they must tile [0, height)) and
 // the Proc phase's layers (by registry index, as renderProcessedLayers gives them; empty when
 // there are none). Layers in creation order with their names and modes (docs/psd-output.md); data
-// layers in their visible encoding at 8/16 bits. The rows are moved out.
+// layers in their visible encoding at 8/16 bits. The composite is what the file shows: the
+// slabs' final image with the visible custom and Proc layers blended onto it
+// (composite_blend.h); the ICC profile is the document encoding's (docs/psd-profile.md).
+// The rows are moved out.
 Result<PsdDocument> assembleFrame(const LayerRegistry& layers, const RenderSettings& settings,
                                   std::vector<SlabResult> slabs,
                                   std::vector<EncodedLayerChannels> processed = {});

@@ -99,6 +99,7 @@ struct PsdDocument {
   RgbaChannels composite;
   bool compositeHasAlpha = true;    // false: an opaque document, composite stored as RGB
   double resolutionDpi = 72.0;
+  std::vector<uint8_t> iccProfile;  // image resource 1039 when not empty (icc_profile.h)
 };
 
 }  // namespace slabfarm

@@ -57,6 +57,10 @@ struct RenderSettings {
   std::vector<std::string> shaderPath;
 };
 
+// How the document's colour samples are encoded: linear floats at 32 bits, the transfer asked
+// for at 8 and 16 (docs/psd-profile.md).
+LayerTransfer documentTransfer(const RenderSettings& settings);
+
 // The bundled `standard` shader's spec that creates settings.layers grouped as settings.groups
 // (`standard:contents=diffuse+lights+...,groups=kind`; docs/bundled-shaders.md).
 ShaderSpec standardShaderSpec(const RenderSettings& settings);
