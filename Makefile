@@ -2,11 +2,16 @@
 BUILD ?= build
 CMAKE_FLAGS ?= -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo $(if $(CI),-DSLABFARM_WERROR=ON)
 
-.PHONY: all setup configure build test demo bench tsan clean
+.PHONY: all setup setup-test configure build test demo bench tsan clean
 all: build
 
 setup:
 	scripts/setup
+
+# The test-only tools (GIMP, Krita, Xvfb: docs/editors.md) on top of setup; only `make test`
+# wants them.
+setup-test:
+	scripts/setup --test
 
 configure: setup
 	cmake -S . -B $(BUILD) $(CMAKE_FLAGS)
@@ -14,7 +19,7 @@ configure: setup
 build: configure
 	cmake --build $(BUILD) -j2
 
-test: build
+test: build setup-test
 	ctest --test-dir $(BUILD) --output-on-failure -j2 --timeout 900
 
 demo: build

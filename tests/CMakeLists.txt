@@ -31,10 +31,20 @@ slabfarm_warnings(psdgen)
 
 add_test(NAME conformance
          COMMAND ${SLABFARM_VENV_PYTHON} -m pytest -q -p no:cacheprovider
-                 ${CMAKE_CURRENT_SOURCE_DIR}/conformance)
+                 ${CMAKE_CURRENT_SOURCE_DIR}/conformance
+                 --ignore=${CMAKE_CURRENT_SOURCE_DIR}/conformance/test_editors.py)
 set_tests_properties(conformance PROPERTIES
   TIMEOUT 900
   ENVIRONMENT "SLABFARM_BIN=$<TARGET_FILE:slabfarm>;PSDGEN_BIN=$<TARGET_FILE:psdgen>;CONVERT_BIN=/usr/bin/convert")
+
+# GIMP 2.10 and Krita 5.1 as readers (docs/editors.md; `scripts/setup --test` installs them):
+# a test of its own, as the editors take about a minute, so it runs beside the rest under -j2.
+add_test(NAME editors_conformance
+         COMMAND ${SLABFARM_VENV_PYTHON} -m pytest -q -p no:cacheprovider
+                 ${CMAKE_CURRENT_SOURCE_DIR}/conformance/test_editors.py)
+set_tests_properties(editors_conformance PROPERTIES
+  TIMEOUT 900
+  ENVIRONMENT "SLABFARM_BIN=$<TARGET_FILE:slabfarm>;PSDGEN_BIN=$<TARGET_FILE:psdgen>")
 
 # End-to-end render suite (tests/render, docs/testing-render.md): ground truths, the layer
 # identity, slab/thread determinism, the Assimp sample models, the demo's PSD.

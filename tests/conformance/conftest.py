@@ -4,6 +4,8 @@ The suite holds the ten checks of docs/psd-format.md §8 against files our write
 test_structure (1, own walker), test_names_tree (2, 3), test_properties (4, 5), test_pixels
 (6), test_composite (7, and the `slabfarm sample` document), test_psb (8), test_depth_matrix
 (9), test_limits and test_imagemagick (10), test_encoded (planes vs pre-encoded rows).
+test_editors: GIMP and Krita as readers, psd-tools' rebuild of the composite
+(docs/editors.md; its own ctest, editors_conformance).
 
 Environment: PSDGEN_BIN (required: the suite fails, it does not skip, without it),
 SLABFARM_BIN, CONVERT_BIN (ImageMagick 6, /usr/bin/convert; identify is looked up beside
