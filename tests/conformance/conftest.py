@@ -1,7 +1,8 @@
 """Fixtures for the PSD conformance suite (the document model lives in psd_doc.py).
 
 The suite holds the ten checks of docs/psd-format.md §8 against files our writer produced:
-test_structure (1, own walker), test_names_tree (2, 3), test_properties (4, 5), test_pixels
+test_structure (1, own walker), test_names_tree (2, 3), test_names_both_ways (2, also
+psd-tools' files read by inspect), test_properties (4, 5), test_pixels
 (6), test_composite (7, and the `slabfarm sample` document), test_psb (8), test_depth_matrix
 (9), test_limits and test_imagemagick (10), test_encoded (planes vs pre-encoded rows).
 

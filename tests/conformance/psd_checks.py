@@ -90,6 +90,7 @@ def check_structure(wk: psd_walk.Walk, doc: Doc, rle_expected: bool | None = Non
         if kind == "divider":
             assert rec.section_type == 3, f"{where}: lsct type {rec.section_type}"
             assert rec.pascal_name == b"</Layer group>", f"{where}: {rec.pascal_name!r}"
+            assert rec.unicode_name == "</Layer group>", f"{where}: luni {rec.unicode_name!r}"
         else:
             assert rec.unicode_name == src.name, f"{where}: luni {rec.unicode_name!r}"
             assert rec.pascal_name.isascii() and ascii_name_ok(rec.pascal_name, src.name), \

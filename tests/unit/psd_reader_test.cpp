@@ -506,6 +506,60 @@ TEST(PsdReaderTest, NamesFileOffsetAndRecordInErrors) {
   EXPECT_EQ(PsdFile::open("/nonexistent/z.psd").status().code(), StatusCode::kIoError);
 }
 
+// Pascal names without 'luni' are MacRoman (Photoshop's code page), unless they are valid
+// UTF-8; 'luni' wins whenever present.
+TEST(PsdReaderTest, ReadsPascalNamesAsMacRomanAndPrefersLuni) {
+  TDoc d;
+  d.layers = {
+      {.name = "\x83paule"},                                    // MacRoman É
+      {.name = "\x85lfarbe \xDB"},                              // MacRoman Ö, €
+      {.name = "\xD2q\xD3\xCA\xF0"},                            // curly quotes, NBSP, logo
+      {.name = "gl\xC3\xB6w"},                                  // valid UTF-8: kept
+      {.name = "?", .luni = u"\u65E5\u672C"},                   // psd-tools' Pascal for 日本
+      {.name = "\x8E", .luni = std::u16string(u"ab\0", 3)},    // a trailing NUL is dropped
+      {.name = "x", .luni = u"\U0001F3A8"},                     // a surrogate pair
+  };
+  Result<PsdFile> f = open(d);
+  ASSERT_TRUE(f.ok()) << f.status().message();
+  const auto& L = f.value().info().layers;
+  ASSERT_EQ(L.size(), 7u);
+  EXPECT_EQ(L[0].name, "\u00C9paule");
+  EXPECT_EQ(L[1].name, "\u00D6lfarbe \u20AC");
+  EXPECT_EQ(L[2].name, "\u201Cq\u201D\u00A0\uF8FF");
+  EXPECT_EQ(L[3].name, "gl\u00F6w");
+  EXPECT_EQ(L[0].pascalName, L[0].name);
+  EXPECT_EQ(L[4].name, "\u65E5\u672C");
+  EXPECT_EQ(L[4].pascalName, "?");
+  EXPECT_EQ(L[5].name, "ab");
+  EXPECT_EQ(L[5].pascalName, "\u00E9");
+  EXPECT_EQ(L[6].name, "\U0001F3A8");
+}
+
+// docs/psd-format.md §3.5: an unpaired surrogate in 'luni' is an error at its unit, not
+// U+FFFD and not the Pascal name.
+TEST(PsdReaderTest, UnpairedSurrogateInLuniIsAnError) {
+  const std::u16string bad[] = {u"\xD83C" u"a", u"a\xDC00", u"ab\xD800", u"\xDC00\xD800"};
+  const size_t unit[] = {0, 1, 2, 0};
+  const char* hex[] = {"D83C", "DC00", "D800", "DC00"};
+  for (size_t k = 0; k < 4; ++k) {
+    TDoc d;
+    d.layers = {{.name = "ok", .luni = u"fine"}, {.name = "a", .luni = bad[k]}};
+    std::vector<uint8_t> bytes = buildPsd(d);
+    const std::string tag = "8BIMluni";
+    auto first = std::search(bytes.begin(), bytes.end(), tag.begin(), tag.end());
+    auto second = std::search(first + 1, bytes.end(), tag.begin(), tag.end());
+    ASSERT_NE(second, bytes.end());
+    const size_t at = size_t(second - bytes.begin()) + 8 + 4 + 4 + 2 * unit[k];  // tag, length, count
+    Result<PsdInfo> r = parsePsd(bytes, "x.psd");
+    ASSERT_FALSE(r.ok()) << k;
+    EXPECT_EQ(r.status().code(), StatusCode::kCorrupt);
+    EXPECT_EQ(r.status().message(), "x.psd: offset " + std::to_string(at) +
+                                        ": layer record 1: 'luni': name unit " +
+                                        std::to_string(unit[k]) + " (0x" + hex[k] +
+                                        ") is an unpaired UTF-16 surrogate");
+  }
+}
+
 TEST(PsdReaderTest, HugeRectangleWithTinyDataIsRejectedBeforeAllocating) {
   for (uint16_t comp : {0, 1, 2}) {
     TDoc d;

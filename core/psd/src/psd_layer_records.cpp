@@ -2,8 +2,10 @@
 // placement, and the group tree (docs/psd-format.md §3, §3.6).
 #include "psd_layer_records.h"
 
+#include <cstdio>
 #include <cstdlib>
 
+#include "mac_roman.h"
 #include "psd_channel_decode.h"
 #include "slabfarm/blend_mode.h"
 #include "slabfarm/utf8.h"
@@ -16,28 +18,44 @@ constexpr uint32_t kSig8B64 = fourCC("8B64");
 constexpr uint64_t kMinRecordBytes = 16 + 2 + 4 + 4 + 4 + 4;  // rect, count, sig, key, 4 bytes, extra
 constexpr uint16_t kMaxChannels = 56;
 
-// 'luni' code units (UTF-16BE) to UTF-8; unpaired surrogates become U+FFFD.
-std::string luniToUtf8(std::span<const uint8_t> units) {
-  std::u16string text(units.size() / 2, u'\0');
-  for (size_t i = 0; i < text.size(); ++i) text[i] = char16_t((units[2 * i] << 8) | units[2 * i + 1]);
+// 'luni': u32 count, then that many UTF-16BE code units. A count that overruns the block (a
+// block cut short, an odd number of unit bytes) and an unpaired surrogate are errors, not
+// U+FFFD or a fall-back to the Pascal name: the walk reports damage, it does not repair it,
+// and psd-tools refuses such a file too (docs/psd-format.md §3.5).
+void readLuni(PsdByteCursor& data, std::string& name) {
+  const uint64_t units = data.u32("name length");
+  if (data.ok() && units > data.remaining() / 2) {
+    data.fail("name of " + std::to_string(units) + " UTF-16 units exceeds the block");
+    return;
+  }
+  const uint64_t at = data.offset();
+  std::span<const uint8_t> bytes = data.bytes(units * 2, "name");
+  if (!data.ok()) return;
+  std::u16string text(units, u'\0');
+  for (size_t i = 0; i < text.size(); ++i) text[i] = char16_t((bytes[2 * i] << 8) | bytes[2 * i + 1]);
   while (!text.empty() && text.back() == u'\0') text.pop_back();  // some writers add a NUL
-  return utf16ToUtf8(text);
-}
-
-// Pascal names are a legacy 8-bit code page: keep valid UTF-8, read anything else as Latin-1.
-std::string pascalToUtf8(std::span<const uint8_t> bytes) {
-  std::string text(bytes.begin(), bytes.end());
-  if (utf8ToUtf16(text)) return text;
-  std::string out;
-  for (uint8_t b : bytes) {
-    if (b < 0x80) {
-      out += char(b);
-    } else {
-      out += char(0xC0 | (b >> 6));
-      out += char(0x80 | (b & 0x3F));
+  for (size_t i = 0; i < text.size(); ++i) {
+    const bool high = text[i] >= 0xD800 && text[i] <= 0xDBFF;
+    const bool low = text[i] >= 0xDC00 && text[i] <= 0xDFFF;
+    if (high && i + 1 < text.size() && text[i + 1] >= 0xDC00 && text[i + 1] <= 0xDFFF) {
+      ++i;
+    } else if (high || low) {
+      char unit[8];
+      std::snprintf(unit, sizeof unit, "%04X", unsigned(text[i]));
+      data.failAt(at + 2 * i, "name unit " + std::to_string(i) + " (0x" + unit +
+                                  ") is an unpaired UTF-16 surrogate");
+      return;
     }
   }
-  return out;
+  name = utf16ToUtf8(text);
+}
+
+// Pascal names are a legacy 8-bit code page: MacRoman in Photoshop's files (psd-tools writes
+// it too). Some writers (GIMP's exporter) store UTF-8 there, so valid UTF-8 is kept; MacRoman
+// text with a byte >= 0x80 is almost never also valid UTF-8.
+std::string pascalToUtf8(std::span<const uint8_t> bytes) {
+  std::string text(bytes.begin(), bytes.end());
+  return utf8ToUtf16(text) ? text : macRomanToUtf8(bytes);
 }
 
 bool wideKey(uint32_t key) {
@@ -98,12 +116,7 @@ void parseTaggedBlock(PsdByteCursor& extra, bool psb, PsdLayerInfo& layer, bool&
   if (!extra.ok()) return;
   PsdParseContext ctx(extra.state(), extra.state().context() + ": '" + fourCCString(key) + "'");
   if (key == fourCC("luni")) {
-    uint64_t units = data.u32("name length");
-    if (data.ok() && units > data.remaining() / 2) {
-      data.fail("name of " + std::to_string(units) + " UTF-16 units exceeds the block");
-      return;
-    }
-    layer.name = luniToUtf8(data.bytes(units * 2, "name"));
+    readLuni(data, layer.name);
     hasLuni = true;
   } else if (key == fourCC("lsct") || (key == fourCC("lsdk") && !hasLsct)) {
     uint32_t sectionKey = 0;

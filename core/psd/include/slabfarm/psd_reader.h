@@ -50,7 +50,7 @@ struct PsdChannelInfo {
 struct PsdLayerInfo {
   size_t index = 0;          // record index in file order (0 = bottom-most)
   std::string name;          // UTF-8: from 'luni' when present, else the Pascal name
-  std::string pascalName;    // the record's Pascal name (Latin-1 bytes made UTF-8)
+  std::string pascalName;    // the record's Pascal name: valid UTF-8 kept, else MacRoman
   PsdLayerKind kind = PsdLayerKind::kEmpty;
   uint32_t blendKey = 0;     // effective key: a group's comes from 'lsct' when it has one
   uint32_t recordBlendKey = 0;  // the key in the record itself
