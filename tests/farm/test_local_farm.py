@@ -1,5 +1,6 @@
 """`slabfarm render -j N` (a master thread and N worker processes on loopback) writes the same
-bytes as `--workers 0` (in process): the PSD, and the files the shaders write beside it
+bytes as `--workers 0` (in process): the PSD (and the EXR of `--format exr`), and the files the
+shaders write beside it
 (idfile's per-slab PGMs), with glow's Proc phase run on the master from the workers' temp files;
 a job failing on the workers is one error line; Ctrl-C or SIGKILL of the render leaves no
 worker process behind.
@@ -53,6 +54,18 @@ def test_local_farm_is_byte_identical_to_in_process(slabfarm_bin, tmp_path, refe
     assert f"({n} local workers)" in proc.stderr.splitlines()[-1], proc.stderr
     # Nothing of the glow shader's temp files is left beside the output (its Cleanup ran).
     assert not list(tmp_path.glob("*.tmp"))
+
+
+def test_local_farm_writes_the_in_process_exr(slabfarm_bin, tmp_path, reference):
+    """--format exr: the master writes the frame through the same writeFrame, so the bytes agree."""
+    scene, _ = reference
+    exr = ["--format", "exr", "--depth", "32"]
+    ok(run(slabfarm_bin, "render", scene, "-o", tmp_path / "ref.exr", *COMMON, *exr, "--workers", "0"))
+    ok(run(slabfarm_bin, "render", scene, "-o", tmp_path / "farm.exr", *COMMON, *exr, "-j", "2"))
+    expected, got = outputs(tmp_path, "ref"), outputs(tmp_path, "farm")
+    assert ".exr" in expected and sorted(got) == sorted(expected), sorted(got)
+    for name, data in expected.items():
+        assert got[name] == data, f"-j 2: farm{name} differs from the in-process ref{name}"
 
 
 def test_the_demo_goes_through_the_farm_and_bad_counts_are_refused(slabfarm_bin, tmp_path):

@@ -137,6 +137,39 @@ TEST(EncodeRow, BigEndianSamples) {
   EXPECT_EQ(out, (std::vector<uint8_t>{0x3F, 0x80, 0, 0}));
 }
 
+TEST(DecodeRow, ReadsBackWhatEncodeRowWrote) {
+  std::mt19937 rng(3);
+  for (PsdCompression c : {PsdCompression::kRle, PsdCompression::kRaw}) {
+    std::vector<uint8_t> b8(300);
+    std::vector<uint16_t> b16(300);
+    std::vector<float> b32(300);
+    for (size_t i = 0; i < 300; ++i) {
+      b8[i] = uint8_t(i < 100 ? 5 : rng());
+      b16[i] = uint16_t(i < 100 ? 500 : rng());
+      b32[i] = i < 100 ? 0.5f : float(rng() % 1000) / 7.0f;
+    }
+    EncodedRows rows;
+    rows.compression = c;
+    encodePsdRow(b8.data(), 300, 8, c, rows);
+    encodePsdRow(b16.data(), 300, 16, c, rows);
+    encodePsdRow(b32.data(), 300, 32, c, rows);
+    const uint8_t* at = rows.bytes.data();
+    std::vector<uint8_t> o8(300);
+    std::vector<uint16_t> o16(300);
+    std::vector<float> o32(300);
+    ASSERT_TRUE(decodePsdRow(at, rows.rowLengths[0], 300, 8, c, o8.data()));
+    at += rows.rowLengths[0];
+    ASSERT_TRUE(decodePsdRow(at, rows.rowLengths[1], 300, 16, c, o16.data()));
+    at += rows.rowLengths[1];
+    ASSERT_TRUE(decodePsdRow(at, rows.rowLengths[2], 300, 32, c, o32.data()));
+    EXPECT_EQ(o8, b8);
+    EXPECT_EQ(o16, b16);
+    EXPECT_EQ(o32, b32);
+    // A row one byte short does not decode.
+    EXPECT_FALSE(decodePsdRow(rows.bytes.data(), rows.rowLengths[0] - 1, 300, 8, c, o8.data()));
+  }
+}
+
 TEST(Matte, OverWhite) {
   uint8_t c8[3] = {100, 0, 255};
   const uint8_t a8[3] = {255, 128, 0};

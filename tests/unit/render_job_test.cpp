@@ -144,11 +144,12 @@ TEST(RenderJobParsers, DepthFormatTransfer) {
   EXPECT_EQ(parsedOk(parseDepth("32"), "32"), 32);
   for (const char* text : {"", "4", "24", "08", "8 ", "float"})
     EXPECT_EQ(reason(parseDepth(text)), "must be 8, 16 or 32") << text;
-  EXPECT_EQ(parsedOk(parsePsdFormat("psd"), "psd"), PsdFormat::kPsd);
-  EXPECT_EQ(parsedOk(parsePsdFormat("psb"), "psb"), PsdFormat::kPsb);
-  EXPECT_EQ(parsedOk(parsePsdFormat("auto"), "auto"), PsdFormat::kAutomatic);
-  for (const char* text : {"", "PSD", "tif", "automatic"})
-    EXPECT_EQ(reason(parsePsdFormat(text)), "must be psd, psb or auto") << text;
+  EXPECT_EQ(parsedOk(parseOutputFormat("psd"), "psd"), OutputFormat::kPsd);
+  EXPECT_EQ(parsedOk(parseOutputFormat("psb"), "psb"), OutputFormat::kPsb);
+  EXPECT_EQ(parsedOk(parseOutputFormat("auto"), "auto"), OutputFormat::kAutomatic);
+  EXPECT_EQ(parsedOk(parseOutputFormat("exr"), "exr"), OutputFormat::kExr);
+  for (const char* text : {"", "PSD", "EXR", "tif", "openexr", "automatic"})
+    EXPECT_EQ(reason(parseOutputFormat(text)), "must be psd, psb, auto or exr") << text;
   EXPECT_EQ(parsedOk(parseTransfer("srgb"), "srgb"), LayerTransfer::kSrgb);
   EXPECT_EQ(parsedOk(parseTransfer("linear"), "linear"), LayerTransfer::kLinear);
   for (const char* text : {"", "sRGB", "gamma", "lin"})
@@ -223,7 +224,7 @@ TEST(ApplyRenderSetting, ErrorsAreTheReasonAndLeaveTheSettings) {
   EXPECT_EQ(applyError("shutter", "-1e60"), "must be 0..1");
   EXPECT_EQ(applyError("frames", "5-3"), "the first frame is after the last");
   EXPECT_EQ(applyError("depth", "24"), "must be 8, 16 or 32");
-  EXPECT_EQ(applyError("format", "tif"), "must be psd, psb or auto");
+  EXPECT_EQ(applyError("format", "tif"), "must be psd, psb, auto or exr");
   EXPECT_EQ(applyError("transfer", "gamma"), "must be srgb or linear");
   EXPECT_EQ(applyError("layers", "difuse").rfind("unknown layer 'difuse'", 0), 0u);
   // parsePixelFilter's reason, without its own "filter '...': " prefix.
@@ -305,7 +306,7 @@ TEST(RenderJobFile, EveryKey) {
   EXPECT_EQ(s.passes, 8u);
   EXPECT_EQ(s.rayDepth, 2u);
   EXPECT_EQ(s.depth, 16);
-  EXPECT_EQ(s.format, PsdFormat::kPsb);
+  EXPECT_EQ(s.format, OutputFormat::kPsb);
   EXPECT_EQ(s.transfer, LayerTransfer::kLinear);
   EXPECT_EQ(s.layers, (std::vector<LayerContent>{LayerContent::kDiffuse, LayerContent::kLights,
                                                   LayerContent::kSpecular, LayerContent::kCoverage,
@@ -446,7 +447,7 @@ TEST(RenderJobFile, OutOfRangeValuesNameKeyAndValue) {
   EXPECT_EQ(render("ray_depth = 33"), "job.toml:3: render.ray_depth = 33: must be 0..32");
   EXPECT_EQ(render("depth = 12"), "job.toml:3: render.depth = 12: must be 8, 16 or 32");
   EXPECT_EQ(render("format = \"tif\""),
-            "job.toml:3: render.format = \"tif\": must be psd, psb or auto");
+            "job.toml:3: render.format = \"tif\": must be psd, psb, auto or exr");
   EXPECT_EQ(render("transfer = \"gamma\""),
             "job.toml:3: render.transfer = \"gamma\": must be srgb or linear");
   EXPECT_EQ(render("layers = \"none,diffuse\""),

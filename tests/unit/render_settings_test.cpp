@@ -109,8 +109,8 @@ TEST(RenderSettings, ValidationNamesTheSettingAndItsValue) {
             "ray_depth 33: must be 0..32");
   EXPECT_EQ(validationError([](RenderSettings& s) { s.depth = 12; }),
             "depth 12: must be 8, 16 or 32");
-  EXPECT_EQ(validationError([](RenderSettings& s) { s.format = PsdFormat(7); }),
-            "format unknown: must be psd, psb or auto");
+  EXPECT_EQ(validationError([](RenderSettings& s) { s.format = OutputFormat(7); }),
+            "format unknown: must be psd, psb, auto or exr");
   EXPECT_EQ(validationError([](RenderSettings& s) { s.transfer = LayerTransfer(5); }),
             "transfer unknown: must be srgb or linear");
   EXPECT_EQ(validationError([](RenderSettings& s) {
@@ -128,7 +128,7 @@ TEST(RenderSettings, ValidationNamesTheSettingAndItsValue) {
 TEST(RenderSettings, RangeEdgesAreAccepted) {
   EXPECT_TRUE(accepted([](RenderSettings& s) { s.width = 1, s.height = 1; }));
   EXPECT_TRUE(accepted([](RenderSettings& s) {
-    s.width = 300000, s.height = 300000, s.format = PsdFormat::kPsb;
+    s.width = 300000, s.height = 300000, s.format = OutputFormat::kPsb;
   }));
   EXPECT_TRUE(accepted([](RenderSettings& s) { s.subpixels = 1; }));
   EXPECT_TRUE(accepted([](RenderSettings& s) { s.subpixels = 8; }));
@@ -153,13 +153,29 @@ TEST(RenderSettings, RangeEdgesAreAccepted) {
 
 TEST(RenderSettings, PsdFormatLimitsTheSideAcrossSettings) {
   EXPECT_EQ(validationError([](RenderSettings& s) {
-              s.width = 30001, s.height = 10, s.format = PsdFormat::kPsd;
+              s.width = 30001, s.height = 10, s.format = OutputFormat::kPsd;
             }),
             "format psd: 30001 x 10 exceeds the PSD limit of 30000 px; write PSB instead");
   EXPECT_TRUE(accepted([](RenderSettings& s) {
-    s.width = 30000, s.height = 10, s.format = PsdFormat::kPsd;
+    s.width = 30000, s.height = 10, s.format = OutputFormat::kPsd;
   }));
   EXPECT_TRUE(accepted([](RenderSettings& s) { s.width = 30001, s.height = 10; }));
+}
+
+TEST(RenderSettings, ExrNeedsDepth32) {
+  EXPECT_EQ(validationError([](RenderSettings& s) { s.format = OutputFormat::kExr; }),
+            "format exr needs depth 32 (its layers are kept as 32-bit floats), not 8");
+  EXPECT_EQ(validationError([](RenderSettings& s) { s.format = OutputFormat::kExr, s.depth = 16; }),
+            "format exr needs depth 32 (its layers are kept as 32-bit floats), not 16");
+  EXPECT_TRUE(accepted([](RenderSettings& s) { s.format = OutputFormat::kExr, s.depth = 32; }));
+  // The layer rows travel as a 32-bit document's, PSB past 30000 px: EXR sides go to 300000.
+  EXPECT_TRUE(accepted([](RenderSettings& s) {
+    s.format = OutputFormat::kExr, s.depth = 32, s.width = 300000, s.height = 2;
+  }));
+  EXPECT_EQ(psdFormatOf(OutputFormat::kExr), PsdFormat::kAutomatic);
+  EXPECT_EQ(psdFormatOf(OutputFormat::kPsd), PsdFormat::kPsd);
+  EXPECT_EQ(psdFormatOf(OutputFormat::kPsb), PsdFormat::kPsb);
+  EXPECT_EQ(psdFormatOf(OutputFormat::kAutomatic), PsdFormat::kAutomatic);
 }
 
 TEST(RenderSettings, CheckLooksAtOneSettingOnly) {
@@ -183,7 +199,7 @@ TEST(RenderSettings, TextFormsOfNonDefaultValues) {
   s.frameFirst = 1, s.frameLast = 24;
   s.fps = 29.97f;
   s.shutter = 0.5f;
-  s.format = PsdFormat::kPsb;
+  s.format = OutputFormat::kPsb;
   s.transfer = LayerTransfer::kLinear;
   s.layers = {LayerContent::kDiffuse, LayerContent::kShadeColor, LayerContent::kMotionBlur};
   s.filter = PixelFilter::withDefaultWidth(PixelFilterKind::kMitchell);
@@ -199,8 +215,10 @@ TEST(RenderSettings, TextFormsOfNonDefaultValues) {
   EXPECT_EQ(renderSettingText(s, "filter"), "mitchell:4");
   s.layers.clear();
   EXPECT_EQ(renderSettingText(s, "layers"), "none");
-  s.format = PsdFormat::kPsd;
+  s.format = OutputFormat::kPsd;
   EXPECT_EQ(renderSettingText(s, "format"), "psd");
+  s.format = OutputFormat::kExr;
+  EXPECT_EQ(renderSettingText(s, "format"), "exr");
 }
 
 TEST(FrameOutputPath, ReplacesTheRunOfHashesZeroPadded) {

@@ -3,6 +3,8 @@
 
 #include <memory>
 
+#include "slabfarm/exr_channel_layout.h"
+#include "slabfarm/exr_writer.h"
 #include "slabfarm/frame_assembly.h"
 #include "slabfarm/psd_writer.h"
 
@@ -13,8 +15,10 @@ Status writeFrame(const LayerRegistry& layers, const RenderSettings& settings, i
                   const std::string& path) {
   Result<PsdDocument> doc = assembleFrame(layers, settings, std::move(slabs), std::move(processed));
   if (!doc.ok()) return doc.status().withContext("frame " + std::to_string(frame));
+  // An EXR frame is the same document (at 32 bits) read out into channels (docs/exr-output.md).
+  if (settings.format == OutputFormat::kExr) return writeExr(doc.value(), exrChannelLayout(layers), path);
   PsdWriteOptions options;
-  options.format = settings.format;
+  options.format = psdFormatOf(settings.format);
   options.threads = settings.threads;
   return writePsd(doc.value(), path, options);
 }

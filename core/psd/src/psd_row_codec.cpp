@@ -143,6 +143,36 @@ void encodePsdRow(const void* samples, size_t count, int depth, PsdCompression c
   }
 }
 
+bool decodePsdRow(const uint8_t* bytes, size_t length, size_t count, int depth,
+                  PsdCompression compression, void* samples) {
+  const int bps = psdBytesPerSample(depth);
+  const size_t rowBytes = count * size_t(bps);
+  uint8_t* out = static_cast<uint8_t*>(samples);
+  if (compression == PsdCompression::kRle) {
+    if (!unpackBits(bytes, length, out, rowBytes)) return false;
+  } else {
+    if (length != rowBytes) return false;
+    std::memcpy(out, bytes, rowBytes);
+  }
+  // Big-endian in the file: swapping in place is its own inverse (toBigEndian's reverse).
+  if (bps == 2) {
+    for (size_t i = 0; i < count; ++i) {
+      uint16_t v;
+      std::memcpy(&v, out + 2 * i, 2);
+      v = __builtin_bswap16(v);
+      std::memcpy(out + 2 * i, &v, 2);
+    }
+  } else if (bps == 4) {
+    for (size_t i = 0; i < count; ++i) {
+      uint32_t v;
+      std::memcpy(&v, out + 4 * i, 4);
+      v = __builtin_bswap32(v);
+      std::memcpy(out + 4 * i, &v, 4);
+    }
+  }
+  return true;
+}
+
 void matteRowOverWhite(void* colour, const void* alpha, size_t count, int depth) {
   if (depth == 8) {
     uint8_t* c = static_cast<uint8_t*>(colour);

@@ -205,7 +205,7 @@ Result<std::unique_ptr<FrameRenderer>> FrameRenderer::create(const Scene& scene,
   Result<SlabResolver> colour = SlabResolver::create(settings.filter, settings.subpixels, int(settings.width), int(settings.height));
   if (!colour.ok()) return colour.status();
   impl->colourResolver = colour.value();
-  Result<bool> psb = psdUsesPsb(settings.width, settings.height, settings.format);
+  Result<bool> psb = psdUsesPsb(settings.width, settings.height, psdFormatOf(settings.format));
   if (!psb.ok()) return psb.status();
   impl->compression = psdChannelCompression(settings.width, settings.depth, psb.value(), PsdWriteOptions{});
   impl->slabRows = chooseSlabRows(settings, impl->plan, impl->registry());

@@ -85,7 +85,7 @@ constexpr RenderSettingDescriptor floatRow(RenderSettingDescriptor row) {
 
 // A field with a parser of its own (depth, format, transfer, groups): check reads the field's
 // text back, so a value outside the parser's list (whose text is "unknown") gets the parser's
-// reason ("must be psd, psb or auto").
+// reason ("must be psd, psb, auto or exr").
 template <auto Field, auto Parse, auto Text>
 struct ParsedSetting {
   static Status apply(RenderSettings& s, std::string_view text) {
@@ -271,11 +271,12 @@ const RenderSettingDescriptor kTable[] = {
     parsedRow<&RenderSettings::depth, parseDepth, depthText>(
         {.name = "depth", .toml = T::kInteger, .flag = "--depth", .flagValue = "8|16|32",
          .values = "8, 16 or 32", .doc = "bits per channel"}),
-    parsedRow<&RenderSettings::format, parsePsdFormat, psdFormatText>(
-        {.name = "format", .toml = T::kString, .flag = "--format", .flagValue = "psd|psb|auto",
-         .values = "psd, psb or auto",
+    parsedRow<&RenderSettings::format, parseOutputFormat, outputFormatText>(
+        {.name = "format", .toml = T::kString, .flag = "--format",
+         .flagValue = "psd|psb|auto|exr", .values = "psd, psb, auto or exr",
          .doc = "file format; auto: PSB when a side exceeds 30000 px (psd with a larger side "
-                "is an error)"}),
+                "is an error); exr: one multi-layer OpenEXR, needs depth 32 "
+                "(docs/exr-output.md)"}),
     parsedRow<&RenderSettings::transfer, parseTransfer, transferText>(
         {.name = "transfer", .toml = T::kString, .flag = "--transfer",
          .flagValue = "srgb|linear", .values = "srgb or linear",

@@ -104,11 +104,12 @@ Result<int> parseDepth(std::string_view text) {
   return bad("must be 8, 16 or 32");
 }
 
-Result<PsdFormat> parsePsdFormat(std::string_view text) {
-  if (text == "psd") return PsdFormat::kPsd;
-  if (text == "psb") return PsdFormat::kPsb;
-  if (text == "auto") return PsdFormat::kAutomatic;
-  return bad("must be psd, psb or auto");
+Result<OutputFormat> parseOutputFormat(std::string_view text) {
+  if (text == "psd") return OutputFormat::kPsd;
+  if (text == "psb") return OutputFormat::kPsb;
+  if (text == "auto") return OutputFormat::kAutomatic;
+  if (text == "exr") return OutputFormat::kExr;
+  return bad("must be psd, psb, auto or exr");
 }
 
 Result<LayerTransfer> parseTransfer(std::string_view text) {
@@ -117,11 +118,12 @@ Result<LayerTransfer> parseTransfer(std::string_view text) {
   return bad("must be srgb or linear");
 }
 
-const char* psdFormatText(PsdFormat format) {
+const char* outputFormatText(OutputFormat format) {
   switch (format) {
-    case PsdFormat::kAutomatic: return "auto";
-    case PsdFormat::kPsd: return "psd";
-    case PsdFormat::kPsb: return "psb";
+    case OutputFormat::kAutomatic: return "auto";
+    case OutputFormat::kPsd: return "psd";
+    case OutputFormat::kPsb: return "psb";
+    case OutputFormat::kExr: return "exr";
   }
   return "unknown";
 }

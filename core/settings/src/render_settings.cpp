@@ -40,6 +40,16 @@ Status checkRenderSetting(const RenderSettings& s, std::string_view name) {
   return row != nullptr ? row->check(s) : unknownSetting(name);
 }
 
+PsdFormat psdFormatOf(OutputFormat format) {
+  switch (format) {
+    case OutputFormat::kPsd: return PsdFormat::kPsd;
+    case OutputFormat::kPsb: return PsdFormat::kPsb;
+    case OutputFormat::kAutomatic:
+    case OutputFormat::kExr: break;
+  }
+  return PsdFormat::kAutomatic;
+}
+
 ShaderSpec standardShaderSpec(const RenderSettings& settings) {
   ShaderSpec spec;
   spec.nameOrPath = "standard";
@@ -71,8 +81,12 @@ Status validateRenderSettings(const RenderSettings& s) {
     Status st = row.check(s);
     if (!st.isOk()) return st.withContext(std::string(row.name) + " " + row.text(s));
   }
-  // Across settings: a PSD has sides of at most 30000 px.
-  Result<bool> psb = psdUsesPsb(s.width, s.height, s.format);
+  // Across settings: an EXR's layers travel as 32-bit rows (docs/exr-output.md, "Depth"); a
+  // PSD has sides of at most 30000 px.
+  if (s.format == OutputFormat::kExr && s.depth != 32)
+    return Status::invalidArgument("format exr needs depth 32 (its layers are kept as 32-bit floats), not " +
+                                   std::to_string(s.depth));
+  Result<bool> psb = psdUsesPsb(s.width, s.height, psdFormatOf(s.format));
   if (!psb.ok()) return psb.status().withContext("format " + renderSettingText(s, "format"));
   return Status::ok();
 }

@@ -67,7 +67,7 @@ Result<std::vector<EncodedLayerChannels>> ShaderSet::processFrame(const ProcFram
   bool any = false;
   for (const RegisteredLayer& l : layers) any = any || (l.description.flags & kLayerFlagProcess);
   if (!any) return out;
-  Result<bool> psb = psdUsesPsb(rs.width, rs.height, rs.format);
+  Result<bool> psb = psdUsesPsb(rs.width, rs.height, psdFormatOf(rs.format));
   if (!psb.ok()) return psb.status();
   const PsdCompression compression = psdChannelCompression(rs.width, rs.depth, psb.value(), PsdWriteOptions{});
   for (size_t li = 0; li < layers.size(); ++li) {

@@ -1,7 +1,7 @@
 // writeFrame: how every frame ends, in this process (renderFramesInProcess) and on the farm's
 // master (JobAssembler) alike — its slab results and Proc layers assembled into the frame's
-// document (assembleFrame) and written through writePsd (temporary name + rename, so a failed
-// write leaves no PSD). procStatusLines: the Proc phase's status strings as the log lines both
+// document (assembleFrame) and written through writePsd, or writeExr for `format = exr`
+// (both: temporary name + rename, so a failed write leaves no file). procStatusLines: the Proc phase's status strings as the log lines both
 // paths print.
 // Thread contract: pure functions of their arguments (writeFrame writes the one file it names;
 // the writer encodes with settings.threads).

@@ -41,6 +41,13 @@ PsdCompression psdRowCompression(int64_t rowSamples, int depth, bool psb, bool o
 void encodePsdRow(const void* samples, size_t count, int depth, PsdCompression compression,
                   EncodedRows& rows);
 
+// The inverse of encodePsdRow: one stored row (`length` bytes at `bytes`, raw or PackBits) as
+// count native samples (uint8_t, uint16_t or float by depth) in `samples`. False when the bytes
+// do not decode to exactly that many samples. Readers of rows already encoded use it (the EXR
+// frame writer, docs/exr-output.md).
+bool decodePsdRow(const uint8_t* bytes, size_t length, size_t count, int depth,
+                  PsdCompression compression, void* samples);
+
 // Mattes straight colour over white in place, the way the composite is stored:
 // c' = c * a + (1 - a) * max (max = 255, 65535 or 1.0). alpha is a row of the same depth.
 void matteRowOverWhite(void* colour, const void* alpha, size_t count, int depth);

@@ -1,5 +1,5 @@
 // The value parsers of render settings whose text is more than a number: image size, frame
-// range, layer list, depth, file format, transfer. The settings table (render_setting_table.h)
+// range, layer list, depth, output format, transfer. The settings table (render_setting_table.h)
 // reads flags, job keys and the wire through them, so a value means the same, and fails the
 // same way, wherever it comes from.
 //
@@ -14,6 +14,7 @@
 #include "slabfarm/layer_encoding.h"
 #include "slabfarm/layer_registry.h"
 #include "slabfarm/psd_writer.h"
+#include "slabfarm/render_settings.h"
 #include "slabfarm/status.h"
 
 namespace slabfarm {
@@ -35,12 +36,12 @@ Result<FrameRange> parseFrameRange(std::string_view text);
 // order whatever the order given, without repeats: the layers stack as the standard modes need.
 Result<std::vector<LayerContent>> parseLayerList(std::string_view text);
 Result<int> parseDepth(std::string_view text);               // "8", "16", "32"
-Result<PsdFormat> parsePsdFormat(std::string_view text);     // "psd", "psb", "auto"
+Result<OutputFormat> parseOutputFormat(std::string_view text);  // "psd", "psb", "auto", "exr"
 Result<LayerTransfer> parseTransfer(std::string_view text);  // "srgb", "linear"
 
-// The text forms the parsers read back: "auto", "psd", "psb"; "srgb", "linear"; "unknown" for a
-// value outside the enumeration.
-const char* psdFormatText(PsdFormat format);
+// The text forms the parsers read back: "auto", "psd", "psb", "exr"; "srgb", "linear"; "unknown"
+// for a value outside the enumeration.
+const char* outputFormatText(OutputFormat format);
 const char* transferText(LayerTransfer transfer);
 
 }  // namespace slabfarm

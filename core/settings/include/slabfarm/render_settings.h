@@ -33,6 +33,15 @@ std::vector<LayerContent> allStandardLayers();
 // (diffuse .. shade colour) in a "Shading" group and the data layers in a "Data" group.
 enum class LayerGrouping { kNone, kByKind };
 
+// The file each frame is written as: a layered PSD or PSB (automatic: PSB when a side exceeds
+// 30000 px), or one multi-layer OpenEXR (docs/exr-output.md), whose layers are encoded as a
+// 32-bit document's rows on the way (so it needs depth 32).
+enum class OutputFormat { kAutomatic, kPsd, kPsb, kExr };
+
+// The PSD format the frame's layer rows are encoded for: the PSD/PSB choice as asked; for EXR
+// automatic (the rows only travel, and PSB's side limit is the larger).
+PsdFormat psdFormatOf(OutputFormat format);
+
 struct RenderSettings {
   uint32_t width = 640, height = 360;  // pixels, 1..300000 each
   int subpixels = 4;                   // S: S x S sub-pixels per pixel, 1..8
@@ -44,7 +53,7 @@ struct RenderSettings {
   uint32_t passes = 4;                 // Phong transparency pass limit, 1..64
   uint32_t rayDepth = 4;               // reflection/refraction bounces, 0..32
   int depth = 8;                       // 8, 16 or 32 bits per channel
-  PsdFormat format = PsdFormat::kAutomatic;
+  OutputFormat format = OutputFormat::kAutomatic;
   LayerTransfer transfer = LayerTransfer::kSrgb;  // 8/16-bit colour samples
   std::vector<LayerContent> layers = defaultLayers();  // standard contents written as layers
   LayerGrouping groups = LayerGrouping::kNone;
