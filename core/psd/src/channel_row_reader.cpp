@@ -2,7 +2,6 @@
 #include "slabfarm/channel_row_reader.h"
 
 #include <algorithm>
-#include <cstring>
 #include <string>
 
 #include "slabfarm/psd_row_codec.h"
@@ -10,18 +9,12 @@
 namespace slabfarm {
 namespace {
 
-// Big-endian samples of a row to floats (8/16 bits scaled to [0, 1]).
-void fromBigEndian(const uint8_t* be, uint32_t count, int depth, float* out) {
+// Native samples of a row to floats (8/16 bits scaled to [0, 1]).
+void toFloats(const uint8_t* samples, uint32_t count, int depth, float* out) {
   for (uint32_t i = 0; i < count; ++i) {
-    if (depth == 8) {
-      out[i] = float(be[i]) / 255.0f;
-    } else if (depth == 16) {
-      out[i] = float((uint32_t(be[2 * i]) << 8) | be[2 * i + 1]) / 65535.0f;
-    } else {
-      const uint8_t* p = be + 4 * i;
-      const uint32_t bits = (uint32_t(p[0]) << 24) | (uint32_t(p[1]) << 16) | (uint32_t(p[2]) << 8) | p[3];
-      std::memcpy(&out[i], &bits, 4);
-    }
+    if (depth == 8) out[i] = float(samples[i]) / 255.0f;
+    else if (depth == 16) out[i] = float(reinterpret_cast<const uint16_t*>(samples)[i]) / 65535.0f;
+    else out[i] = reinterpret_cast<const float*>(samples)[i];
   }
 }
 
@@ -39,12 +32,7 @@ Status ChannelRowReader::next(float* out) {
     case ChannelData::Kind::kPlane: {
       const size_t stride = data_.planeStride() != 0 ? data_.planeStride() : width_;
       const auto* base = static_cast<const uint8_t*>(data_.planeSamples());
-      const uint8_t* p = base + row * stride * size_t(psdBytesPerSample(depth_));
-      for (uint32_t i = 0; i < width_; ++i) {
-        if (depth_ == 8) out[i] = float(p[i]) / 255.0f;
-        else if (depth_ == 16) out[i] = float(reinterpret_cast<const uint16_t*>(p)[i]) / 65535.0f;
-        else out[i] = reinterpret_cast<const float*>(p)[i];
-      }
+      toFloats(base + row * stride * size_t(psdBytesPerSample(depth_)), width_, depth_, out);
       return Status::ok();
     }
     case ChannelData::Kind::kEncoded: break;
@@ -61,15 +49,10 @@ Status ChannelRowReader::next(float* out) {
   if (blockOffset_ + length > b.bytes.size()) return Status::corrupt(where + ": its bytes end early");
   const uint8_t* in = b.bytes.data() + blockOffset_;
   blockOffset_ += length;
-  const size_t rowBytes = size_t(width_) * size_t(psdBytesPerSample(depth_));
-  bytes_.resize(rowBytes);
-  if (b.compression == PsdCompression::kRle) {
-    if (!unpackBits(in, length, bytes_.data(), rowBytes)) return Status::corrupt(where + ": PackBits does not give one row");
-  } else {
-    if (length != rowBytes) return Status::corrupt(where + ": raw row of " + std::to_string(length) + " bytes");
-    std::memcpy(bytes_.data(), in, rowBytes);
-  }
-  fromBigEndian(bytes_.data(), width_, depth_, out);
+  bytes_.resize(size_t(width_) * size_t(psdBytesPerSample(depth_)));
+  if (!decodePsdRow(in, length, width_, depth_, b.compression, bytes_.data()))
+    return Status::corrupt(where + ": its " + std::to_string(length) + " bytes do not decode to one row");
+  toFloats(bytes_.data(), width_, depth_, out);
   return Status::ok();
 }
 

@@ -19,8 +19,8 @@ class ChannelRowReader {
   // Rows of `width` samples of `depth` (8, 16 or 32) bits.
   ChannelRowReader(const ChannelData& data, uint32_t width, int depth);
 
-  // The next row into out[0..width). Encoded rows that end early or do not unpack to exactly
-  // one row are kCorrupt, naming the row.
+  // The next row into out[0..width). Encoded rows that end early or do not decode to exactly
+  // one row (decodePsdRow) are kCorrupt, naming the row.
   Status next(float* out);
 
  private:
@@ -29,7 +29,7 @@ class ChannelRowReader {
   int depth_;
   uint64_t row_ = 0;
   size_t block_ = 0, blockRow_ = 0, blockOffset_ = 0;
-  std::vector<uint8_t> bytes_;  // one big-endian row
+  std::vector<uint8_t> bytes_;  // one row of native samples
 };
 
 }  // namespace slabfarm
