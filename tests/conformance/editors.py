@@ -559,6 +559,9 @@ def main(argv=None) -> int:
     for d in (8, 16, 32):
         files[f"demo{d}"] = _render(args.slabfarm, tmp / f"demo{d}.psd", "--demo", "--depth", str(d))
         files[f"box{d}"] = _render(args.slabfarm, tmp / f"box{d}.psd", box, "--depth", str(d))
+    for name, scene in (("demo16lin", "--demo"), ("box16lin", box)):
+        files[name] = _render(args.slabfarm, tmp / f"{name}.psd", scene, "--depth", "16",
+                              "--transfer", "linear")
     print(f"files in {tmp}; GIMP {gimp_version()}, Krita {krita_version()}")
     print("\npsd-tools composite(force=True) vs stored composite (values | display):")
     for k, f in files.items():

@@ -2,7 +2,8 @@
 psd-tools' own compositing of the visible layers.
 
 - psd-tools: composite(force=True) of the visible layers rebuilds the stored composite within
-  2/255 mean (sRGB display values) at 8, 16 and 32 bits, on the demo and on BoxTextured.gltf.
+  2/255 mean (sRGB display values) at 8, 16 (sRGB and linear) and 32 bits, on the demo and on
+  BoxTextured.gltf.
 - GIMP and Krita at 8 and 16 bits: the picture each exports (GIMP flattened over white, Krita's
   PNG export) is the stored composite within 2/255 mean in sRGB display values (each side's
   ICC profile applied: ours, or sRGB when the file has none), and the layer tree they list
@@ -47,6 +48,11 @@ def files(slabfarm_bin, tmp_path_factory) -> dict[str, Path]:
         out[f"box{depth}"] = _render(slabfarm_bin, tmp / f"box{depth}.psd", str(BOX),
                                      "--depth", str(depth))
     out["groups8"] = _render(slabfarm_bin, tmp / "groups8.psd", "--demo", "--groups", "kind")
+    # Linear 16-bit (docs/psd-profile.md): the passes, not Shade Color, make the picture.
+    out["demo16lin"] = _render(slabfarm_bin, tmp / "demo16lin.psd", "--demo", "--depth", "16",
+                               "--transfer", "linear")
+    out["box16lin"] = _render(slabfarm_bin, tmp / "box16lin.psd", str(BOX), "--depth", "16",
+                              "--transfer", "linear")
     return out
 
 
@@ -77,12 +83,13 @@ def krita_home(tmp_path_factory) -> editors.KritaHome:
 def krita(files, krita_home, tmp_path_factory) -> dict[str, editors.Export]:
     tmp = tmp_path_factory.mktemp("krita")
     return {k: _tool(editors.krita_export, files[k], tmp / f"{k}.png", krita_home)
-            for k in ("demo8", "demo16", "groups8")}
+            for k in ("demo8", "demo16", "demo16lin", "groups8")}
 
 
 # --- psd-tools ---------------------------------------------------------------------------------
 
-@pytest.mark.parametrize("name", ["demo8", "demo16", "demo32", "box8", "box16", "box32"])
+@pytest.mark.parametrize("name", ["demo8", "demo16", "demo16lin", "demo32", "box8", "box16",
+                                  "box16lin", "box32"])
 def test_psd_tools_rebuilds_the_stored_composite(files, name):
     values, display = editors.psd_tools_rebuild(files[name])
     assert display.mean <= LIMIT, (
@@ -124,7 +131,7 @@ def test_gimp_lists_our_layers(gimp, slabfarm_bin, name):
     _check_tree(gimp[name], slabfarm_bin)
 
 
-@pytest.mark.parametrize("name", ["demo8", "demo16"])
+@pytest.mark.parametrize("name", ["demo8", "demo16", "demo16lin"])
 def test_krita_shows_the_stored_composite(krita, name):
     _check_picture(krita[name])
 
