@@ -60,12 +60,18 @@ Result<SlabDelivery> JobAssembler::decode(const v1::SlabResultHeader& header, co
 
 void JobAssembler::keep(SlabDelivery slab) { frames_[slab.frame].push_back(std::move(slab)); }
 
-Result<std::string> JobAssembler::writeFrame(int32_t frame, const std::function<bool()>& cancelled,
-                                             const std::function<void(const std::string&)>& log) {
+std::vector<SlabDelivery> JobAssembler::takeFrame(int32_t frame) {
   auto it = frames_.find(frame);
-  if (it == frames_.end()) return Status::invalidArgument("frame " + std::to_string(frame) + ": no slabs kept");
+  if (it == frames_.end()) return {};
   std::vector<SlabDelivery> slabs = std::move(it->second);
   frames_.erase(it);
+  return slabs;
+}
+
+Result<std::string> JobAssembler::writeFrame(int32_t frame, std::vector<SlabDelivery> slabs,
+                                             const std::function<bool()>& cancelled,
+                                             const std::function<void(const std::string&)>& log) {
+  if (slabs.empty()) return Status::invalidArgument("frame " + std::to_string(frame) + ": no slabs kept");
   const std::string path = outputPath(frame);
   const fs::path folder = fs::path(path).parent_path().empty() ? fs::path(".") : fs::path(path).parent_path();
   bool perspective = true;

@@ -6,7 +6,13 @@
 // decode() checks them against the job (farm's decodeSlabResult: rows, layers, sizes, file
 // names) before anything is kept.
 //
-// Ownership: owns its ShaderSet and the kept rows. Thread contract: one thread (the master's).
+// Ownership: owns its ShaderSet and the kept rows. Thread contract: the owner's thread (the
+// master's socket loop) for everything but writeFrame(); writeFrame() runs on the master's
+// frame writer thread (frame_writer_queue.h), one call at a time, concurrently with the
+// owner's decode/keep/takeFrame/dropFrame/outputPath: it touches only the slabs it was given,
+// the settings and registry (not changed after create()) and the shaders, which nothing else
+// uses after create() except finish(). REQUIRES: finish() only once no writeFrame() is in
+// flight (the loop waits for the job's writes before it ends the job).
 #pragma once
 
 #include <cstdint>
@@ -44,8 +50,12 @@ class JobAssembler {
                               uint32_t expectedY0, uint32_t expectedY1) const;
   void keep(SlabDelivery slab);
 
-  // Writes frame `frame` from its kept slabs: shader files, Proc phase, PSD. Returns the path.
-  Result<std::string> writeFrame(int32_t frame, const std::function<bool()>& cancelled,
+  // The kept slabs of `frame`, taken out so that writing them shares nothing with keep();
+  // empty when none were kept.
+  std::vector<SlabDelivery> takeFrame(int32_t frame);
+  // Writes frame `frame` from its slabs (takeFrame's): shader files, Proc phase, PSD. Returns
+  // the path. See the thread contract above.
+  Result<std::string> writeFrame(int32_t frame, std::vector<SlabDelivery> slabs, const std::function<bool()>& cancelled,
                                  const std::function<void(const std::string&)>& log);
   void dropFrame(int32_t frame) { frames_.erase(frame); }
   // Cleanup of the job's shaders (the job is over).

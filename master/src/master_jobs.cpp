@@ -1,6 +1,6 @@
 // MasterServer::Impl: jobs (master_loop.h; docs/master.md, "The socket loop"): a submit checked
-// and scheduled, cancel and watch, the scheduler's events (a complete frame written through the
-// job's assembler), watchers' progress, and the end of a job.
+// and scheduled, cancel and watch, the scheduler's events (a complete frame handed to the frame
+// writer, and its write's end), watchers' progress, and the end of a job (after its writes).
 #include <algorithm>
 #include <filesystem>
 
@@ -118,6 +118,7 @@ void MasterServer::Impl::processEvents() {
       finishJob(x->job);
     } else if (auto* k = std::get_if<JobCancelled>(&event)) {
       log("job " + k->job + " cancelled");
+      if (auto it = jobs.find(k->job); it != jobs.end()) it->second.cancelled->store(true);
       finishJob(k->job);
     } else if (auto* w = std::get_if<WorkerDied>(&event)) {
       log("worker " + w->worker + " is silent: dead, " + std::to_string(w->requeued.size()) + " slabs re-queued");
@@ -127,22 +128,60 @@ void MasterServer::Impl::processEvents() {
   }
 }
 
-// Shader files, Proc phase and PSD through the job's assembler; the time it takes counts as the
-// master's share of the job (wire_traffic.h).
+// A complete frame goes to the writer thread (frame_writer_queue.h): its slabs leave the
+// assembler here, so results of other frames are still kept on this thread meanwhile; the
+// write itself (shader files, Proc phase, PSD through the job's assembler) would keep the loop
+// deaf for seconds on a big frame. Writes run one at a time in completion order, so a job's
+// Proc calls stay serial and the output is what the loop wrote itself before.
 void MasterServer::Impl::writeFrame(const FrameComplete& f) {
   JobRecord& job = jobs.at(f.job);
-  const auto t0 = std::chrono::steady_clock::now();
-  Result<std::string> written = job.assembler->writeFrame(f.frame, {}, [this](const std::string& l) { log(l); });
-  counters.assemblySeconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  if (written.ok()) {
-    job.outputs.push_back(written.value());
-    log("job " + f.job + ": wrote " + written.value());
-    (void)scheduler.frameWritten(f.job, f.frame);
-    notifyWatchers(f.job, "wrote " + written.value());
+  ++job.writes;
+  FrameWrite w;
+  w.job = f.job;
+  w.frame = f.frame;
+  w.write = [this, assembler = job.assembler.get(), cancelled = job.cancelled, id = f.job, frame = f.frame,
+             slabs = job.assembler->takeFrame(f.frame)]() mutable -> Result<std::string> {
+    if (cancelled->load())
+      return Status::cancelled("frame " + std::to_string(frame) + ": not written: the job was cancelled");
+    if (options.beforeFrameWrite) options.beforeFrameWrite(id, frame);
+    return assembler->writeFrame(
+        frame, std::move(slabs), [cancelled] { return cancelled->load(); }, [this](const std::string& l) { log(l); });
+  };
+  writer.submit(std::move(w));
+}
+
+void MasterServer::Impl::drainWrites() {
+  for (FrameWritten& w : writer.takeFinished()) onFrameWritten(std::move(w));
+}
+
+// What a write's end means, on the loop's thread; the time it took counts as the master's
+// share of the job (wire_traffic.h).
+void MasterServer::Impl::onFrameWritten(FrameWritten&& w) {
+  auto it = jobs.find(w.job);
+  if (it == jobs.end()) return;
+  JobRecord& job = it->second;
+  --job.writes;
+  counters.assemblySeconds += w.seconds;
+  if (w.path.ok()) {
+    job.outputs.push_back(w.path.value());
+    log("job " + w.job + ": wrote " + w.path.value());
+    (void)scheduler.frameWritten(w.job, w.frame);
+    notifyWatchers(w.job, "wrote " + w.path.value());
   } else {
-    log("job " + f.job + ": " + written.status().message());
-    (void)scheduler.frameFailed(f.job, f.frame, written.status().message());
+    log("job " + w.job + ": " + w.path.status().message());
+    (void)scheduler.frameFailed(w.job, w.frame, w.path.status().message());
   }
+  if (job.ending && job.writes == 0) finishJob(w.job);
+}
+
+// The master is stopping: the write in flight finishes (no half-written frame), the queued
+// ones are dropped and said so.
+void MasterServer::Impl::stopWrites() {
+  for (FrameWrite& w : writer.stop()) {
+    log("job " + w.job + ": frame " + std::to_string(w.frame) + " not written: the master is stopping");
+    if (auto it = jobs.find(w.job); it != jobs.end()) --it->second.writes;
+  }
+  drainWrites();
 }
 
 void MasterServer::Impl::notifyWatchers(const std::string& job, const std::string& message) {
@@ -164,10 +203,17 @@ void MasterServer::Impl::notifyWatchers(const std::string& job, const std::strin
 
 // The job ended (done, failed, cancelled): its share of the traffic is logged, its shaders
 // clean up, its watchers get the final status (a `status` message whose job state is final
-// ends a watch).
+// ends a watch). With frames still at the writer (a cancel, another frame failing) all that
+// waits for the last of them (onFrameWritten): the shaders are in use until then.
 void MasterServer::Impl::finishJob(const std::string& job) {
   auto it = jobs.find(job);
   if (it == jobs.end() || it->second.finished) return;
+  if (it->second.writes > 0) {
+    if (!it->second.ending)
+      log("job " + job + ": ends once its frame writes are back (" + std::to_string(it->second.writes) + " pending)");
+    it->second.ending = true;
+    return;
+  }
   it->second.finished = true;
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - it->second.submitted).count();
   log(trafficLine(job, counters, it->second.atSubmit, wall));

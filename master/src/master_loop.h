@@ -5,14 +5,23 @@
 // events, writing frames, the end of a job (master_jobs.cpp); status and workers replies
 // (master_queries.cpp). Private to master/src.
 //
-// Ownership: Impl owns the ZeroMQ context and socket, the scheduler, the bundle store and the
-// jobs (each with its JobAssembler). Thread contract: every member on the thread that runs the
-// loop (MasterServer::run); nothing is locked.
+// Ownership: Impl owns the ZeroMQ context and socket, the scheduler, the bundle store, the
+// jobs (each with its JobAssembler) and the frame writer (frame_writer_queue.h).
+// Thread contract: every member on the thread that runs the loop (MasterServer::run), except
+// what a frame write uses on the writer thread: the job's assembler (writeFrame, see
+// job_assembler.h), the job's `cancelled` flag (atomic), options.beforeFrameWrite and log()
+// (locked). The socket thread only routes messages: a complete frame's slabs are taken out of
+// the assembler and handed to the writer, whose finished writes the loop drains every turn
+// (polling every 5 ms while any are pending); a job that ends with writes pending ends (its
+// shaders' cleanup, its watchers' final status) when the last of them comes back; run()
+// returns only after the write in flight finished (the queued ones are dropped, logged).
 #pragma once
 
+#include <atomic>
 #include <chrono>
 #include <map>
 #include <memory>
+#include <mutex>
 #include <optional>
 #include <set>
 #include <string>
@@ -22,6 +31,7 @@
 
 #include "bundle_store.h"
 #include "clock.h"
+#include "frame_writer_queue.h"
 #include "job_assembler.h"
 #include "master_server.h"
 #include "scheduler.h"
@@ -41,6 +51,10 @@ struct JobRecord {
   std::vector<std::string> outputs;
   std::set<std::string> watchers;  // clients' routing ids
   bool finished = false;           // the assembler's shaders were cleaned up
+  uint32_t writes = 0;             // frames handed to the writer and not yet back
+  bool ending = false;             // the job ended: finishJob once `writes` is 0
+  // Set when the job is cancelled: queued writes are skipped, the Proc phase sees it.
+  std::shared_ptr<std::atomic<bool>> cancelled = std::make_shared<std::atomic<bool>>(false);
 };
 
 struct MasterServer::Impl {
@@ -58,10 +72,13 @@ struct MasterServer::Impl {
   std::chrono::steady_clock::time_point lastHeartbeat{};
   std::string endpoint;
   WireCounters counters;
+  mutable std::mutex logMutex;  // log() is called from the writer thread too
+  FrameWriterQueue writer;      // after `jobs`: destroyed (joined) before the assemblers
 
   explicit Impl(MasterOptions o) : options(std::move(o)), scheduler(clock, SchedulerConfig{options.deadAfter}) {}
 
   void log(const std::string& line) const {
+    std::lock_guard<std::mutex> lock(logMutex);
     if (options.log) options.log(line);
   }
   void send(const std::string& route, proto::WireMessage&& m) {
@@ -100,7 +117,10 @@ struct MasterServer::Impl {
   void onJobCancel(const std::string& route, const std::string& job, uint64_t request);
   void onWatch(const std::string& route, const std::string& job, uint64_t request);
   void processEvents();
-  void writeFrame(const FrameComplete& f);
+  void writeFrame(const FrameComplete& f);  // hands the frame to the writer
+  void drainWrites();                       // the writer's finished frames (never blocks)
+  void onFrameWritten(FrameWritten&& w);
+  void stopWrites();                        // at the end of run(): waits for the write in flight
   void notifyWatchers(const std::string& job, const std::string& message);
   void finishJob(const std::string& job);
 

@@ -42,19 +42,29 @@ Status MasterServer::run(const std::atomic<bool>& stop) {
   m.log("master listening on " + m.endpoint);
   while (!stop.load()) {
     zmq::pollitem_t items[] = {{m.socket.handle(), 0, ZMQ_POLLIN, 0}};
+    // While frames are at the writer, a short poll picks up their ends within 5 ms (the writer
+    // cannot wake a poll on a socket it may not touch).
+    const auto timeout = std::chrono::milliseconds(m.writer.pending() > 0 ? 5 : 100);
     try {
-      zmq::poll(items, 1, std::chrono::milliseconds(100));
+      zmq::poll(items, 1, timeout);
     } catch (const zmq::error_t& e) {
       if (e.num() == EINTR) continue;
+      m.stopWrites();
       return Status::ioError(std::string("master: poll: ") + e.what());
     }
-    if (Status st = m.drainMessages(); !st.isOk()) return st;  // then tend the schedule
+    if (Status st = m.drainMessages(); !st.isOk()) {  // then tend the schedule
+      m.stopWrites();
+      return st;
+    }
     m.scheduler.tick();
-    // Events may lead to more events (a frame written ends its job): until none are left.
+    m.drainWrites();  // frames written: frameWritten / frameFailed, perhaps the job's end
+    // Events may lead to more events (a cancel's slab cancels, a job's end): until none are left.
     for (int round = 0; round < 4; ++round) m.processEvents();
     m.sendAssignments();
     m.heartbeats();
   }
+  m.stopWrites();
+  m.processEvents();  // the jobs those last writes ended
   return Status::ok();
 }
 

@@ -3,14 +3,18 @@
 // the wire codec, turned into calls on the Scheduler (pure logic), and the scheduler's decisions
 // and events into messages; scene bundles are stored and served by the BundleStore; each job's
 // results are checked and kept by its JobAssembler, which writes complete frames (shader files,
-// Proc phase, PSD). A bad message is logged and dropped: the master never dies of input.
+// Proc phase, PSD) on a writer thread of its own, so the loop never goes deaf while a big frame
+// is written. A bad message is logged and dropped: the master never dies of input.
 //
 // Ownership: owns the ZeroMQ context and socket, the scheduler, the stores and the jobs.
-// Thread contract: bind() and run() on one thread; `stop` may be set from any thread.
+// Thread contract: bind() and run() on one thread, run() once; `stop` may be set from any
+// thread. run() returns once the frame write in flight (if any) finished; options.log is
+// called from the loop's and the writer's threads, never from both at once.
 #pragma once
 
 #include <atomic>
 #include <chrono>
+#include <cstdint>
 #include <filesystem>
 #include <functional>
 #include <memory>
@@ -28,6 +32,9 @@ struct MasterOptions {
   std::chrono::milliseconds heartbeat{1000};
   std::chrono::milliseconds deadAfter{3000};
   uint32_t defaultSlabRows = 16;              // when the job's slab_rows is 0
+  // Tests only: called on the frame writer thread before each frame's write (a test holds it
+  // there to check the loop keeps serving while a frame is written).
+  std::function<void(const std::string& job, int32_t frame)> beforeFrameWrite;
   std::function<void(const std::string&)> log;
 };
 
@@ -39,7 +46,8 @@ class MasterServer {
   MasterServer& operator=(const MasterServer&) = delete;
 
   std::string endpoint() const;  // the bound endpoint, port resolved (tcp://127.0.0.1:40123)
-  // Serves until `stop` is set (checked at least every 100 ms).
+  // Serves until `stop` is set (checked at least every 100 ms), then waits for the frame
+  // being written; frames queued behind it are not written (logged).
   Status run(const std::atomic<bool>& stop);
 
  private:

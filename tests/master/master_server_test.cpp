@@ -7,7 +7,9 @@
 
 #include <atomic>
 #include <chrono>
+#include <condition_variable>
 #include <fstream>
+#include <mutex>
 #include <random>
 #include <thread>
 
@@ -41,11 +43,12 @@ std::string readFile(const fs::path& p) {
 // The master on a free loopback port, served by a thread until the test ends.
 class RunningMaster {
  public:
-  explicit RunningMaster(const fs::path& spool) {
+  explicit RunningMaster(const fs::path& spool, const std::function<void(MasterOptions&)>& adjust = {}) {
     MasterOptions o;
     o.bind = "tcp://127.0.0.1:0";
     o.spool = spool;
     o.defaultSlabRows = 5;
+    if (adjust) adjust(o);
     auto m = MasterServer::bind(o);
     EXPECT_TRUE(m.ok()) << m.status().message();
     server_ = std::move(m).value();
@@ -322,6 +325,165 @@ TEST(MasterServer, AWorkersRefusalIsReported) {
   const v1::JobStatus s = finalStatus(client, job);
   // No alive worker can take the job: it waits (and says why) or fails naming the refusal.
   EXPECT_NE(s.error().find("this worker has no glow.so"), std::string::npos) << s.error();
+}
+
+// Frame writes held on the writer thread until the test releases them (MasterOptions::
+// beforeFrameWrite), and the master's log lines.
+class HeldWrites {
+ public:
+  void hook(MasterOptions& o) {
+    o.beforeFrameWrite = [this](const std::string&, int32_t) {
+      std::unique_lock<std::mutex> lock(mutex_);
+      ++entered_;
+      changed_.notify_all();
+      changed_.wait(lock, [this] { return released_; });
+    };
+    o.log = [this](const std::string& line) {
+      std::lock_guard<std::mutex> lock(mutex_);
+      log_.push_back(line);
+    };
+  }
+  bool waitEntered(std::chrono::milliseconds timeout) {
+    std::unique_lock<std::mutex> lock(mutex_);
+    return changed_.wait_for(lock, timeout, [this] { return entered_ > 0; });
+  }
+  void release() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    released_ = true;
+    changed_.notify_all();
+  }
+  // The index of the first log line containing `text`, or -1.
+  int logged(const std::string& text) const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    for (size_t i = 0; i < log_.size(); ++i)
+      if (log_[i].find(text) != std::string::npos) return int(i);
+    return -1;
+  }
+
+ private:
+  mutable std::mutex mutex_;
+  std::condition_variable changed_;
+  int entered_ = 0;
+  bool released_ = false;
+  std::vector<std::string> log_;
+};
+
+// Declared after the master: releases the held write before the master's stop waits for it,
+// whatever assertion ended the test.
+struct ReleaseAtEnd {
+  HeldWrites& held;
+  ~ReleaseAtEnd() { held.release(); }
+};
+
+// The round trip of one request, or -1 ms when no reply of that body came within 1 s.
+std::chrono::milliseconds roundTrip(Peer& peer, WireMessage&& ask, v1::Envelope::BodyCase body) {
+  const auto t0 = std::chrono::steady_clock::now();
+  peer.send(std::move(ask));
+  if (!peer.next(body)) return -1ms;
+  return std::chrono::duration_cast<std::chrono::milliseconds>(std::chrono::steady_clock::now() - t0);
+}
+
+// "Never deaf": while a frame is being written (held on the writer thread), status and workers
+// requests are answered within 200 ms and the master keeps heartbeating the worker; once the
+// write is released the job ends with the same PSD as in-process.
+TEST(MasterServer, AnswersRequestsAndHeartbeatsWhileAFrameIsWritten) {
+  const fs::path dir = scratch("deaf");
+  HeldWrites held;
+  RunningMaster master(dir / "spool", [&](MasterOptions& o) {
+    held.hook(o);
+    o.heartbeat = 100ms;
+  });
+  ReleaseAtEnd releaser{held};
+  Peer client(master.endpoint(), "client");
+  Peer worker(master.endpoint(), "worker");
+  client.socket.set(zmq::sockopt::rcvtimeo, 1000);
+  worker.socket.set(zmq::sockopt::rcvtimeo, 1000);
+  const std::string job = uploadAndSubmit(client, dir / "farm.psd");
+  ASSERT_EQ(job, "j1");
+  fakeWorker(worker, 3);
+  ASSERT_TRUE(held.waitEntered(10s)) << "the frame write never started";
+  for (int i = 0; i < 10; ++i) {
+    SCOPED_TRACE(i);
+    WireMessage ask;
+    ask.envelope.mutable_status_request()->set_job_id(job);
+    const auto t = roundTrip(client, std::move(ask), v1::Envelope::kStatus);
+    EXPECT_GE(t.count(), 0) << "no status reply while the frame is written";
+    EXPECT_LE(t, 200ms);
+    WireMessage workers;
+    workers.envelope.mutable_list_workers();
+    const auto w = roundTrip(client, std::move(workers), v1::Envelope::kWorkers);
+    EXPECT_GE(w.count(), 0) << "no workers reply while the frame is written";
+    EXPECT_LE(w, 200ms);
+    WireMessage beat;  // the worker's own heartbeat: it stays alive
+    beat.envelope.mutable_heartbeat();
+    worker.send(std::move(beat));
+  }
+  // The master's heartbeats reach the worker every ~100 ms meanwhile.
+  const auto t0 = std::chrono::steady_clock::now();
+  auto last = t0;
+  std::chrono::milliseconds longest{0};
+  int beats = 0;
+  while (std::chrono::steady_clock::now() - t0 < 800ms) {
+    if (!worker.next(v1::Envelope::kHeartbeat)) break;
+    const auto now = std::chrono::steady_clock::now();
+    longest = std::max(longest, std::chrono::duration_cast<std::chrono::milliseconds>(now - last));
+    last = now;
+    ++beats;
+  }
+  EXPECT_GE(beats, 4);
+  EXPECT_LE(longest, 300ms);
+  EXPECT_FALSE(fs::exists(dir / "farm.psd")) << "the write was held";
+  held.release();
+  const v1::JobStatus s = finalStatus(client, job);
+  EXPECT_EQ(s.state(), v1::JobStatus::DONE) << s.error();
+  ASSERT_EQ(s.outputs_size(), 1);
+  EXPECT_EQ(s.outputs(0), (dir / "farm.psd").string());
+  ASSERT_TRUE(renderFramesInProcess(makeDemoScene(), jobSettings(), (dir / "local.psd").string()).ok());
+  EXPECT_EQ(readFile(dir / "farm.psd"), readFile(dir / "local.psd"));
+}
+
+// A job cancelled while one of its frames is written ends only when the write is back: its
+// shaders are cleaned up and its watchers get the final status after the write, not before.
+TEST(MasterServer, ACancelledJobEndsAfterItsFrameWriteInFlight) {
+  const fs::path dir = scratch("cancelwrite");
+  HeldWrites held;
+  RunningMaster master(dir / "spool", [&](MasterOptions& o) { held.hook(o); });
+  ReleaseAtEnd releaser{held};
+  Peer client(master.endpoint(), "client");
+  Peer watcher(master.endpoint(), "watcher");
+  Peer worker(master.endpoint(), "worker");
+  client.socket.set(zmq::sockopt::rcvtimeo, 1000);
+  watcher.socket.set(zmq::sockopt::rcvtimeo, 300);
+  const std::string job = uploadAndSubmit(client, dir / "farm.psd");
+  ASSERT_EQ(job, "j1");
+  WireMessage watch;
+  watch.envelope.mutable_watch()->set_job_id(job);
+  watcher.send(std::move(watch));
+  ASSERT_TRUE(watcher.next(v1::Envelope::kStatus));  // where it stands now
+  fakeWorker(worker, 3);
+  ASSERT_TRUE(held.waitEntered(10s)) << "the frame write never started";
+  WireMessage cancel;
+  cancel.envelope.mutable_job_cancel()->set_job_id(job);
+  client.send(std::move(cancel));
+  std::optional<WireMessage> reply = client.next(v1::Envelope::kStatus);
+  ASSERT_TRUE(reply && reply->envelope.status().jobs_size() == 1) << "no reply to the cancel while a frame is written";
+  EXPECT_EQ(reply->envelope.status().jobs(0).state(), v1::JobStatus::CANCELLED);
+  // Held: the job has not ended (no final status to the watcher, no traffic line).
+  EXPECT_FALSE(watcher.next(v1::Envelope::kStatus)) << "the job ended with its frame write in flight";
+  EXPECT_EQ(held.logged("job j1 traffic"), -1);
+  EXPECT_GE(held.logged("job j1: ends once its frame writes are back (1 pending)"), 0);
+  held.release();
+  watcher.socket.set(zmq::sockopt::rcvtimeo, 5000);
+  std::optional<WireMessage> last = watcher.next(v1::Envelope::kStatus);
+  ASSERT_TRUE(last && last->envelope.status().jobs_size() == 1) << "no final status after the write";
+  EXPECT_EQ(last->envelope.status().jobs(0).state(), v1::JobStatus::CANCELLED);
+  // The write's end was handled before the job's end.
+  const int traffic = held.logged("job j1 traffic");
+  ASSERT_GE(traffic, 0);
+  // Written, or failed because the Proc phase saw the cancel.
+  const int wrote = std::max(held.logged("job j1: wrote"), held.logged("job j1: frame "));
+  EXPECT_GE(wrote, 0);
+  EXPECT_LT(wrote, traffic);
 }
 
 TEST(MasterServer, HostileInputLeavesItServing) {
