@@ -45,40 +45,56 @@ Status nameJobShaders(const JobAssembler& assembler, const RenderSettings& setti
 
 }  // namespace
 
-void MasterServer::Impl::onSubmit(const std::string& route, const v1::JobSubmit& s, uint64_t request) {
-  auto refuse = [&](const std::string& why) { sendError(route, v1::ErrorReply::REFUSED, why, request); };
+// A submit checked and turned into the job's record and its scheduling spec: the same for a
+// new submit and for a job the journal brings back (master_journal.cpp).
+Result<PreparedJob> MasterServer::Impl::prepareJob(const v1::JobSubmit& s) const {
   const std::optional<Sha256> hash = sha256FromBytes(s.bundle().sha256());
-  if (!hash || !bundles->has(*hash)) return refuse("submit: the scene bundle was not uploaded (send its bundle_chunks first)");
+  if (!hash || !bundles->has(*hash))
+    return Status::invalidArgument("submit: the scene bundle was not uploaded (send its bundle_chunks first)");
   if (s.output_pattern().empty() || !fs::path(s.output_pattern()).is_absolute())
-    return refuse("submit: the output pattern must be an absolute path on the master");
+    return Status::invalidArgument("submit: the output pattern must be an absolute path on the master");
   Result<RenderSettings> submitted = jobSubmitSettings(s);
-  if (!submitted.ok()) return refuse(submitted.status().message());
+  if (!submitted.ok()) return submitted.status();
   const RenderSettings& settings = submitted.value();
-  if (Status st = validateRenderSettings(settings); !st.isOk()) return refuse(st.message());
+  if (Status st = validateRenderSettings(settings); !st.isOk()) return st;
   std::error_code ec;
   const fs::path folder = fs::path(s.output_pattern()).parent_path();
-  if (!fs::is_directory(folder, ec)) return refuse("submit: output folder " + folder.string() + " does not exist on the master");
+  if (!fs::is_directory(folder, ec))
+    return Status::invalidArgument("submit: output folder " + folder.string() + " does not exist on the master");
   Result<std::unique_ptr<JobAssembler>> assembler = JobAssembler::create(settings, s.output_pattern(), options.shaderPath);
-  if (!assembler.ok()) return refuse(assembler.status().message());
-  JobRecord record;
-  record.bundle = s.bundle();
+  if (!assembler.ok()) return assembler.status();
+  PreparedJob p;
+  p.record.bundle = s.bundle();
   // What the workers get: the settings as the client sent them (job_settings_wire.h) and the
   // job's own shaders named as the master loaded them, with the hashes of the master's copies
   // (workers load their own and compare).
-  record.settings = jobSettingsToWire(settings);
-  JobSpec spec;
-  spec.priority = s.priority();
-  if (Status st = nameJobShaders(*assembler.value(), settings, record.settings, spec.shaders); !st.isOk())
-    return refuse(st.message());
-  spec.frames = framesOf(settings, settings.slabRows > 0 ? settings.slabRows : options.defaultSlabRows);
-  Result<std::string> id = scheduler.submit(spec);
+  p.record.settings = jobSettingsToWire(settings);
+  p.spec.priority = s.priority();
+  if (Status st = nameJobShaders(*assembler.value(), settings, p.record.settings, p.spec.shaders); !st.isOk()) return st;
+  p.spec.frames = framesOf(settings, settings.slabRows > 0 ? settings.slabRows : options.defaultSlabRows);
+  p.record.assembler = std::move(assembler).value();
+  p.record.atSubmit = counters;
+  p.record.submitted = std::chrono::steady_clock::now();
+  return p;
+}
+
+void MasterServer::Impl::onSubmit(const std::string& route, const v1::JobSubmit& s, uint64_t request) {
+  auto refuse = [&](const std::string& why) { sendError(route, v1::ErrorReply::REFUSED, why, request); };
+  Result<PreparedJob> prepared = prepareJob(s);
+  if (!prepared.ok()) return refuse(prepared.status().message());
+  PreparedJob& p = prepared.value();
+  Result<std::string> id = scheduler.submit(p.spec);
   if (!id.ok()) return refuse(id.status().message());
-  record.assembler = std::move(assembler).value();
-  record.atSubmit = counters;
-  record.submitted = std::chrono::steady_clock::now();
-  jobs[id.value()] = std::move(record);
-  log("job " + id.value() + " submitted: " + std::to_string(spec.frames.size()) + " frames of " +
-      std::to_string(spec.frames.empty() ? 0 : spec.frames[0].slabs.size()) + " slabs");
+  // Journaled before the client hears the id: a job a client was told of survives a crash.
+  if (Status st = journal->addJob(id.value(), s); !st.isOk()) {
+    (void)scheduler.cancelJob(id.value());
+    (void)scheduler.takeEvents();
+    log("job " + id.value() + " refused: " + st.message());
+    return refuse("submit: " + st.message());
+  }
+  jobs[id.value()] = std::move(p.record);
+  log("job " + id.value() + " submitted: " + std::to_string(p.spec.frames.size()) + " frames of " +
+      std::to_string(p.spec.frames.empty() ? 0 : p.spec.frames[0].slabs.size()) + " slabs");
   proto::WireMessage m;
   m.envelope.set_request_id(request);
   m.envelope.mutable_submitted()->set_job_id(id.value());
@@ -112,13 +128,16 @@ void MasterServer::Impl::processEvents() {
       writeFrame(*f);
     } else if (auto* d = std::get_if<JobDone>(&event)) {
       log("job " + d->job + " done");
+      journalJobEnd(d->job, JournalJobState::kDone, "");
       finishJob(d->job);
     } else if (auto* x = std::get_if<JobFailed>(&event)) {
       log("job " + x->job + " failed: " + x->error);
+      journalJobEnd(x->job, JournalJobState::kFailed, x->error);
       finishJob(x->job);
     } else if (auto* k = std::get_if<JobCancelled>(&event)) {
       log("job " + k->job + " cancelled");
       if (auto it = jobs.find(k->job); it != jobs.end()) it->second.cancelled->store(true);
+      journalJobEnd(k->job, JournalJobState::kCancelled, "");
       finishJob(k->job);
     } else if (auto* w = std::get_if<WorkerDied>(&event)) {
       log("worker " + w->worker + " is silent: dead, " + std::to_string(w->requeued.size()) + " slabs re-queued");
@@ -165,10 +184,14 @@ void MasterServer::Impl::onFrameWritten(FrameWritten&& w) {
   if (w.path.ok()) {
     job.outputs.push_back(w.path.value());
     log("job " + w.job + ": wrote " + w.path.value());
+    // Before the scheduler hears of it: a crash after this never writes the frame again.
+    if (Status st = journal->frameWritten(w.job, w.frame, w.path.value()); !st.isOk()) log("job " + w.job + ": " + st.message());
     (void)scheduler.frameWritten(w.job, w.frame);
     notifyWatchers(w.job, "wrote " + w.path.value());
   } else {
     log("job " + w.job + ": " + w.path.status().message());
+    if (Status st = journal->frameFailed(w.job, w.frame, w.path.status().message()); !st.isOk())
+      log("job " + w.job + ": " + st.message());
     (void)scheduler.frameFailed(w.job, w.frame, w.path.status().message());
   }
   if (job.ending && job.writes == 0) finishJob(w.job);

@@ -33,6 +33,7 @@
 #include "clock.h"
 #include "frame_writer_queue.h"
 #include "job_assembler.h"
+#include "job_journal.h"
 #include "master_server.h"
 #include "scheduler.h"
 #include "slabfarm/proto/wire_codec.h"
@@ -57,6 +58,12 @@ struct JobRecord {
   std::shared_ptr<std::atomic<bool>> cancelled = std::make_shared<std::atomic<bool>>(false);
 };
 
+// A submit checked: the job's record and what the scheduler gets (MasterServer::Impl::prepareJob).
+struct PreparedJob {
+  JobRecord record;
+  JobSpec spec;
+};
+
 struct MasterServer::Impl {
   MasterOptions options;
   zmq::context_t context{1};
@@ -65,6 +72,7 @@ struct MasterServer::Impl {
   SteadyClock clock;
   Scheduler scheduler{clock};
   std::optional<BundleStore> bundles;
+  std::unique_ptr<JobJournal> journal;  // <spool>/journal.sqlite (job_journal.h)
   std::map<std::string, JobRecord> jobs;
   std::map<std::string, std::string> routeOfWorker;  // worker id -> routing id
   std::map<std::string, std::string> workerOfRoute;
@@ -113,6 +121,7 @@ struct MasterServer::Impl {
   void onBundleChunk(const std::string& route, proto::WireMessage&& m);
 
   // Jobs (master_jobs.cpp).
+  Result<PreparedJob> prepareJob(const v1::JobSubmit& s) const;
   void onSubmit(const std::string& route, const v1::JobSubmit& s, uint64_t request);
   void onJobCancel(const std::string& route, const std::string& job, uint64_t request);
   void onWatch(const std::string& route, const std::string& job, uint64_t request);
@@ -123,6 +132,11 @@ struct MasterServer::Impl {
   void stopWrites();                        // at the end of run(): waits for the write in flight
   void notifyWatchers(const std::string& job, const std::string& message);
   void finishJob(const std::string& job);
+
+  // The journal (master_journal.cpp): the jobs of an earlier run resumed at bind(); a job's
+  // end journaled (failures logged: the job goes on, but would not survive a crash).
+  Status resumeFromJournal();
+  void journalJobEnd(const std::string& job, JournalJobState state, const std::string& error);
 
   // Queries (master_queries.cpp).
   void replyStatus(const std::string& route, const std::string& job, uint64_t request);

@@ -22,6 +22,10 @@ Result<std::unique_ptr<MasterServer>> MasterServer::bind(MasterOptions options) 
   Result<BundleStore> store = BundleStore::open(impl->options.spool, kMaxBundleBytes);
   if (!store.ok()) return store.status();
   impl->bundles = std::move(store).value();
+  Result<std::unique_ptr<JobJournal>> journal = JobJournal::open(impl->options.spool);
+  if (!journal.ok()) return journal.status().withContext("master");
+  impl->journal = std::move(journal).value();
+  if (Status st = impl->resumeFromJournal(); !st.isOk()) return st.withContext("master");
   if (proto::WireStatus st = proto::configureSocket(impl->socket, impl->limits); !st.ok())
     return Status::ioError("master: " + st.error().message);
   std::string address = impl->options.bind;

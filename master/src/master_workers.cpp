@@ -87,6 +87,10 @@ void MasterServer::Impl::onResult(const std::string& worker, proto::WireMessage&
   for (const zmq::message_t& f : m.payload) counters.payload += f.size();
   counters.resultWire += messageBytes(m) + worker.size();
   if (scheduler.slabDone(worker, key, h.attempt()) == ReportOutcome::kAccepted) {
+    // Durable before the loop sends this worker anything more (its next assignment is what
+    // tells it the result arrived): written synchronously, one small transaction per slab.
+    if (Status st = journal->slabDone(key, spec->y0, spec->y1, h, m.payload); !st.isOk())
+      log("journal: " + st.message() + " (the result is kept in memory only)");
     job->second.assembler->keep(std::move(slab).value());
     notifyWatchers(h.job_id(), "");
   }

@@ -50,6 +50,63 @@ Result<std::string> Scheduler::submit(const JobSpec& spec) {
   return id;
 }
 
+Status Scheduler::resumeJob(const std::string& id, const JobSpec& spec, const std::vector<SlabKey>& done,
+                            const std::vector<int32_t>& written) {
+  if (Status s = validateJobSpec(spec); !s.isOk()) return s.withContext("job " + id);
+  uint64_t number = 0;
+  const bool numeric = id.size() > 1 && id[0] == 'j' && id.find_first_not_of("0123456789", 1) == std::string::npos &&
+                       id.size() < 19;
+  if (numeric) number = std::stoull(id.substr(1));
+  if (!numeric || number == 0) return Status::invalidArgument("job " + id + ": not a job id");
+  if (byId_.count(id)) return Status::invalidArgument("job " + id + ": already known");
+  auto job = std::make_unique<JobState>(JobState::fromSpec(id, number, spec));
+  for (const SlabKey& key : done) {
+    SlabState* slab = key.job == id ? job->slab(key) : nullptr;
+    if (!slab) return Status::invalidArgument(describe(key) + ": not a slab of the job");
+    if (slab->done) continue;
+    slab->done = true;
+    FrameState& frame = *job->frame(key.frame);
+    frame.unqueue(key.slab);
+    slab->queued = false;
+    ++frame.slabsDone;
+    ++job->slabsDone;
+  }
+  for (int32_t f : written) {
+    FrameState* frame = job->frame(f);
+    if (!frame) return Status::invalidArgument("job " + id + " frame " + std::to_string(f) + ": not a frame of the job");
+    if (frame->stage == FrameStage::kWritten) continue;
+    for (SlabState& slab : frame->slabs) {
+      if (slab.done) continue;
+      slab.done = true;
+      slab.queued = false;
+      ++frame->slabsDone;
+      ++job->slabsDone;
+    }
+    frame->queue.clear();
+    frame->stage = FrameStage::kWritten;
+    ++job->framesWritten;
+  }
+  if (job->slabsDone > 0) job->phase = JobPhase::kRunning;
+  nextJob_ = std::max(nextJob_, number + 1);
+  JobState* p = job.get();
+  // In submission order among the jobs already in (resumed jobs come back in their old order).
+  auto at = std::find_if(jobs_.begin(), jobs_.end(), [&](const auto& j) { return j->order > p->order; });
+  jobs_.insert(at, std::move(job));
+  byId_[id] = p;
+  auto pos = std::find_if(active_.begin(), active_.end(), [&](const JobState* j) {
+    return j->priority < p->priority || (j->priority == p->priority && j->order > p->order);
+  });
+  active_.insert(pos, p);
+  for (FrameState& frame : p->frames) {
+    if (frame.stage == FrameStage::kRendering && frame.slabsDone == frame.slabs.size()) {
+      frame.stage = FrameStage::kComplete;
+      events_.push_back(FrameComplete{id, frame.number});
+    }
+  }
+  if (p->framesWritten == p->framesTotal) endJob(*p, JobPhase::kDone, "");
+  return Status::ok();
+}
+
 Status Scheduler::cancelJob(const std::string& id) {
   JobState* job = findJob(id);
   if (!job) return noSuchJob(id);

@@ -27,6 +27,7 @@
 // Thread contract: not synchronised; one thread (the socket loop) makes every call.
 #pragma once
 
+#include <algorithm>
 #include <chrono>
 #include <cstdint>
 #include <memory>
@@ -94,6 +95,17 @@ class Scheduler {
   // Drops its queued slabs, cancels its in-flight ones, emits JobCancelled. Errors: unknown job,
   // job already ended.
   Status cancelJob(const std::string& job);
+  // A job the master's journal brings back after a restart (journal_replay.h): queued under its
+  // old id `id` ("j<N>"), its `done` slabs marked done (no result to wait for), its `written`
+  // frames written (all their slabs done, never complete again); a frame whose slabs are all
+  // done but not written emits FrameComplete, so the caller must hold those slabs already.
+  // Every job resumed or reserved keeps later submits off its id (see reserveJobIds). Errors:
+  // the spec (validateJobSpec), a bad or taken id, a slab or frame the spec does not have.
+  Status resumeJob(const std::string& id, const JobSpec& spec, const std::vector<SlabKey>& done,
+                   const std::vector<int32_t>& written);
+  // Later submits get ids from j<next> on (never below what they would get anyway): ids of the
+  // journal's ended jobs are not reused.
+  void reserveJobIds(uint64_t next) { nextJob_ = std::max(nextJob_, next); }
 
   // ---- workers (one call per inbound message)
   // (Re)registers a worker: alive, no credits until its WorkRequest. A worker still alive here

@@ -11,7 +11,8 @@ namespace {
 
 Status bad(const std::string& m) { return Status::invalidArgument("scheduler: " + m); }
 
-// Slab `i` of frame `f`: queued or running but not both, done with exactly one winner, at most
+// Slab `i` of frame `f`: queued or running but not both, done with exactly one winner (or none,
+// resumed from the journal), at most
 // two copies running, each on an alive worker that has not refused the job and lists it.
 Status checkSlab(const JobState& job, const FrameState& f, uint32_t i, bool inQueue, const WorkerRegistry& workers,
                  size_t& runningTotal) {
@@ -22,7 +23,9 @@ Status checkSlab(const JobState& job, const FrameState& f, uint32_t i, bool inQu
       std::count_if(s.attempts.begin(), s.attempts.end(), [](const Attempt& a) { return a.state == AttemptState::kWon; });
   if (s.queued != inQueue) return bad(where + ": queued flag disagrees with the queue");
   if (s.done) {
-    if (won != 1 || running || s.queued) return bad(where + ": done but not exactly one winner, or still out");
+    // A slab the journal brought back done (Scheduler::resumeJob) has no attempt at all.
+    const bool resumed = s.attempts.empty();
+    if ((won != 1 && !resumed) || running || s.queued) return bad(where + ": done but not exactly one winner, or still out");
   } else {
     if (won) return bad(where + ": has a winner but is not done");
     if (!s.queued && running == 0) return bad(where + ": lost (neither queued nor running)");

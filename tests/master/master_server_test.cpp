@@ -9,6 +9,7 @@
 #include <chrono>
 #include <condition_variable>
 #include <fstream>
+#include <functional>
 #include <mutex>
 #include <random>
 #include <thread>
@@ -101,7 +102,8 @@ RenderSettings jobSettings() { return parseRenderJob(kJob, "job").value().settin
 
 // Uploads a bundle and submits kJob; `oldClient` sends it as a client before
 // JobSubmit.settings did (job_toml only).
-std::string uploadAndSubmit(Peer& client, const fs::path& out, bool oldClient = false) {
+std::string uploadAndSubmit(Peer& client, const fs::path& out, bool oldClient = false,
+                            const RenderSettings& settings = jobSettings()) {
   const std::string bundle = "a scene bundle the master only stores and serves";
   const Sha256 hash = sha256Of(std::span(reinterpret_cast<const uint8_t*>(bundle.data()), bundle.size()));
   const std::string hashBytes(hash.begin(), hash.end());
@@ -118,7 +120,7 @@ std::string uploadAndSubmit(Peer& client, const fs::path& out, bool oldClient = 
 #pragma GCC diagnostic ignored "-Wdeprecated-declarations"
   if (oldClient) s->set_job_toml(kJob);
 #pragma GCC diagnostic pop
-  if (!oldClient) setJobSubmitSettings(*s, jobSettings());
+  if (!oldClient) setJobSubmitSettings(*s, settings);
   s->mutable_bundle()->set_sha256(hashBytes);
   s->mutable_bundle()->set_size(bundle.size());
   s->set_output_pattern(out.string());
@@ -163,6 +165,9 @@ void fakeWorker(Peer& worker, int slabs, const std::vector<FakeFile>& files = {}
       ASSERT_TRUE(read.ok()) << read.status().message();
       settings = read.value();
       renderer = FrameRenderer::create(makeDemoScene(), settings).value();
+    }
+    if (renderer->frame() != as.frame()) {
+      ASSERT_TRUE(renderer->setFrame(as.frame()).isOk());
     }
     Result<SlabResult> r = renderer->renderSlab(as.y0(), as.y1());
     ASSERT_TRUE(r.ok()) << r.status().message();
@@ -209,6 +214,69 @@ v1::JobStatus finalStatus(Peer& client, const std::string& job) {
     std::this_thread::sleep_for(20ms);
   }
   return last;
+}
+
+// The job's status as the master answers now.
+v1::JobStatus statusNow(Peer& client, const std::string& job) {
+  WireMessage ask;
+  ask.envelope.mutable_status_request()->set_job_id(job);
+  client.send(std::move(ask));
+  std::optional<WireMessage> s = client.next(v1::Envelope::kStatus);
+  return s && s->envelope.status().jobs_size() == 1 ? s->envelope.status().jobs(0) : v1::JobStatus();
+}
+
+// Polls until `done` holds of the job's status (10 s at most).
+bool waitFor(Peer& client, const std::string& job, const std::function<bool(const v1::JobStatus&)>& done) {
+  for (int i = 0; i < 500; ++i) {
+    if (done(statusNow(client, job))) return true;
+    std::this_thread::sleep_for(20ms);
+  }
+  return false;
+}
+
+// The journal (docs/master.md, "The journal"): a master stopped with frame 1 written and one
+// slab of frame 2 accepted, then started again on the same spool, resumes j1: only frame 2's
+// two missing slabs are rendered, frame 1 is not written again (same mtime), the crash's
+// temporary file beside the outputs is removed, the outputs are the in-process render's bytes,
+// and the next job is j2.
+TEST(MasterServer, AMasterStartedAgainOnItsSpoolResumesTheJob) {
+  const fs::path dir = scratch("resume");
+  RenderSettings settings = jobSettings();
+  settings.frameFirst = 1;
+  settings.frameLast = 2;
+  fs::file_time_type frame1Time;
+  {
+    RunningMaster master(dir / "spool");
+    Peer client(master.endpoint(), "client");
+    Peer worker(master.endpoint(), "worker");
+    ASSERT_EQ(uploadAndSubmit(client, dir / "farm.psd", false, settings), "j1");
+    fakeWorker(worker, 4);  // frame 1's 3 slabs, then one of frame 2
+    ASSERT_TRUE(waitFor(client, "j1", [](const v1::JobStatus& s) { return s.frames_done() == 1 && s.slabs_done() == 4; }));
+    frame1Time = fs::last_write_time(dir / "farm_0001.psd");
+  }
+  std::ofstream(dir / ".farm_0002.psd.tmp-AbC123") << "half a frame";
+  std::this_thread::sleep_for(20ms);  // a rewrite of frame 1 would show in its mtime
+  RunningMaster master(dir / "spool");
+  Peer client(master.endpoint(), "client2");
+  Peer worker(master.endpoint(), "worker2");
+  const v1::JobStatus resumed = statusNow(client, "j1");
+  EXPECT_EQ(resumed.state(), v1::JobStatus::RUNNING);
+  EXPECT_EQ(resumed.frames_done(), 1u);
+  EXPECT_EQ(resumed.slabs_done(), 4u);
+  EXPECT_FALSE(fs::exists(dir / ".farm_0002.psd.tmp-AbC123"));
+  fakeWorker(worker, 2);
+  const v1::JobStatus end = finalStatus(client, "j1");
+  EXPECT_EQ(end.state(), v1::JobStatus::DONE) << end.error();
+  EXPECT_EQ(end.outputs_size(), 2);
+  EXPECT_EQ(fs::last_write_time(dir / "farm_0001.psd"), frame1Time);
+  ASSERT_TRUE(renderFramesInProcess(makeDemoScene(), settings, (dir / "local.psd").string()).ok());
+  EXPECT_EQ(readFile(dir / "farm_0001.psd"), readFile(dir / "local_0001.psd"));
+  EXPECT_EQ(readFile(dir / "farm_0002.psd"), readFile(dir / "local_0002.psd"));
+  EXPECT_EQ(uploadAndSubmit(client, dir / "again.psd"), "j2");
+  std::vector<fs::path> strays;
+  for (const auto& e : fs::recursive_directory_iterator(dir))
+    if (e.path().filename().string().find(".tmp-") != std::string::npos) strays.push_back(e.path());
+  EXPECT_TRUE(strays.empty()) << strays[0];
 }
 
 TEST(MasterServer, RendersAJobFromAWorkersSlabsIntoTheSamePsdAsInProcess) {

@@ -1,0 +1,70 @@
+// Journal replay (see journal_replay.h).
+#include "journal_replay.h"
+
+#include <algorithm>
+#include <set>
+#include <system_error>
+
+namespace slabfarm::master {
+namespace {
+
+namespace fs = std::filesystem;
+
+bool isTemporary(const fs::path& p) {
+  const std::string name = p.filename().string();
+  return name.size() > 1 && name[0] == '.' && name.find(".tmp-", 1) != std::string::npos;
+}
+
+}  // namespace
+
+ResumePlan planResume(const JournalContents& journal) {
+  ResumePlan plan;
+  std::set<std::string> failedFrame;
+  for (const JournalFrame& f : journal.frames)
+    if (!f.written) failedFrame.insert(f.job);
+  std::map<std::string, size_t> index;
+  for (const JournalJob& j : journal.jobs) {
+    plan.nextJob = std::max(plan.nextJob, j.number + 1);
+    if (j.state != JournalJobState::kActive) {
+      plan.notResumed.push_back(j.id + ": " + journalJobStateName(j.state));
+      continue;
+    }
+    if (failedFrame.count(j.id)) {
+      plan.notResumed.push_back(j.id + ": a frame failed");
+      continue;
+    }
+    index[j.id] = plan.jobs.size();
+    plan.jobs.push_back(ResumedJob{j.id, j.submit, {}, {}});
+  }
+  for (const JournalFrame& f : journal.frames) {
+    auto it = index.find(f.job);
+    if (it != index.end() && f.written) plan.jobs[it->second].written[f.frame] = f.output;
+  }
+  for (const JournalSlab& s : journal.slabs) {
+    auto it = index.find(s.key.job);
+    if (it == index.end()) continue;
+    ResumedJob& job = plan.jobs[it->second];
+    if (!job.written.count(s.key.frame)) job.done.push_back(s);
+  }
+  return plan;
+}
+
+std::vector<fs::path> strayTemporaries(const fs::path& folder) {
+  std::vector<fs::path> out;
+  std::error_code ec;
+  for (const fs::directory_entry& e : fs::directory_iterator(folder, ec))
+    if (isTemporary(e.path()) && e.is_regular_file(ec)) out.push_back(e.path());
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+std::vector<fs::path> strayTemporariesUnder(const fs::path& folder) {
+  std::vector<fs::path> out;
+  std::error_code ec;
+  for (fs::recursive_directory_iterator it(folder, ec), end; !ec && it != end; it.increment(ec))
+    if (isTemporary(it->path()) && it->is_regular_file(ec)) out.push_back(it->path());
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+}  // namespace slabfarm::master
