@@ -2,11 +2,13 @@
 // message, by file: the loop and the dispatch of each message (master_server.cpp); workers:
 // hello, work requests, heartbeats, results, assignments (master_workers.cpp); scene bundles
 // served and uploaded (master_bundles.cpp); jobs: submit, cancel, watch, the scheduler's
-// events, writing frames, the end of a job (master_jobs.cpp); status and workers replies
-// (master_queries.cpp). Private to master/src.
+// events, writing frames, the end of a job (master_jobs.cpp); the journal's resume at start
+// (master_journal.cpp); status and workers replies (master_queries.cpp). Private to master/src.
 //
 // Ownership: Impl owns the ZeroMQ context and socket, the scheduler, the bundle store, the
-// jobs (each with its JobAssembler) and the frame writer (frame_writer_queue.h).
+// journal (job_journal.h; its jobs resumed at bind(), master_journal.cpp), the jobs (each with
+// its JobAssembler) and the frame writer (frame_writer_queue.h). The journal is written on the
+// loop's thread, synchronously (docs/master.md, "The journal").
 // Thread contract: every member on the thread that runs the loop (MasterServer::run), except
 // what a frame write uses on the writer thread: the job's assembler (writeFrame, see
 // job_assembler.h), the job's `cancelled` flag (atomic), options.beforeFrameWrite and log()
