@@ -183,9 +183,10 @@ void MasterServer::Impl::onFrameWritten(FrameWritten&& w) {
   counters.assemblySeconds += w.seconds;
   if (w.path.ok()) {
     job.outputs.push_back(w.path.value());
-    log("job " + w.job + ": wrote " + w.path.value());
-    // Before the scheduler hears of it: a crash after this never writes the frame again.
+    // Before the log line and the scheduler: once "wrote" is said, a restart never writes the
+    // frame again.
     if (Status st = journal->frameWritten(w.job, w.frame, w.path.value()); !st.isOk()) log("job " + w.job + ": " + st.message());
+    log("job " + w.job + ": wrote " + w.path.value());
     (void)scheduler.frameWritten(w.job, w.frame);
     notifyWatchers(w.job, "wrote " + w.path.value());
   } else {

@@ -3,7 +3,8 @@
 #   the submit's settings read as the master reads them), the progress display;
 # - farm_e2e: pytest over the real binary — `render -j N` byte-identical to `--workers 0`, a
 #   master with two workers and `submit --wait`, status/workers --json, cancel, a failing job
-#   beside a good one, a worker SIGKILLed mid-frame, and `systemd-analyze verify` of deploy/.
+#   beside a good one, a worker SIGKILLed mid-frame, a master SIGKILLed mid-job resuming it from
+#   its journal (test_journal.py), and `systemd-analyze verify` of deploy/.
 include(GoogleTest)
 file(GLOB CLIENT_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_LIST_DIR}/*.cpp)
 add_executable(slabfarm_client_tests ${CLIENT_TEST_SOURCES})
