@@ -113,6 +113,16 @@ TEST(CompositeBlend, AlphaOpacityAndTheRectangleLimitTheBlend) {
   EXPECT_EQ(doc.composite.red.encodedBlocks().front().compression, PsdCompression::kRaw);
 }
 
+TEST(CompositeBlend, ALayerStartingAboveTheCanvasBlendsItsRowsOnTheCanvas) {
+  PsdDocument doc = twoByTwo(8, 0.0f);
+  PsdLayer tall{.name = "tall", .blendKey = kBlendLinearDodge, .rect = {0, -1, 2, 2}};
+  tall.channels.red = encodedChannel({0.2f, 0.2f, 0.4f, 0.4f, 0.6f, 0.6f}, 2, 8);  // rows -1, 0, 1
+  ASSERT_TRUE(blendOntoComposite(doc, {&tall}, PsdCompression::kRle).isOk());
+  const std::vector<float> r = readChannel(doc.composite.red, 2, 2, 8);
+  EXPECT_NEAR(r[0], 0.4f, 0.5f / 255);
+  EXPECT_NEAR(r[2], 0.6f, 0.5f / 255);
+}
+
 TEST(CompositeBlend, RefusesWhatItCannotCompositeAndNamesTheLayer) {
   PsdDocument doc = twoByTwo(8, 0.5f);
   PsdLayer group = PsdLayer::group("Shading", {});

@@ -9,61 +9,12 @@
 
 #include "atomic_file_proxy.h"
 #include "slabfarm/atomic_file.h"
-#include "slabfarm/psd_row_codec.h"
+#include "slabfarm/channel_row_reader.h"
 
 namespace slabfarm {
 namespace {
 
 constexpr uint32_t kStripRows = 16;  // ZIP compresses 16 scanlines per block
-
-// Reads one channel's rows top to bottom, whatever form ChannelData gives them in.
-class ChannelRows {
- public:
-  ChannelRows(const ChannelData& data, uint32_t width) : data_(data), width_(width) {}
-
-  // The next row's floats into out[0], out[stride], ... (width samples).
-  bool next(float* out, size_t stride) {
-    thread_local std::vector<float> row;
-    row.resize(width_);
-    switch (data_.kind()) {
-      case ChannelData::Kind::kConstant:
-        std::fill(row.begin(), row.end(), data_.constantValue());
-        break;
-      case ChannelData::Kind::kPlane: {
-        const size_t pitch = data_.planeStride() ? data_.planeStride() : width_;
-        const float* src = static_cast<const float*>(data_.planeSamples()) + size_t(y_) * pitch;
-        std::copy(src, src + width_, row.begin());
-        break;
-      }
-      case ChannelData::Kind::kEncoded: {
-        const std::vector<EncodedRows>& blocks = data_.encodedBlocks();
-        while (block_ < blocks.size() && rowInBlock_ >= blocks[block_].rowLengths.size()) {
-          ++block_;
-          rowInBlock_ = 0;
-          offset_ = 0;
-        }
-        if (block_ >= blocks.size()) return false;
-        const EncodedRows& b = blocks[block_];
-        const uint32_t length = b.rowLengths[rowInBlock_];
-        if (offset_ + length > b.bytes.size() ||
-            !decodePsdRow(b.bytes.data() + offset_, length, width_, 32, b.compression, row.data()))
-          return false;
-        offset_ += length;
-        ++rowInBlock_;
-        break;
-      }
-    }
-    for (uint32_t x = 0; x < width_; ++x) out[size_t(x) * stride] = row[x];
-    ++y_;
-    return true;
-  }
-
- private:
-  const ChannelData& data_;
-  uint32_t width_;
-  uint32_t y_ = 0;
-  size_t block_ = 0, rowInBlock_ = 0, offset_ = 0;
-};
 
 const ChannelData& componentOf(const RgbaChannels& c, PsdComponent component) {
   switch (component) {
@@ -121,7 +72,7 @@ Status writeExr(const PsdDocument& doc, const std::vector<ExrLayerChannels>& lay
   std::map<uint32_t, const PsdLayer*> byId;
   layersById(doc.layers, byId);
   // One reader per channel, in the layout's order (the order of the spec's channels).
-  std::vector<ChannelRows> readers;
+  std::vector<ChannelRowReader> readers;
   for (const ExrLayerChannels& l : layout) {
     const RgbaChannels* channels = &doc.composite;
     if (!l.composite) {
@@ -132,7 +83,7 @@ Status writeExr(const PsdDocument& doc, const std::vector<ExrLayerChannels>& lay
         return fail("layer '" + p.name + "' does not cover the canvas");
       channels = &p.channels;
     }
-    for (const ExrChannel& c : l.channels) readers.emplace_back(componentOf(*channels, c.component), doc.width);
+    for (const ExrChannel& c : l.channels) readers.emplace_back(componentOf(*channels, c.component), doc.width, 32);
   }
   if (readers.empty()) return fail("no channels");
 
@@ -152,16 +103,18 @@ Status writeExr(const PsdDocument& doc, const std::vector<ExrLayerChannels>& lay
 
   const size_t nch = readers.size();
   std::vector<float> strip(size_t(kStripRows) * doc.width * nch);
+  std::vector<float> channelRow(doc.width);
   for (uint32_t y0 = 0; y0 < doc.height; y0 += kStripRows) {
     const uint32_t y1 = std::min(doc.height, y0 + kStripRows);
     for (uint32_t y = y0; y < y1; ++y) {
       float* row = strip.data() + size_t(y - y0) * doc.width * nch;
       for (size_t c = 0; c < nch; ++c) {
-        if (!readers[c].next(row + c, nch)) {
+        if (!readers[c].next(channelRow.data()).isOk()) {
           out->close();
           return Status::corrupt(path + ": channel " + spec.channelnames[c] + ": row " + std::to_string(y) +
                                  " is missing or does not decode");
         }
+        for (uint32_t x = 0; x < doc.width; ++x) row[size_t(x) * nch + c] = channelRow[x];
       }
     }
     if (!out->write_scanlines(int(y0), int(y1), 0, OIIO::TypeDesc::FLOAT, strip.data())) {

@@ -19,12 +19,10 @@ struct LayerRows {
   std::unique_ptr<ChannelRowReader> channel[4];  // alpha, red, green, blue
   std::vector<float> row[4];
 
-  Status readRow(int32_t y) {
-    // Rows of the rectangle above the canvas are skipped, since the readers go top down.
-    for (int32_t skip = (y == y0 ? y0 - layer->rect.top : 0); skip >= 0; --skip)
-      for (int c = 0; c < 4; ++c)
-        if (Status st = channel[c]->next(row[c].data()); !st.isOk())
-          return st.withContext("layer '" + layer->name + "'");
+  // The next row of all four channels (readers go top down from the rectangle's top).
+  Status readRow() {
+    for (int c = 0; c < 4; ++c)
+      if (Status st = channel[c]->next(row[c].data()); !st.isOk()) return st.withContext("layer '" + layer->name + "'");
     return Status::ok();
   }
 };
@@ -64,6 +62,8 @@ Status blendOntoComposite(PsdDocument& doc, const std::vector<const PsdLayer*>& 
       r.channel[c] = std::make_unique<ChannelRowReader>(*data[c], uint32_t(l->rect.width()), doc.depth);
       r.row[c].resize(size_t(l->rect.width()));
     }
+    for (int32_t above = l->rect.top; above < r.y0; ++above)  // rows above the canvas
+      if (Status st = r.readRow(); !st.isOk()) return st;
     rows.push_back(std::move(r));
   }
   ChannelRowReader composite[3] = {{doc.composite.red, w, doc.depth}, {doc.composite.green, w, doc.depth},
@@ -77,7 +77,7 @@ Status blendOntoComposite(PsdDocument& doc, const std::vector<const PsdLayer*>& 
       if (Status st = composite[c].next(colour[c].data()); !st.isOk()) return st.withContext("composite");
     for (LayerRows& r : rows) {
       if (y < r.y0 || y >= r.y1) continue;
-      if (Status st = r.readRow(y); !st.isOk()) return st;
+      if (Status st = r.readRow(); !st.isOk()) return st;
       const float opacity = float(r.layer->opacity) / 255.0f;
       for (int32_t x = r.x0; x < r.x1; ++x) {
         const size_t i = size_t(x - r.layer->rect.left);

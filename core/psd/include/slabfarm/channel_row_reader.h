@@ -1,7 +1,7 @@
 // ChannelRowReader: one channel of a PsdDocument (constant, plane or encoded rows) read back
 // row by row as floats — the stored samples scaled to [0, 1] at 8/16 bits, the floats as stored
-// at 32 — for code that needs the document's pixels after they were encoded (the composite's
-// blending of layers, docs/psd-output.md).
+// at 32 — for code that needs the document's pixels after they were encoded: the composite's
+// blending of layers (docs/psd-profile.md) and the EXR frame writer (docs/exr-output.md).
 // Ownership: borrows the ChannelData; it must outlive the reader. Thread contract: one thread
 // per reader; several readers may read the same channel at once.
 #pragma once

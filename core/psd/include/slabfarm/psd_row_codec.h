@@ -43,8 +43,7 @@ void encodePsdRow(const void* samples, size_t count, int depth, PsdCompression c
 
 // The inverse of encodePsdRow: one stored row (`length` bytes at `bytes`, raw or PackBits) as
 // count native samples (uint8_t, uint16_t or float by depth) in `samples`. False when the bytes
-// do not decode to exactly that many samples. Readers of rows already encoded use it (the EXR
-// frame writer, docs/exr-output.md).
+// do not decode to exactly that many samples. ChannelRowReader reads encoded rows through it.
 bool decodePsdRow(const uint8_t* bytes, size_t length, size_t count, int depth,
                   PsdCompression compression, void* samples);
 
