@@ -10,6 +10,7 @@
 
 #include <zmq.hpp>
 
+#include "resend_schedule.h"
 #include "slabfarm/job_settings_wire.h"
 #include "slabfarm/scene_bundle.h"
 #include "slabfarm/proto/wire_codec.h"
@@ -156,6 +157,35 @@ struct FarmClient::Impl {
     if (!id.ok()) return id.status();
     return reply(id.value(), expected);
   }
+
+  // A request safe to repeat (status, workers: they change nothing): sent again on the backoff
+  // schedule (resend_schedule.h) while no answer came, so a master started again meanwhile
+  // answers one of the copies; an answer to any copy is the reply. Gives up after the timeout.
+  Result<proto::WireMessage> requestFollowing(const v1::Envelope& body, v1::Envelope::BodyCase expected) {
+    ResendSchedule schedule(BackoffPolicy{}, timeout);
+    uint64_t first = 0, last = 0;  // the copies' request ids
+    for (;;) {
+      const Clock::time_point now = Clock::now();
+      if (schedule.givenUp(now)) return noAnswer();
+      if (!schedule.waiting() || schedule.resendDue(now)) {
+        proto::WireMessage copy;
+        copy.envelope = body;
+        Result<uint64_t> id = send(std::move(copy));
+        if (!id.ok()) return id.status();
+        if (first == 0) first = id.value();
+        last = id.value();
+        schedule.sent(now);
+      }
+      std::optional<proto::WireMessage> m = receive(std::min(schedule.nextResend(), schedule.giveUpAt()));
+      if (!m) continue;
+      const v1::Envelope& e = m->envelope;
+      const bool ours = (e.request_id() >= first && e.request_id() <= last) ||
+                        (e.request_id() == 0 && e.body_case() == expected);
+      if (!ours) continue;
+      if (e.body_case() == v1::Envelope::kError) return fail(e.error().message());
+      if (e.body_case() == expected) return std::move(*m);
+    }
+  }
 };
 
 FarmClient::FarmClient(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
@@ -173,6 +203,11 @@ Result<FarmClient> FarmClient::connect(const std::string& endpoint, milliseconds
   if (!configured.ok()) return impl->fail(configured.error().message);
   try {
     impl->socket.set(zmq::sockopt::sndtimeo, int(std::min<int64_t>(timeout.count(), INT32_MAX)));
+    // A master that went away is dialled again after 0.1 s, then after delays doubling up to
+    // 2 s (ZeroMQ's own reconnect; the same backoff as the requests' resends).
+    const BackoffPolicy backoff;
+    impl->socket.set(zmq::sockopt::reconnect_ivl, int(backoff.first.count()));
+    impl->socket.set(zmq::sockopt::reconnect_ivl_max, int(backoff.max.count()));
     impl->socket.connect(endpoint);
   } catch (const zmq::error_t& e) {
     return Status::invalidArgument("master " + endpoint + ": not an endpoint ZeroMQ can connect to (" +
@@ -237,9 +272,9 @@ Result<Submitted> FarmClient::submit(const RenderJob& job, const std::filesystem
 }
 
 Result<std::vector<FarmJobStatus>> FarmClient::status(const std::string& jobId) {
-  proto::WireMessage m;
-  m.envelope.mutable_status_request()->set_job_id(jobId);
-  Result<proto::WireMessage> r = impl_->request(std::move(m), v1::Envelope::kStatus);
+  v1::Envelope ask;
+  ask.mutable_status_request()->set_job_id(jobId);
+  Result<proto::WireMessage> r = impl_->requestFollowing(ask, v1::Envelope::kStatus);
   if (!r.ok()) return r.status();
   std::vector<FarmJobStatus> jobs;
   for (const v1::JobStatus& j : r.value().envelope.status().jobs()) jobs.push_back(jobStatusOf(j));
@@ -257,9 +292,9 @@ Result<FarmJobStatus> FarmClient::cancel(const std::string& jobId) {
 }
 
 Result<std::vector<FarmWorkerStatus>> FarmClient::workers() {
-  proto::WireMessage m;
-  m.envelope.mutable_list_workers();
-  Result<proto::WireMessage> r = impl_->request(std::move(m), v1::Envelope::kWorkers);
+  v1::Envelope ask;
+  ask.mutable_list_workers();
+  Result<proto::WireMessage> r = impl_->requestFollowing(ask, v1::Envelope::kWorkers);
   if (!r.ok()) return r.status();
   std::vector<FarmWorkerStatus> list;
   for (const v1::WorkerStatus& w : r.value().envelope.workers().workers())
@@ -274,33 +309,46 @@ Result<FarmJobStatus> FarmClient::wait(const std::string& jobId,
   Impl& c = *impl_;
   const milliseconds statusEvery = options.statusEvery;
   const milliseconds silence = options.silence.count() > 0 ? options.silence : c.timeout;
-  proto::WireMessage watch;
-  watch.envelope.mutable_watch()->set_job_id(jobId);
-  Result<uint64_t> watchId = c.send(std::move(watch));
-  if (!watchId.ok()) return watchId.status();
+  std::vector<uint64_t> watchIds;  // every watch sent (a restarted master is watched again)
+  auto sendWatch = [&]() -> Status {
+    proto::WireMessage watch;
+    watch.envelope.mutable_watch()->set_job_id(jobId);
+    Result<uint64_t> id = c.send(std::move(watch));
+    if (!id.ok()) return id.status();
+    watchIds.push_back(id.value());
+    return Status::ok();
+  };
+  auto isWatch = [&](uint64_t rid) { return std::find(watchIds.begin(), watchIds.end(), rid) != watchIds.end(); };
+  if (Status st = sendWatch(); !st.isOk()) return st;
 
   std::optional<FarmJobStatus> last;
-  uint64_t pending = 0;  // the status request in flight (ids start at 1: 0 is none)
-  Clock::time_point pendingSince{}, nextAsk = Clock::now();
+  // The status request in flight, sent again on the backoff schedule while unanswered (ids
+  // askFirst..askLast; 0: none) — a master killed meanwhile lost it.
+  ResendSchedule asks(BackoffPolicy{}, silence);
+  uint64_t askFirst = 0, askLast = 0;
+  uint64_t watchedRun = 0;  // JobStatus.master_run of the master the latest watch went to
+  Clock::time_point nextAsk = Clock::now();
   for (;;) {
     if (interrupted && interrupted()) return Status::cancelled("interrupted");
     const Clock::time_point now = Clock::now();
-    if (pending == 0 && now >= nextAsk) {
+    if (asks.givenUp(now)) return c.fail("no answer in " + secondsText(silence));
+    if ((!asks.waiting() && now >= nextAsk) || asks.resendDue(now)) {
       proto::WireMessage ask;
       ask.envelope.mutable_status_request()->set_job_id(jobId);
       Result<uint64_t> id = c.send(std::move(ask));
       if (!id.ok()) return id.status();
-      pending = id.value();
-      pendingSince = now;
+      if (!asks.waiting()) askFirst = id.value();
+      askLast = id.value();
+      asks.sent(now);
     }
-    if (pending != 0 && now - pendingSince > silence) return c.fail("no answer in " + secondsText(silence));
     // Short polls: `interrupted` is looked at between them.
     Clock::time_point until = now + milliseconds(100);
-    if (pending == 0) until = std::min(until, nextAsk);
+    until = std::min(until, asks.waiting() ? asks.nextResend() : nextAsk);
     std::optional<proto::WireMessage> m = c.receive(until);
     if (!m) continue;
     const v1::Envelope& e = m->envelope;
     const uint64_t rid = e.request_id();
+    const bool askReply = asks.waiting() && rid >= askFirst && rid <= askLast;
     switch (e.body_case()) {
       case v1::Envelope::kProgress: {
         const v1::ProgressEvent& p = e.progress();
@@ -315,14 +363,14 @@ Result<FarmJobStatus> FarmClient::wait(const std::string& jobId,
         break;
       }
       case v1::Envelope::kError:
-        if ((pending != 0 && rid == pending) || rid == watchId.value()) return c.fail(e.error().message());
+        if (askReply || isWatch(rid)) return c.fail(e.error().message());
         break;
       case v1::Envelope::kStatus: {
         // Replies to our status requests, and the master's own to the watch: where the job
         // stands when the watch starts and, unasked (request id 0), when it ends.
-        if (rid != 0 && rid != pending && rid != watchId.value()) break;
-        if (rid != 0 && rid == pending) {
-          pending = 0;
+        if (rid != 0 && !askReply && !isWatch(rid)) break;
+        if (askReply) {
+          asks.answered();
           nextAsk = Clock::now() + statusEvery;
         }
         const auto& jobs = e.status().jobs();
@@ -330,7 +378,16 @@ Result<FarmJobStatus> FarmClient::wait(const std::string& jobId,
                                [&](const v1::JobStatus& j) { return j.job_id() == jobId; });
         if (it == jobs.end()) break;  // the master's status of every job, not ours
         FarmJobStatus s = jobStatusOf(*it);
-        if (onProgress && (!last || !sameStatus(*last, s))) onProgress(FarmProgress{s, {}});
+        std::string note;
+        if (isWatch(rid)) {
+          watchedRun = it->master_run();
+        } else if (it->master_run() != watchedRun) {
+          // Another master run answers: the one our watch went to is gone, and the watch with it.
+          watchedRun = it->master_run();
+          if (Status st = sendWatch(); !st.isOk()) return st;
+          note = "the master was restarted: watching " + jobId + " again";
+        }
+        if (onProgress && (!last || !sameStatus(*last, s) || !note.empty())) onProgress(FarmProgress{s, note});
         last = s;
         if (jobStateIsFinal(s.state)) return s;
         break;

@@ -11,6 +11,13 @@
 // `status` every statusEvery (and at once after each event), so it ends even if an event is
 // lost and notices a master that stops answering.
 //
+// Following across a master's restart (docs/client-reconnect.md): the socket redials a master
+// that went away (0.1 s, doubling to 2 s); status, workers and wait's status requests are sent
+// again on the same backoff while unanswered (resend_schedule.h), an answer to any copy counts;
+// wait watches again when a status comes from another master run (JobStatus.master_run) and
+// gives up only after `silence` without any answer. submit and cancel are sent once (sent
+// again, a submit could make two jobs).
+//
 // Errors are one line naming the master: "master tcp://127.0.0.1:7450: no answer in 10 s",
 // "master tcp://...: job j9: unknown job" (the master's own text after the endpoint).
 // Ownership: owns its ZeroMQ context and socket. Thread contract: one thread at a time (a

@@ -22,6 +22,11 @@ const char* kSchema =
     " y1 INTEGER NOT NULL, file TEXT NOT NULL, size INTEGER NOT NULL, sha256 BLOB NOT NULL,"
     " PRIMARY KEY(job, frame, slab));";
 
+// Added beside schema 1 without a new version: an older master ignores the table (it then
+// answers unknown for ended jobs, as it did), and this one creates it on any journal.
+const char* kEndedTable =
+    "CREATE TABLE IF NOT EXISTS ended_jobs(job TEXT PRIMARY KEY, status BLOB NOT NULL);";
+
 // A prepared statement, finalised on scope exit.
 class Statement {
  public:
@@ -133,6 +138,7 @@ Result<std::unique_ptr<JobJournal>> JobJournal::open(const fs::path& spool) {
       return st;
     if (Status st = j->exec("COMMIT", "creating the schema"); !st.isOk()) return st;
   }
+  if (Status st = j->exec(kEndedTable, "creating the ended jobs' table"); !st.isOk()) return st;
   return j;
 }
 
@@ -228,6 +234,35 @@ Status JobJournal::jobEnded(const std::string& job, JournalJobState state, std::
   return Status::ok();
 }
 
+Status JobJournal::keepEnded(const std::string& job, const v1::JobStatus& status, size_t keep) {
+  const std::string step = "ended job " + job + " kept";
+  std::string bytes;
+  if (!status.SerializeToString(&bytes)) return Status::ioError(dbPath_.string() + ": " + step + ": cannot serialise");
+  if (Status st = exec("BEGIN IMMEDIATE", step); !st.isOk()) return st;
+  Statement put(db_, "INSERT OR REPLACE INTO ended_jobs(job, status) VALUES(?, ?)");
+  // The ended jobs past the `keep` most recent, every row of theirs (ids stay taken: the
+  // newest job, whose number gives the next id, is never among them).
+  const char* older = "(SELECT id FROM jobs WHERE state != 'active' ORDER BY number DESC LIMIT -1 OFFSET ?)";
+  Statement dropFrames(db_, (std::string("DELETE FROM frames WHERE job IN ") + older).c_str());
+  Statement dropEnded(db_, (std::string("DELETE FROM ended_jobs WHERE job IN ") + older).c_str());
+  Statement dropJobs(db_, (std::string("DELETE FROM jobs WHERE id IN ") + older).c_str());
+  bool ok = put.ok() && dropFrames.ok() && dropEnded.ok() && dropJobs.ok();
+  if (ok) {
+    put.text(1, job).blob(2, bytes.data(), bytes.size());
+    dropFrames.integer(1, int64_t(keep));
+    dropEnded.integer(1, int64_t(keep));
+    dropJobs.integer(1, int64_t(keep));
+    ok = put.step() == SQLITE_DONE && dropFrames.step() == SQLITE_DONE && dropEnded.step() == SQLITE_DONE &&
+         dropJobs.step() == SQLITE_DONE;
+  }
+  if (!ok) {
+    Status st = fail(step);
+    (void)exec("ROLLBACK", step);
+    return st;
+  }
+  return exec("COMMIT", step);
+}
+
 Result<JournalContents> JobJournal::load() const {
   JournalContents out;
   {
@@ -280,6 +315,18 @@ Result<JournalContents> JobJournal::load() const {
       out.slabs.push_back(std::move(x));
     }
     if (rc != SQLITE_DONE) return fail("reading the slabs");
+  }
+  {
+    Statement s(db_, "SELECT job, status FROM ended_jobs");
+    if (!s.ok()) return fail("reading the ended jobs");
+    int rc;
+    while ((rc = s.step()) == SQLITE_ROW) {
+      v1::JobStatus status;
+      if (!status.ParseFromString(s.columnBlob(1)))
+        return Status::corrupt(dbPath_.string() + ": ended job " + s.columnText(0) + ": bad status bytes");
+      out.endedStatus[s.columnText(0)] = std::move(status);
+    }
+    if (rc != SQLITE_DONE) return fail("reading the ended jobs");
   }
   return out;
 }

@@ -9,6 +9,7 @@
 // synchronous=FULL fsynced) before it returns OK; slabDone() writes and fsyncs the result file
 // and its folder before the row that says it is there. The database is opened in exclusive
 // locking mode: a second master on the same spool is refused at open.
+// Ended jobs keep their rows and last status (keepEnded), the most recent kEndedJobsKept.
 // Errors: one line naming the database or file and the step ("<spool>/journal.sqlite: insert
 // of job j3: disk I/O error"); a damaged database or one of a newer schema fails open().
 // Ownership: owns the sqlite3 connection. Thread contract: one thread at a time (the master's
@@ -17,6 +18,7 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <map>
 #include <memory>
 #include <string>
 #include <string_view>
@@ -64,11 +66,14 @@ struct JournalContents {
   std::vector<JournalJob> jobs;  // by number
   std::vector<JournalFrame> frames;
   std::vector<JournalSlab> slabs;  // accepted results of frames not yet written
+  std::map<std::string, v1::JobStatus> endedStatus;  // job -> its last status (keepEnded)
 };
 
 class JobJournal {
  public:
   static constexpr int kSchemaVersion = 1;
+  // How many ended jobs a journal keeps for `status` after a restart (docs/master.md).
+  static constexpr size_t kEndedJobsKept = 500;
 
   // Opens (creates) `<spool>/journal.sqlite`. Errors: cannot open or create, damaged, a newer
   // schema, another master holds it.
@@ -92,6 +97,11 @@ class JobJournal {
   Status frameFailed(const std::string& job, int32_t frame, std::string_view error);
   // The job ended: its state, and its kept results go (rows and files).
   Status jobEnded(const std::string& job, JournalJobState state, std::string_view error);
+  // After jobEnded: the job's last status as the master answers it (state, error, outputs,
+  // counters) in `ended_jobs`, so a master started again answers `status` for it. Bounded: the
+  // `keep` most recent ended jobs (by number) stay; older ended jobs lose every row (jobs,
+  // frames, ended_jobs). Active jobs and the newest job are never dropped, so ids stay unique.
+  Status keepEnded(const std::string& job, const v1::JobStatus& status, size_t keep);
 
   Result<JournalContents> load() const;
 

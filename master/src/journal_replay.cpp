@@ -1,6 +1,8 @@
 // Journal replay (see journal_replay.h).
 #include "journal_replay.h"
 
+#include "slabfarm/job_settings_wire.h"
+
 #include <algorithm>
 #include <set>
 #include <system_error>
@@ -17,20 +19,49 @@ bool isTemporary(const fs::path& p) {
 
 }  // namespace
 
+v1::JobStatus endedStatus(const JournalJob& job, const std::vector<const JournalFrame*>& frames,
+                          const JournalContents& journal) {
+  if (auto kept = journal.endedStatus.find(job.id); kept != journal.endedStatus.end()) return kept->second;
+  v1::JobStatus s;
+  s.set_job_id(job.id);
+  s.set_error(job.error);
+  switch (job.state) {
+    case JournalJobState::kDone: s.set_state(v1::JobStatus::DONE); break;
+    case JournalJobState::kCancelled: s.set_state(v1::JobStatus::CANCELLED); break;
+    default: s.set_state(v1::JobStatus::FAILED); break;  // failed, or active with a failed frame
+  }
+  for (const JournalFrame* f : frames) {
+    if (f->written) {
+      s.add_outputs(f->output);
+      s.set_frames_done(s.frames_done() + 1);
+    } else if (s.error().empty()) {
+      s.set_error(f->error);
+    }
+  }
+  if (Result<RenderSettings> settings = jobSubmitSettings(job.submit); settings.ok())
+    s.set_frames_total(uint32_t(std::max(0, settings.value().frameLast - settings.value().frameFirst + 1)));
+  return s;
+}
+
 ResumePlan planResume(const JournalContents& journal) {
   ResumePlan plan;
   std::set<std::string> failedFrame;
-  for (const JournalFrame& f : journal.frames)
+  std::map<std::string, std::vector<const JournalFrame*>> framesOf;
+  for (const JournalFrame& f : journal.frames) {
     if (!f.written) failedFrame.insert(f.job);
+    framesOf[f.job].push_back(&f);
+  }
   std::map<std::string, size_t> index;
   for (const JournalJob& j : journal.jobs) {
     plan.nextJob = std::max(plan.nextJob, j.number + 1);
     if (j.state != JournalJobState::kActive) {
       plan.notResumed.push_back(j.id + ": " + journalJobStateName(j.state));
+      plan.ended.push_back(endedStatus(j, framesOf[j.id], journal));
       continue;
     }
     if (failedFrame.count(j.id)) {
       plan.notResumed.push_back(j.id + ": a frame failed");
+      plan.ended.push_back(endedStatus(j, framesOf[j.id], journal));
       continue;
     }
     index[j.id] = plan.jobs.size();

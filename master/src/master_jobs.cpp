@@ -113,6 +113,8 @@ void MasterServer::Impl::onJobCancel(const std::string& route, const std::string
 void MasterServer::Impl::onWatch(const std::string& route, const std::string& job, uint64_t request) {
   auto it = jobs.find(job);
   if (it == jobs.end()) {
+    // A job that ended before a restart: its final status, which ends the client's watch.
+    if (endedBefore.count(job)) return replyStatus(route, job, request);
     sendError(route, v1::ErrorReply::UNKNOWN_JOB, "job " + job + ": unknown", request);
     return;
   }
@@ -239,6 +241,7 @@ void MasterServer::Impl::finishJob(const std::string& job) {
     return;
   }
   it->second.finished = true;
+  journalEndedStatus(job);
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - it->second.submitted).count();
   log(trafficLine(job, counters, it->second.atSubmit, wall));
   if (Status st = it->second.assembler->finish(); !st.isOk()) log("job " + job + ": " + st.message());

@@ -41,6 +41,7 @@ Status MasterServer::Impl::resumeFromJournal() {
   const ResumePlan plan = planResume(contents.value());
   auto say = [this](const std::string& l) { log(l); };
   for (const std::string& n : plan.notResumed) log("journal: job " + n + ": not resumed");
+  for (const v1::JobStatus& e : plan.ended) endedBefore[e.job_id()] = e;
   std::set<std::string> resumed;
   for (const ResumedJob& r : plan.jobs) {
     Result<PreparedJob> prepared = prepareJob(r.submit);
@@ -100,6 +101,16 @@ Status MasterServer::Impl::resumeFromJournal() {
 
 void MasterServer::Impl::journalJobEnd(const std::string& job, JournalJobState state, const std::string& error) {
   if (Status st = journal->jobEnded(job, state, error); !st.isOk()) log("journal: " + st.message());
+}
+
+// After the job's end and its last frame write: the status `status` answers, kept for a master
+// started again (a failure is logged: that master would answer from the job's rows alone).
+void MasterServer::Impl::journalEndedStatus(const std::string& job) {
+  const std::optional<JobStatus> s = scheduler.jobStatus(job);
+  if (!s) return;
+  v1::JobStatus kept = statusMessage(*s);
+  kept.clear_master_run();
+  if (Status st = journal->keepEnded(job, kept, JobJournal::kEndedJobsKept); !st.isOk()) log("journal: " + st.message());
 }
 
 }  // namespace slabfarm::master

@@ -76,6 +76,10 @@ struct MasterServer::Impl {
   std::optional<BundleStore> bundles;
   std::unique_ptr<JobJournal> journal;  // <spool>/journal.sqlite (job_journal.h)
   std::map<std::string, JobRecord> jobs;
+  // Jobs that ended before this run, as the journal kept them: what `status` and `watch`
+  // answer for them (master_queries.cpp). Filled at bind(), read-only after.
+  std::map<std::string, v1::JobStatus> endedBefore;
+  const uint64_t runId = drawRunId();  // JobStatus.master_run: tells clients of a restart
   std::map<std::string, std::string> routeOfWorker;  // worker id -> routing id
   std::map<std::string, std::string> workerOfRoute;
   std::map<std::string, v1::WorkerHello> helloOf;  // worker id -> its latest hello
@@ -139,11 +143,13 @@ struct MasterServer::Impl {
   // end journaled (failures logged: the job goes on, but would not survive a crash).
   Status resumeFromJournal();
   void journalJobEnd(const std::string& job, JournalJobState state, const std::string& error);
+  void journalEndedStatus(const std::string& job);  // its last status, for status after a restart
 
   // Queries (master_queries.cpp).
   void replyStatus(const std::string& route, const std::string& job, uint64_t request);
   void replyWorkers(const std::string& route, uint64_t request);
   v1::JobStatus statusMessage(const JobStatus& s) const;
+  static uint64_t drawRunId();  // random, never 0
 };
 
 }  // namespace slabfarm::master

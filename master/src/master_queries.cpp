@@ -1,6 +1,9 @@
 // MasterServer::Impl: what clients ask (master_loop.h): a job's status, or every job's, and the
 // workers with their latest hellos (docs/master.md, "Queries"; docs/farm.md, status/workers).
+// Jobs that ended before a restart are answered from what the journal kept (endedBefore).
 #include <algorithm>
+#include <cstdlib>
+#include <random>
 
 #include "master_loop.h"
 
@@ -18,7 +21,17 @@ v1::JobStatus::State stateOf(JobPhase p) {
   return v1::JobStatus::STATE_UNSPECIFIED;
 }
 
+// The N of "jN" (submission order), for listing jobs of both runs in order.
+uint64_t jobNumber(const std::string& id) { return id.size() > 1 ? std::strtoull(id.c_str() + 1, nullptr, 10) : 0; }
+
 }  // namespace
+
+uint64_t MasterServer::Impl::drawRunId() {
+  std::random_device rd;
+  uint64_t id = 0;
+  while (id == 0) id = (uint64_t(rd()) << 32) ^ rd();
+  return id;
+}
 
 v1::JobStatus MasterServer::Impl::statusMessage(const JobStatus& s) const {
   v1::JobStatus out;
@@ -31,6 +44,7 @@ v1::JobStatus MasterServer::Impl::statusMessage(const JobStatus& s) const {
   out.set_error(!s.error.empty() ? s.error : s.waiting);
   if (auto it = jobs.find(s.id); it != jobs.end())
     for (const std::string& o : it->second.outputs) out.add_outputs(o);
+  out.set_master_run(runId);
   return out;
 }
 
@@ -38,10 +52,23 @@ void MasterServer::Impl::replyStatus(const std::string& route, const std::string
   proto::WireMessage m;
   m.envelope.set_request_id(request);
   v1::JobStatusList* list = m.envelope.mutable_status();
+  auto ended = [this](const v1::JobStatus& kept) {
+    v1::JobStatus out = kept;
+    out.set_master_run(runId);
+    return out;
+  };
   if (job.empty()) {
-    for (const JobStatus& s : scheduler.jobs()) *list->add_jobs() = statusMessage(s);
+    std::vector<v1::JobStatus> all;
+    for (const auto& [id, kept] : endedBefore) all.push_back(ended(kept));
+    for (const JobStatus& s : scheduler.jobs()) all.push_back(statusMessage(s));
+    std::stable_sort(all.begin(), all.end(), [](const v1::JobStatus& a, const v1::JobStatus& b) {
+      return jobNumber(a.job_id()) < jobNumber(b.job_id());
+    });
+    for (v1::JobStatus& s : all) *list->add_jobs() = std::move(s);
   } else if (std::optional<JobStatus> s = scheduler.jobStatus(job)) {
     *list->add_jobs() = statusMessage(*s);
+  } else if (auto kept = endedBefore.find(job); kept != endedBefore.end()) {
+    *list->add_jobs() = ended(kept->second);
   } else {
     sendError(route, v1::ErrorReply::UNKNOWN_JOB, "job " + job + ": unknown", request);
     return;

@@ -31,9 +31,11 @@ class FakeMaster {
  public:
   using Handler = std::function<std::vector<proto::WireMessage>(const proto::WireMessage&)>;
 
-  explicit FakeMaster(Handler handler) : handler_(std::move(handler)) {
+  // `endpoint`: where to bind (a test restarting "the master" binds the first one's again).
+  explicit FakeMaster(Handler handler, const std::string& endpoint = "tcp://127.0.0.1:*")
+      : handler_(std::move(handler)) {
     proto::configureSocket(router_);
-    router_.bind("tcp://127.0.0.1:*");
+    router_.bind(endpoint);
     endpoint_ = router_.get(zmq::sockopt::last_endpoint);
     thread_ = std::thread([this] { loop(); });
   }

@@ -4,7 +4,10 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <fstream>
+#include <future>
+#include <thread>
 #include <random>
 
 #include "fake_master.h"
@@ -381,6 +384,94 @@ TEST(FarmClient, WaitStopsWhenInterrupted) {
   ASSERT_FALSE(r.ok());
   EXPECT_EQ(r.status().code(), StatusCode::kCancelled);
   EXPECT_EQ(updates, 1) << "the same status twice is not an update";
+}
+
+// Following across a master's restart (docs/client-reconnect.md).
+
+proto::WireMessage statusOfRun(v1::JobStatus::State state, uint64_t run) {
+  proto::WireMessage m = statusReply("j1", state, 1);
+  m.envelope.mutable_status()->mutable_jobs(0)->set_master_run(run);
+  return m;
+}
+
+int countOf(const std::vector<testing::Recorded>& got, v1::Envelope::BodyCase body) {
+  return int(std::count_if(got.begin(), got.end(), [&](const testing::Recorded& r) { return r.envelope.body_case() == body; }));
+}
+
+// The master lost the first request (killed before it answered): the client sends it again
+// after 0.1 s and takes the answer to the copy.
+TEST(FarmClient, AStatusRequestLostIsSentAgain) {
+  std::atomic<int> asked{0};
+  FakeMaster master([&asked](const proto::WireMessage& m) {
+    std::vector<proto::WireMessage> out;
+    if (m.envelope.has_status_request() && asked++ > 0) out.push_back(statusReply("j1", v1::JobStatus::RUNNING));
+    return out;
+  });
+  FarmClient client = connected(master.endpoint(), 3s);
+  const Clock::time_point t0 = Clock::now();
+  Result<std::vector<FarmJobStatus>> jobs = client.status("j1");
+  ASSERT_TRUE(jobs.ok()) << jobs.status().message();
+  EXPECT_EQ(jobs.value().at(0).jobId, "j1");
+  EXPECT_GE(Clock::now() - t0, 100ms);
+  const std::vector<testing::Recorded> got = master.received();
+  ASSERT_EQ(countOf(got, v1::Envelope::kStatusRequest), 2);
+  EXPECT_NE(got[0].envelope.request_id(), got[1].envelope.request_id());
+}
+
+// A status from another master run (JobStatus.master_run) means the watch went with the old
+// master: the client watches again, says so once, and follows the job to its end.
+TEST(FarmClient, WaitWatchesAgainWhenAnotherMasterRunAnswers) {
+  std::atomic<int> watches{0};
+  FakeMaster master([&watches](const proto::WireMessage& m) {
+    std::vector<proto::WireMessage> out;
+    if (m.envelope.has_watch()) out.push_back(statusOfRun(v1::JobStatus::RUNNING, watches++ == 0 ? 1 : 2));
+    if (m.envelope.has_status_request())
+      out.push_back(statusOfRun(watches.load() < 2 ? v1::JobStatus::RUNNING : v1::JobStatus::DONE, 2));
+    return out;
+  });
+  FarmClient client = connected(master.endpoint());
+  std::vector<std::string> notes;
+  Result<FarmJobStatus> done = client.wait(
+      "j1", [&](const FarmProgress& p) { if (!p.message.empty()) notes.push_back(p.message); }, {}, WaitOptions{20ms, 0ms});
+  ASSERT_TRUE(done.ok()) << done.status().message();
+  EXPECT_EQ(done.value().state, JobState::kDone);
+  EXPECT_EQ(countOf(master.received(), v1::Envelope::kWatch), 2);
+  EXPECT_EQ(notes, std::vector<std::string>{"the master was restarted: watching j1 again"});
+}
+
+// The real thing on a socket: the master goes away in the middle of a wait and another binds
+// the same endpoint 0.4 s later; the client redials, asks again, watches the new one, and the
+// wait ends with the job done.
+TEST(FarmClient, WaitFollowsTheJobAcrossAMasterStartedAgainOnItsEndpoint) {
+  auto first = std::make_unique<FakeMaster>([](const proto::WireMessage& m) {
+    std::vector<proto::WireMessage> out;
+    if (m.envelope.has_watch() || m.envelope.has_status_request()) out.push_back(statusOfRun(v1::JobStatus::RUNNING, 1));
+    return out;
+  });
+  const std::string endpoint = first->endpoint();
+  FarmClient client = connected(endpoint);
+  std::future<Result<FarmJobStatus>> waiting =
+      std::async(std::launch::async, [&] { return client.wait("j1", {}, {}, WaitOptions{50ms, 10s}); });
+  const Clock::time_point end = Clock::now() + 5s;
+  while (countOf(first->received(), v1::Envelope::kStatusRequest) < 2 && Clock::now() < end) std::this_thread::sleep_for(10ms);
+  ASSERT_GE(countOf(first->received(), v1::Envelope::kStatusRequest), 2);
+  first.reset();
+  std::this_thread::sleep_for(400ms);
+  std::atomic<bool> watched{false};
+  FakeMaster second(
+      [&watched](const proto::WireMessage& m) {
+        std::vector<proto::WireMessage> out;
+        if (m.envelope.has_watch()) watched = true;
+        if (m.envelope.has_watch() || m.envelope.has_status_request())
+          out.push_back(statusOfRun(watched ? v1::JobStatus::DONE : v1::JobStatus::RUNNING, 2));
+        return out;
+      },
+      endpoint);
+  ASSERT_EQ(waiting.wait_for(10s), std::future_status::ready);
+  Result<FarmJobStatus> done = waiting.get();
+  ASSERT_TRUE(done.ok()) << done.status().message();
+  EXPECT_EQ(done.value().state, JobState::kDone);
+  EXPECT_TRUE(watched.load());
 }
 
 }  // namespace

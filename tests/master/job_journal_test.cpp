@@ -121,6 +121,80 @@ TEST(JobJournal, AFailedFrameWithoutTheJobsEndIsNotResumed) {
   EXPECT_EQ(plan.notResumed, std::vector<std::string>{"j5: a frame failed"});
 }
 
+// Ended jobs keep their last status across a reopen (what a restarted master answers for
+// `status`), and only the most recent `keep` of them stay: older ended jobs lose every row,
+// active ones and the newest id never do.
+TEST(JobJournal, EndedJobsKeepTheirLastStatusBoundedToTheMostRecent) {
+  const fs::path spool = scratch("kept");
+  {
+    auto j = JobJournal::open(spool);
+    ASSERT_TRUE(j.ok()) << j.status().message();
+    ASSERT_TRUE(j.value()->addJob("j1", submitTo("/o1.psd")).isOk());
+    ASSERT_TRUE(j.value()->addJob("j2", submitTo("/o2.psd")).isOk());
+    for (int n = 3; n <= 5; ++n) {
+      const std::string id = "j" + std::to_string(n);
+      ASSERT_TRUE(j.value()->addJob(id, submitTo("/o.psd")).isOk());
+      ASSERT_TRUE(j.value()->frameWritten(id, 0, "/o" + std::to_string(n) + ".psd").isOk());
+      ASSERT_TRUE(j.value()->jobEnded(id, JournalJobState::kDone, "").isOk());
+      v1::JobStatus s;
+      s.set_job_id(id);
+      s.set_state(v1::JobStatus::DONE);
+      s.set_frames_done(1);
+      s.set_frames_total(1);
+      s.set_slabs_done(7);
+      s.set_slabs_total(7);
+      s.add_outputs("/o" + std::to_string(n) + ".psd");
+      ASSERT_TRUE(j.value()->keepEnded(id, s, 2).isOk());
+    }
+    ASSERT_TRUE(j.value()->jobEnded("j1", JournalJobState::kFailed, "frame 0: boom").isOk());
+  }
+  auto j = JobJournal::open(spool);
+  ASSERT_TRUE(j.ok()) << j.status().message();
+  Result<JournalContents> c = j.value()->load();
+  ASSERT_TRUE(c.ok()) << c.status().message();
+  // j3 was the oldest ended job past the two kept; j1 was still active then.
+  std::vector<std::string> ids;
+  for (const JournalJob& x : c.value().jobs) ids.push_back(x.id);
+  EXPECT_EQ(ids, (std::vector<std::string>{"j1", "j2", "j4", "j5"}));
+  EXPECT_EQ(c.value().endedStatus.count("j3"), 0u);
+  for (const JournalFrame& f : c.value().frames) EXPECT_NE(f.job, "j3");
+  ASSERT_EQ(c.value().endedStatus.count("j5"), 1u);
+  EXPECT_EQ(c.value().endedStatus.at("j5").slabs_done(), 7u);
+  const ResumePlan plan = planResume(c.value());
+  EXPECT_EQ(plan.nextJob, 6u);
+  ASSERT_EQ(plan.jobs.size(), 1u);
+  EXPECT_EQ(plan.jobs[0].id, "j2");
+  ASSERT_EQ(plan.ended.size(), 3u);
+  EXPECT_EQ(plan.ended[0].job_id(), "j1");  // ended without a kept status: from its rows
+  EXPECT_EQ(plan.ended[0].state(), v1::JobStatus::FAILED);
+  EXPECT_EQ(plan.ended[0].error(), "frame 0: boom");
+  EXPECT_EQ(plan.ended[2].job_id(), "j5");
+  EXPECT_EQ(plan.ended[2].state(), v1::JobStatus::DONE);
+  EXPECT_EQ(plan.ended[2].outputs(0), "/o5.psd");
+  EXPECT_EQ(plan.ended[2].slabs_total(), 7u);
+}
+
+// A job that ended without its status kept (a crash between its end and that row), or whose
+// frame failed before its end was journaled, is answered from its rows.
+TEST(JournalReplay, AnEndedJobWithoutAKeptStatusIsAnsweredFromItsRows) {
+  JournalContents c;
+  c.jobs.push_back({"j1", 1, submitTo("/o.#.psd"), JournalJobState::kDone, ""});
+  c.jobs.push_back({"j2", 2, submitTo("/p.psd"), JournalJobState::kCancelled, ""});
+  c.jobs.push_back({"j3", 3, submitTo("/q.psd"), JournalJobState::kActive, ""});
+  c.frames.push_back({"j1", 0, true, "/o.0.psd", ""});
+  c.frames.push_back({"j1", 1, true, "/o.1.psd", ""});
+  c.frames.push_back({"j3", 4, false, "", "frame 4: disk full"});
+  const ResumePlan plan = planResume(c);
+  ASSERT_EQ(plan.ended.size(), 3u);
+  EXPECT_EQ(plan.ended[0].state(), v1::JobStatus::DONE);
+  EXPECT_EQ(plan.ended[0].frames_done(), 2u);
+  EXPECT_EQ(plan.ended[0].outputs_size(), 2);
+  EXPECT_EQ(plan.ended[0].outputs(1), "/o.1.psd");
+  EXPECT_EQ(plan.ended[1].state(), v1::JobStatus::CANCELLED);
+  EXPECT_EQ(plan.ended[2].state(), v1::JobStatus::FAILED);
+  EXPECT_EQ(plan.ended[2].error(), "frame 4: disk full");
+}
+
 TEST(JobJournal, ASecondMasterOnTheSameSpoolIsRefused) {
   const fs::path spool = scratch("locked");
   auto first = JobJournal::open(spool);

@@ -279,6 +279,58 @@ TEST(MasterServer, AMasterStartedAgainOnItsSpoolResumesTheJob) {
   EXPECT_TRUE(strays.empty()) << strays[0];
 }
 
+// Ended jobs are kept (docs/master.md, "The journal"): a master started again on its spool
+// answers `status` for a job that finished before (done, its outputs and counters) and one
+// that was cancelled, lists them with every job, answers a watch of the finished one with its
+// final status, and tells its run apart (JobStatus.master_run) so clients watch again.
+TEST(MasterServer, AMasterStartedAgainAnswersForTheJobsThatEnded) {
+  const fs::path dir = scratch("endedkept");
+  v1::JobStatus before;
+  {
+    RunningMaster master(dir / "spool");
+    Peer client(master.endpoint(), "client");
+    Peer worker(master.endpoint(), "worker");
+    ASSERT_EQ(uploadAndSubmit(client, dir / "farm.psd"), "j1");
+    fakeWorker(worker, 3);
+    before = finalStatus(client, "j1");
+    ASSERT_EQ(before.state(), v1::JobStatus::DONE) << before.error();
+    ASSERT_EQ(uploadAndSubmit(client, dir / "other.psd"), "j2");
+    WireMessage cancel;
+    cancel.envelope.mutable_job_cancel()->set_job_id("j2");
+    client.send(std::move(cancel));
+    ASSERT_TRUE(client.next(v1::Envelope::kStatus));
+    ASSERT_EQ(finalStatus(client, "j2").state(), v1::JobStatus::CANCELLED);
+  }
+  RunningMaster master(dir / "spool");
+  Peer client(master.endpoint(), "client2");
+  const v1::JobStatus after = statusNow(client, "j1");
+  EXPECT_EQ(after.state(), v1::JobStatus::DONE);
+  EXPECT_EQ(after.outputs_size(), 1);
+  EXPECT_EQ(after.outputs(0), (dir / "farm.psd").string());
+  EXPECT_EQ(after.frames_done(), before.frames_done());
+  EXPECT_EQ(after.slabs_done(), before.slabs_done());
+  EXPECT_EQ(after.slabs_total(), 3u);
+  EXPECT_NE(after.master_run(), 0u);
+  EXPECT_NE(after.master_run(), before.master_run());
+  EXPECT_EQ(statusNow(client, "j2").state(), v1::JobStatus::CANCELLED);
+  WireMessage all;
+  all.envelope.mutable_status_request();
+  client.send(std::move(all));
+  std::optional<WireMessage> list = client.next(v1::Envelope::kStatus);
+  ASSERT_TRUE(list && list->envelope.status().jobs_size() == 2);
+  EXPECT_EQ(list->envelope.status().jobs(0).job_id(), "j1");
+  EXPECT_EQ(list->envelope.status().jobs(1).job_id(), "j2");
+  WireMessage watch;
+  watch.envelope.set_request_id(11);
+  watch.envelope.mutable_watch()->set_job_id("j1");
+  client.send(std::move(watch));
+  std::optional<WireMessage> watched = client.next(v1::Envelope::kStatus);
+  ASSERT_TRUE(watched && watched->envelope.status().jobs_size() == 1);
+  EXPECT_EQ(watched->envelope.request_id(), 11u);
+  EXPECT_EQ(watched->envelope.status().jobs(0).state(), v1::JobStatus::DONE);
+  EXPECT_EQ(uploadAndSubmit(client, dir / "again.psd"), "j3");
+}
+
 TEST(MasterServer, RendersAJobFromAWorkersSlabsIntoTheSamePsdAsInProcess) {
   const fs::path dir = scratch("job");
   RunningMaster master(dir / "spool");
