@@ -44,7 +44,10 @@ TSAN_GTESTS = slabfarm_unit_tests slabfarm_proto_tests slabfarm_master_tests sla
 TSAN_PYTEST = timeout 1800 .venv/bin/python -m pytest -q -p no:cacheprovider
 # Its 7 s render runs 60 s and more under TSAN, past the test's own 60 s budgets (with budgets
 # five times as long it still timed out, 31 of 68 slabs done in 300 s, with no report).
-TSAN_FARM_SKIP = --deselect tests/farm/test_daemons.py::test_a_worker_killed_mid_frame_is_replaced_and_the_frame_is_identical
+# The chaos test (tests/farm/test_chaos.py) renders a 24-frame job with kills in between: under
+# TSAN it would run for minutes, and its daemons are the same ones the other farm tests run.
+TSAN_FARM_SKIP = --deselect tests/farm/test_daemons.py::test_a_worker_killed_mid_frame_is_replaced_and_the_frame_is_identical \
+                 --deselect tests/farm/test_chaos.py::test_workers_and_the_master_killed_during_a_job_change_no_byte
 
 tsan: setup
 	cmake -S . -B $(TSAN_BUILD) -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DSLABFARM_SANITIZE=thread $(if $(CI),-DSLABFARM_WERROR=ON)
