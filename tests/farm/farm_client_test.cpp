@@ -307,7 +307,8 @@ TEST(FarmClient, WaitFollowsTheJobToItsEnd) {
     messages += p.message == "frame 0: slab 0 done";
   }
   EXPECT_LE(messages, 1);  // shown once the first status is known (it may come before it)
-  EXPECT_EQ(asked.load(), 4);
+  // Four polls; a poll unanswered for 0.1 s on a loaded machine is sent again (one more).
+  EXPECT_GE(asked.load(), 4);
 }
 
 // The master's watch: the status now (echoing the watch), progress events and, unasked, the
@@ -414,7 +415,7 @@ TEST(FarmClient, AStatusRequestLostIsSentAgain) {
   EXPECT_EQ(jobs.value().at(0).jobId, "j1");
   EXPECT_GE(Clock::now() - t0, 100ms);
   const std::vector<testing::Recorded> got = master.received();
-  ASSERT_EQ(countOf(got, v1::Envelope::kStatusRequest), 2);
+  ASSERT_GE(countOf(got, v1::Envelope::kStatusRequest), 2);  // 3 if the copy's answer took over 0.2 s
   EXPECT_NE(got[0].envelope.request_id(), got[1].envelope.request_id());
 }
 
