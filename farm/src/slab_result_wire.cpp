@@ -1,7 +1,9 @@
 // The slab-result layout, both ways (slabfarm/slab_result_wire.h).
 #include "slabfarm/slab_result_wire.h"
 
+#include <algorithm>
 #include <atomic>
+#include <numeric>
 #include <memory>
 #include <utility>
 
@@ -38,7 +40,13 @@ zmq::message_t frameOf(std::vector<uint8_t>&& bytes) {
 void addChannel(v1::EncodedLayer& layer, EncodedRows&& rows, std::vector<zmq::message_t>& payload) {
   v1::EncodedChannel* c = layer.add_channels();
   c->set_compression(uint32_t(rows.compression));
-  for (uint32_t length : rows.rowLengths) c->add_row_lengths(length);
+  // One length for rows that all have it (raw rows, RLE of flat areas): a varint per row was
+  // ~3 % of a result's bytes (docs/protocol.md, "Messages with payload").
+  const std::vector<uint32_t>& lengths = rows.rowLengths;
+  if (!lengths.empty() && std::all_of(lengths.begin(), lengths.end(), [&](uint32_t n) { return n == lengths[0]; }))
+    c->set_uniform_row_length(lengths[0]);
+  else
+    for (uint32_t length : lengths) c->add_row_lengths(length);
   payload.push_back(frameOf(std::move(rows.bytes)));
 }
 
@@ -85,17 +93,28 @@ proto::WireMessage failureFor(const SlabNamer& slab, std::string_view error, boo
 // ---- decoding (the master)
 
 // One encoded channel from its description and frame (the codec checked the frame's size
-// against the row lengths' sum).
+// against the row lengths' sum, or uniform_row_length x the header's rows, which the caller
+// checked are the assigned ones).
 Result<EncodedRows> channelFrom(const v1::EncodedChannel& c, const zmq::message_t& frame, uint32_t rows,
                                 const std::string& what) {
-  if (uint32_t(c.row_lengths_size()) != rows)
+  if (!c.has_uniform_row_length() && uint32_t(c.row_lengths_size()) != rows)
     return Status::invalidArgument(what + ": " + std::to_string(c.row_lengths_size()) + " rows, expected " +
                                    std::to_string(rows));
+  if (c.has_uniform_row_length() && c.row_lengths_size() != 0)
+    return Status::invalidArgument(what + ": both uniform_row_length and row_lengths");
   if (c.compression() > uint32_t(PsdCompression::kRle))
     return Status::invalidArgument(what + ": compression " + std::to_string(c.compression()) + " unknown");
   EncodedRows out;
   out.compression = PsdCompression(c.compression());
-  out.rowLengths.assign(c.row_lengths().begin(), c.row_lengths().end());
+  if (c.has_uniform_row_length())
+    out.rowLengths.assign(rows, c.uniform_row_length());
+  else
+    out.rowLengths.assign(c.row_lengths().begin(), c.row_lengths().end());
+  // The codec checked this for messages; a result read back from the spool did not pass it.
+  const uint64_t bytes = std::accumulate(out.rowLengths.begin(), out.rowLengths.end(), uint64_t(0));
+  if (frame.size() != bytes)
+    return Status::invalidArgument(what + ": " + std::to_string(frame.size()) + " bytes, its row lengths say " +
+                                   std::to_string(bytes));
   const auto* p = static_cast<const uint8_t*>(frame.data());
   out.bytes.assign(p, p + frame.size());
   return out;

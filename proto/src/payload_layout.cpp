@@ -8,18 +8,31 @@ namespace {
 
 using Kind = v1::PayloadFrame::Kind;
 
-void addChannels(const v1::EncodedLayer& layer, const std::string& prefix,
+// A channel's frame size: uniform_row_length x rows, or the sum of its row_lengths (nullopt when
+// it sets both: a channel says its row lengths one way only).
+std::optional<uint64_t> channelBytes(const v1::EncodedChannel& channel, uint32_t rows) {
+  if (channel.has_uniform_row_length()) {
+    if (channel.row_lengths_size() != 0) return std::nullopt;
+    return uint64_t(channel.uniform_row_length()) * rows;  // both 32-bit: no overflow
+  }
+  uint64_t bytes = 0;
+  // row_lengths are uint32 and the header is capped (64 KiB by default), so this sum
+  // stays far from overflow; saturate anyway so no limit setting can make it wrap.
+  for (uint32_t length : channel.row_lengths()) {
+    bytes = bytes > std::numeric_limits<uint64_t>::max() - length ? std::numeric_limits<uint64_t>::max()
+                                                                  : bytes + length;
+  }
+  return bytes;
+}
+
+void addChannels(const v1::EncodedLayer& layer, uint32_t rows, const std::string& prefix,
                  std::vector<ExpectedFrame>& out) {
   for (int c = 0; c < layer.channels_size(); ++c) {
-    uint64_t bytes = 0;
-    // row_lengths are uint32 and the header is capped (64 KiB by default), so this sum
-    // stays far from overflow; saturate anyway so no limit setting can make it wrap.
-    for (uint32_t length : layer.channels(c).row_lengths()) {
-      bytes = bytes > std::numeric_limits<uint64_t>::max() - length
-                  ? std::numeric_limits<uint64_t>::max()
-                  : bytes + length;
-    }
-    out.push_back({v1::PayloadFrame::LAYER_ROWS, bytes, prefix + " channel " + std::to_string(c)});
+    const v1::EncodedChannel& channel = layer.channels(c);
+    ExpectedFrame frame{v1::PayloadFrame::LAYER_ROWS, channelBytes(channel, rows), prefix + " channel " + std::to_string(c)};
+    frame.sizeRule = channel.has_uniform_row_length() ? "uniform_row_length x rows" : "its row_lengths' sum";
+    if (!frame.size) frame.contradiction = "both uniform_row_length and row_lengths";
+    out.push_back(std::move(frame));
   }
 }
 
@@ -30,13 +43,15 @@ std::vector<ExpectedFrame> expectedPayload(const v1::Envelope& envelope) {
   switch (envelope.body_case()) {
     case v1::Envelope::kResult: {
       const v1::SlabResultHeader& result = envelope.result();
+      // Rows of a uniform channel: the header's; decodeSlabResult checks them against the assignment.
+      const uint32_t rows = result.y1() > result.y0() ? result.y1() - result.y0() : 0;
       for (int i = 0; i < result.layers_size(); ++i) {
-        addChannels(result.layers(i), "layer " + std::to_string(i), frames);
+        addChannels(result.layers(i), rows, "layer " + std::to_string(i), frames);
       }
-      if (result.has_composite()) addChannels(result.composite(), "composite", frames);
+      if (result.has_composite()) addChannels(result.composite(), rows, "composite", frames);
       for (int i = 0; i < result.files_size(); ++i) {
-        frames.push_back({v1::PayloadFrame::SHADER_FILE, result.files(i).size(),
-                          "file " + std::to_string(i)});
+        frames.push_back({v1::PayloadFrame::SHADER_FILE, result.files(i).size(), "file " + std::to_string(i),
+                          "the file's size"});
       }
       break;
     }
@@ -60,6 +75,7 @@ WireStatus checkPayloadLayout(const v1::Envelope& envelope) {
     const v1::PayloadFrame& frame = envelope.payload(static_cast<int>(i));
     const std::string where =
         "payload frame " + std::to_string(i) + " (" + expected[i].role + ")";
+    if (!expected[i].contradiction.empty()) return WireError{where + ": " + expected[i].contradiction};
     if (frame.kind() != expected[i].kind) {
       return WireError{where + ": kind " + kindName(frame.kind()) + ", expected " +
                        kindName(expected[i].kind)};
@@ -67,8 +83,7 @@ WireStatus checkPayloadLayout(const v1::Envelope& envelope) {
     if (expected[i].size && frame.size() != *expected[i].size) {
       return WireError{where + ": " + std::to_string(frame.size()) + " bytes, expected " +
                        std::to_string(*expected[i].size) +
-                       (frame.kind() == v1::PayloadFrame::LAYER_ROWS ? " (its row_lengths' sum)"
-                                                                     : " (the file's size)")};
+                       " (" + expected[i].sizeRule + ")"};
     }
   }
   if (envelope.body_case() == v1::Envelope::kBundleChunk) {

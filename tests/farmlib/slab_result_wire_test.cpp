@@ -123,6 +123,67 @@ TEST(SlabResultWireTest, WhatTheWorkerEncodesTheMasterDecodes) {
   EXPECT_TRUE(got.value().files[1].bytes.empty());
 }
 
+// `count` rows of `length` bytes each (raw rows, or RLE rows of a flat area).
+EncodedRows uniformRows(uint8_t tag, uint32_t length, uint32_t count = kY1 - kY0) {
+  EncodedRows e;
+  e.compression = PsdCompression::kRle;
+  e.rowLengths.assign(count, length);
+  e.bytes.assign(size_t(length) * count, tag);
+  return e;
+}
+
+// A channel whose rows all have one length sends it once (uniform_row_length, no per-row
+// table); the others keep row_lengths; the master gets the same rows either way.
+TEST(SlabResultWireTest, UniformRowsTravelAsOneLength) {
+  SlabDelivery d = delivery();
+  d.result.layers[0].red = uniformRows(7, 5);
+  d.result.composite.alpha = uniformRows(8, 2);
+  const proto::WireMessage m = sent(std::move(d));
+  const v1::SlabResultHeader& h = m.envelope.result();
+  const v1::EncodedChannel& red = h.layers(0).channels(1);
+  EXPECT_TRUE(red.has_uniform_row_length());
+  EXPECT_EQ(red.uniform_row_length(), 5u);
+  EXPECT_EQ(red.row_lengths_size(), 0);
+  EXPECT_TRUE(h.composite().channels(0).has_uniform_row_length());
+  EXPECT_FALSE(h.layers(0).channels(0).has_uniform_row_length());  // rows of 1, 2, 3 bytes
+  EXPECT_EQ(h.layers(0).channels(0).row_lengths_size(), 3);
+  Result<SlabDelivery> got = decodeSlabResult(h, m.payload, jobRegistry(), kY0, kY1);
+  ASSERT_TRUE(got.ok()) << got.status().message();
+  SlabDelivery want = delivery();
+  want.result.layers[0].red = uniformRows(7, 5);
+  want.result.composite.alpha = uniformRows(8, 2);
+  expectSame(got.value().result.layers[0], want.result.layers[0]);
+  expectSame(got.value().result.composite, want.result.composite);
+}
+
+// A sender from before uniform_row_length lists every row, equal or not: still accepted, same rows.
+TEST(SlabResultWireTest, AnOldSendersTableOfEqualRowsIsAccepted) {
+  SlabDelivery d = delivery();
+  d.result.layers[2].blue = uniformRows(9, 4);
+  proto::WireMessage m = encodeSlabResult(assignment(), std::move(d), {0, 2});
+  v1::EncodedChannel* blue = m.envelope.mutable_result()->mutable_layers(1)->mutable_channels(3);
+  blue->clear_uniform_row_length();
+  for (int r = 0; r < 3; ++r) blue->add_row_lengths(4);
+  proto::WireResult<proto::WireMessage> back = proto::decode(proto::encode(std::move(m)));
+  ASSERT_TRUE(back.ok()) << back.error().message;
+  Result<SlabDelivery> got = decodeSlabResult(back.value().envelope.result(), back.value().payload, jobRegistry(), kY0, kY1);
+  ASSERT_TRUE(got.ok()) << got.status().message();
+  EXPECT_EQ(got.value().result.layers[2].blue.rowLengths, (std::vector<uint32_t>{4, 4, 4}));
+  EXPECT_EQ(got.value().result.layers[2].blue.bytes, std::vector<uint8_t>(12, 9));
+}
+
+// Checked without the codec too (a result read back from the spool): one form of row lengths
+// only, and a frame of exactly the bytes they say.
+TEST(SlabResultWireTest, UniformRowLengthsAreCheckedAgainstTheFrame) {
+  SlabDelivery d = delivery();
+  d.result.layers[0].red = uniformRows(7, 5);
+  proto::WireMessage m = sent(std::move(d));
+  m.envelope.mutable_result()->mutable_layers(0)->mutable_channels(1)->set_uniform_row_length(6);
+  EXPECT_EQ(refusal(m), "job j7 frame 3 slab 2 layer 'Diffuse' channel 1: 15 bytes, its row lengths say 18");
+  m.envelope.mutable_result()->mutable_layers(0)->mutable_channels(1)->add_row_lengths(5);
+  EXPECT_EQ(refusal(m), "job j7 frame 3 slab 2 layer 'Diffuse' channel 1: both uniform_row_length and row_lengths");
+}
+
 TEST(SlabResultWireTest, AFailureCarriesItsFirstLineAndNoPayload) {
   const proto::WireMessage m = encodeSlabFailure(assignment(), "shader 'glow': this worker has no glow.so\nmore", true);
   const v1::SlabResultHeader& h = m.envelope.result();

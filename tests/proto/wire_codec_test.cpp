@@ -234,6 +234,21 @@ TEST(WireDecode, RefusesRowsThatDoNotMatchTheirRowLengths) {
                 std::to_string(bytes + 1) + " (its row_lengths' sum)");
 }
 
+// A channel whose rows all have one length: its frame is uniform_row_length x (y1 - y0) bytes.
+TEST(WireDecode, ChecksAUniformChannelAgainstItsRowsAndLength) {
+  WireMessage m = sampleResult(1, 2, 0, 1);
+  v1::EncodedChannel* channel = m.envelope.mutable_result()->mutable_layers(0)->mutable_channels(1);
+  channel->clear_row_lengths();
+  channel->set_uniform_row_length(10);  // two rows of 10 bytes
+  m.payload[1] = patternFrame(20, 1);
+  auto again = [&] { return WireMessage{m.envelope, copyFrames(m.payload)}; };
+  EXPECT_TRUE(decode(encode(again())).ok());
+  channel->set_uniform_row_length(11);
+  EXPECT_EQ(refusal(encode(again())), "payload frame 1 (layer 0 channel 1): 20 bytes, expected 22 (uniform_row_length x rows)");
+  channel->add_row_lengths(20);
+  EXPECT_EQ(refusal(encode(again())), "payload frame 1 (layer 0 channel 1): both uniform_row_length and row_lengths");
+}
+
 TEST(WireDecode, RefusesAShaderFileOfAnotherSize) {
   WireMessage m = sampleResult(0, 2, 2, 1);
   m.envelope.mutable_result()->mutable_files(1)->set_size(7);

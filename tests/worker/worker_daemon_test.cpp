@@ -11,6 +11,7 @@
 #include <gtest/gtest.h>
 #include <stdlib.h>
 
+#include <algorithm>
 #include <mutex>
 #include <nlohmann/json.hpp>
 #include <thread>
@@ -307,7 +308,14 @@ class WorkerDaemonTest : public testing_support::TempDirTest {
 void expectChannel(const v1::EncodedChannel& header, const zmq::message_t& frame, const EncodedRows& direct,
                    const std::string& what) {
   EXPECT_EQ(header.compression(), uint32_t(direct.compression)) << what;
-  EXPECT_EQ(std::vector<uint32_t>(header.row_lengths().begin(), header.row_lengths().end()), direct.rowLengths) << what;
+  // Rows all of one length travel as uniform_row_length (docs/protocol.md, "Uniform rows").
+  const bool uniform = std::all_of(direct.rowLengths.begin(), direct.rowLengths.end(),
+                                   [&](uint32_t n) { return n == direct.rowLengths[0]; });
+  EXPECT_EQ(header.has_uniform_row_length(), uniform) << what;
+  const std::vector<uint32_t> lengths =
+      header.has_uniform_row_length() ? std::vector<uint32_t>(direct.rowLengths.size(), header.uniform_row_length())
+                                      : std::vector<uint32_t>(header.row_lengths().begin(), header.row_lengths().end());
+  EXPECT_EQ(lengths, direct.rowLengths) << what;
   EXPECT_TRUE(bytesOf(frame) == bytesOf(direct.bytes)) << what << ": rows differ";
 }
 

@@ -2,7 +2,8 @@
 // envelope's payload descriptions match them (docs/protocol.md "Messages with payload").
 //
 //   result (SlabResultHeader): one LAYER_ROWS frame per channel of layers[0], layers[1], ...,
-//     then of composite (when set), each exactly the sum of its channel's row_lengths; then one
+//     then of composite (when set), each exactly the sum of its channel's row_lengths, or
+//     uniform_row_length x (y1 - y0) when the channel sets that instead (never both); then one
 //     SHADER_FILE frame per files[i], each exactly files[i].size bytes;
 //   bundle_chunk (BundleChunk): one BUNDLE_BYTES frame, offset + its size <= total_size;
 //   every other body: no payload.
@@ -26,13 +27,15 @@ struct ExpectedFrame {
   std::optional<uint64_t> size;  // when the body fixes it
   std::string role;              // for error lines: "layer 1 channel 0", "composite channel 2",
                                  // "file 3", "bundle bytes" (never peer-supplied text)
+  std::string sizeRule;          // where `size` comes from, for error lines ("its row_lengths' sum")
+  std::string contradiction;     // non-empty: the body describes this frame two ways at once
 };
 
 // The frames envelope's body asks for, in order.
 std::vector<ExpectedFrame> expectedPayload(const v1::Envelope& envelope);
 
-// OK when envelope.payload lists exactly the expected frames: count, kinds, fixed sizes, and a
-// bundle chunk inside its bundle. It trusts the descriptions' sizes; decode() has already
+// OK when envelope.payload lists exactly the expected frames: count, kinds, fixed sizes, no
+// contradictory description, and a bundle chunk inside its bundle. It trusts the descriptions' sizes; decode() has already
 // compared them with the real frames.
 WireStatus checkPayloadLayout(const v1::Envelope& envelope);
 
