@@ -21,3 +21,15 @@ target_include_directories(bench_render PRIVATE ${CMAKE_SOURCE_DIR}/core/render/
 target_link_libraries(bench_render PRIVATE slabfarm_scene slabfarm_settings slabfarm_render slabfarm_job embree
                                            CLI11::CLI11 Threads::Threads)
 slabfarm_warnings(bench_render)
+
+# bench_master_load: the master's load test at length (tests/master/load/, the scenario the
+# load test runs short): simulated workers, status clients, the master's CPU time.
+add_executable(bench_master_load ${CMAKE_CURRENT_SOURCE_DIR}/master_load.cpp)
+target_link_libraries(bench_master_load PRIVATE slabfarm_master_load CLI11::CLI11 Threads::Threads)
+slabfarm_warnings(bench_master_load)
+
+# bench_status_client: status round trips over one connection (bench/farm/status_latency.py
+# --status-client), without the `slabfarm status` process's start-up in every time.
+add_executable(bench_status_client ${CMAKE_CURRENT_SOURCE_DIR}/status_client.cpp)
+target_link_libraries(bench_status_client PRIVATE slabfarm_client CLI11::CLI11)
+slabfarm_warnings(bench_status_client)

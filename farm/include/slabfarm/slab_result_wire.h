@@ -7,8 +7,8 @@
 // Frames, in the order the header lists them: for each layer the slab carries (ascending
 // registry index) its alpha, red, green and blue rows; the composite's four channels; then each
 // shader file's bytes. Every channel is its EncodedRows as the renderer encoded them
-// (compression + row lengths in the header, the rows back to back in the frame), so the master
-// stitches by concatenation.
+// (compression + row lengths in the header — one uniform_row_length when every row has it —
+// the rows back to back in the frame), so the master stitches by concatenation.
 //
 // Ownership: encoding moves the rows and file bytes into the frames without a copy (each frame
 // frees its buffer when ZeroMQ is done with it); decoding copies out of the frames, which stay
