@@ -9,7 +9,12 @@ say every slab is in and the job still running), next to the same command agains
 master (process start-up included in both); the workers' "reconnecting" lines; the master's
 peak RSS (VmHWM from /proc).
 
+With --status-client build/bin/bench_status_client the requests go over one connected client
+instead (bench/status_client.cpp): each time is then one round trip, the master's answer time
+without a process start-up in it (the figure of issue 12's goal, p99 <= 50 ms).
+
   python3 bench/farm/status_latency.py --slabfarm build/bin/slabfarm [--size 3840x2160]
+                                       [--status-client build/bin/bench_status_client]
 """
 from __future__ import annotations
 
@@ -34,8 +39,8 @@ def pct(xs: list[float], p: float) -> float:
 def summary(xs: list[float]) -> str:
     if not xs:
         return "no samples"
-    return (f"n {len(xs)}, p50 {1000 * statistics.median(xs):.0f} ms, p99 {1000 * pct(xs, 99):.0f} ms, "
-            f"max {1000 * max(xs):.0f} ms")
+    return (f"n {len(xs)}, p50 {1000 * statistics.median(xs):.1f} ms, p99 {1000 * pct(xs, 99):.1f} ms, "
+            f"max {1000 * max(xs):.1f} ms")
 
 
 def rss_kib(pid: int) -> int:
@@ -53,6 +58,7 @@ def main() -> None:
     ap.add_argument("--slabfarm", default=os.environ.get("SLABFARM_BIN", "build/bin/slabfarm"))
     ap.add_argument("--size", default="3840x2160")
     ap.add_argument("--subpixels", type=int, default=1)
+    ap.add_argument("--status-client", help="bench_status_client: time requests over one connection")
     a = ap.parse_args()
     with tempfile.TemporaryDirectory(prefix="slabfarm-status-latency-") as d:
         tmp = Path(d)
@@ -66,8 +72,12 @@ def main() -> None:
                                     stdout=subprocess.DEVNULL, stderr=open(worker_logs[i], "w")) for i in range(2)]
         status = lambda *args: subprocess.run([a.slabfarm, "status", *args, "--master", endpoint],
                                               capture_output=True, text=True, timeout=120)
+        persistent = lambda *args: subprocess.Popen([a.status_client, "--master", endpoint, *args],
+                                                    stdout=subprocess.PIPE, text=True)
         idle = []
-        for _ in range(20):
+        if a.status_client:
+            idle = [json.loads(line)["ms"] / 1000 for line in persistent("--count", "200").stdout]
+        for _ in range(0 if a.status_client else 20):
             t0 = time.monotonic()
             status()
             idle.append(time.monotonic() - t0)
@@ -79,7 +89,15 @@ def main() -> None:
         samples: list[tuple[float, bool]] = []  # (seconds, answered while the frame is written)
         peak = 0
         try:
-            deadline = time.monotonic() + 1800
+            if a.status_client:  # one connection, back to back, until the job ends
+                client = persistent("--job", job_id)
+                for line in client.stdout:
+                    js = json.loads(line)
+                    peak = max(peak, rss_kib(master.pid))
+                    samples.append((js["ms"] / 1000, js.get("state") == "running" and js.get("slabs_total", 0) > 0
+                                    and js.get("slabs_done") == js.get("slabs_total")))
+                client.wait()
+            deadline = time.monotonic() + (0 if a.status_client else 1800)
             while time.monotonic() < deadline:
                 t0 = time.monotonic()
                 out = status(job_id, "--json").stdout
@@ -102,6 +120,7 @@ def main() -> None:
                 p.wait()
         during = [s for s, writing in samples if writing]
         reconnects = sum(p.read_text().count("reconnecting") for p in worker_logs)
+        print("over one connection (bench_status_client)" if a.status_client else "`slabfarm status` processes")
         print(f"status, idle master: {summary(idle)}")
         print(f"status, whole job:   {summary([s for s, _ in samples])}")
         print(f"status, frame write: {summary(during)}")
