@@ -19,7 +19,7 @@ int main(int argc, char** argv) {
   CLI::App app{"The master under load: simulated workers, status clients, small frames"};
   LoadScenario s;
   int seconds = 30;
-  int renderMs = 1500;
+  int renderMs = 1500;  // 170 results a second from 256 workers: more than the journal takes
   app.add_option("--workers", s.workers, "simulated workers")->check(CLI::Range(1, 4096));
   app.add_option("--seconds", seconds, "the run's length if the master keeps up (sets the frame count)")
       ->check(CLI::Range(1, 3600));
@@ -46,5 +46,7 @@ int main(int argc, char** argv) {
     return 1;
   }
   std::printf("%s\n", describe(s, r.value()).c_str());
-  return r.value().problems.empty() ? 0 : 1;
+  // The test's checks: a worker declared dead fails the run as a wrong frame does.
+  const LoadReport& report = r.value();
+  return report.problems.empty() && report.workersDeclaredDead == 0 && report.workersAliveAtEnd == s.workers ? 0 : 1;
 }

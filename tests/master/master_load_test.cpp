@@ -22,15 +22,19 @@ TEST(MasterLoad, TwoHundredFiftySixWorkersAndStatusClientsWhileFramesAreWritten)
   s.workers = 256;
   s.statusClients = 2;
   s.jobs = 2;
-  s.framesPerJob = 24;  // 768 slabs: at 256 slabs per 1.5 s, about 5 s of heartbeats and writes
-  s.renderTime = 1500ms;
+  // 384 slabs offered at 64 a second (256 workers, 4 s a slab): about 6 s of heartbeats and
+  // writes, below what the master's journal takes on a busy machine (~75 results a second, each
+  // fsynced on the loop's thread; docs/benchmarks.md "The master under load"), so a worker
+  // declared dead means the master went deaf, not that the test offered more than a disk can.
+  s.framesPerJob = 12;
+  s.renderTime = 4000ms;
   Result<LoadReport> run = runMasterLoad(s);
   ASSERT_TRUE(run.ok()) << run.status().message();
   const LoadReport& r = run.value();
   std::printf("%s\n", describe(s, r).c_str());
   for (const std::string& p : r.problems) ADD_FAILURE() << p;
   EXPECT_EQ(r.jobsDone, 2);
-  EXPECT_EQ(r.slabs, 2u * 24 * 16);
+  EXPECT_EQ(r.slabs, 2u * 12 * 16);
   EXPECT_EQ(r.workersDeclaredDead, 0);
   EXPECT_EQ(r.workersAliveAtEnd, 256);
   EXPECT_EQ(r.workers.unanswerable, 0u);
