@@ -3,7 +3,9 @@
 
 #include <algorithm>
 #include <atomic>
+#include <limits>
 #include <numeric>
+#include <optional>
 #include <memory>
 #include <utility>
 
@@ -24,6 +26,51 @@ struct OwnedBytes {
   std::atomic<bool> handedOver{false};
 };
 
+// The end of the PackBits row at p, which decodes to exactly rowBytes bytes, within [p, end);
+// nullptr when it is not exactly that (cut short, or a run past the row's end).
+const uint8_t* packBitsRowEnd(const uint8_t* p, const uint8_t* end, uint64_t rowBytes) {
+  uint64_t out = 0;
+  while (out < rowBytes) {
+    if (p == end) return nullptr;
+    const int n = int(int8_t(*p++));
+    if (n >= 0) {  // n + 1 literal bytes
+      if (uint64_t(end - p) < uint64_t(n) + 1) return nullptr;
+      p += n + 1;
+      out += uint64_t(n) + 1;
+    } else if (n != -128) {  // one byte, 1 - n times
+      if (p == end) return nullptr;
+      ++p;
+      out += uint64_t(1 - n);
+    }
+  }
+  return out == rowBytes ? p : nullptr;
+}
+
+// The decoded size of every row when the rows are PackBits rows that all decode to one size
+// and walking them finds exactly their lengths; nullopt otherwise (the lengths travel as a table).
+std::optional<uint32_t> packBitsRowBytes(const EncodedRows& rows) {
+  if (rows.compression != PsdCompression::kRle || rows.rowLengths.empty()) return std::nullopt;
+  // The first row's decoded size: walk its codes to its length.
+  const size_t first = std::min<size_t>(rows.rowLengths[0], rows.bytes.size());
+  uint64_t decoded = 0;
+  for (size_t i = 0; i < first;) {
+    const int n = int(int8_t(rows.bytes[i++]));
+    if (n >= 0) i += size_t(n) + 1, decoded += uint64_t(n) + 1;
+    else if (n != -128) ++i, decoded += uint64_t(1 - n);
+    if (i > first) return std::nullopt;
+  }
+  if (decoded == 0 || decoded > std::numeric_limits<uint32_t>::max()) return std::nullopt;
+  const uint8_t* p = rows.bytes.data();
+  const uint8_t* end = p + rows.bytes.size();
+  for (uint32_t length : rows.rowLengths) {
+    const uint8_t* next = packBitsRowEnd(p, end, decoded);
+    if (next != p + length) return std::nullopt;
+    p = next;
+  }
+  if (p != end) return std::nullopt;
+  return uint32_t(decoded);
+}
+
 zmq::message_t frameOf(std::vector<uint8_t>&& bytes) {
   if (bytes.empty()) return zmq::message_t();
   auto* owned = new OwnedBytes{std::move(bytes)};
@@ -40,11 +87,14 @@ zmq::message_t frameOf(std::vector<uint8_t>&& bytes) {
 void addChannel(v1::EncodedLayer& layer, EncodedRows&& rows, std::vector<zmq::message_t>& payload) {
   v1::EncodedChannel* c = layer.add_channels();
   c->set_compression(uint32_t(rows.compression));
-  // One length for rows that all have it (raw rows, RLE of flat areas): a varint per row was
-  // ~3 % of a result's bytes (docs/protocol.md, "Messages with payload").
+  // Row lengths in the fewest bytes that say them exactly (docs/protocol.md, "Row lengths"):
+  // one length for rows that all have it (raw rows, RLE of flat areas), the decoded row size
+  // for PackBits rows (the master walks them), a varint per row otherwise.
   const std::vector<uint32_t>& lengths = rows.rowLengths;
   if (!lengths.empty() && std::all_of(lengths.begin(), lengths.end(), [&](uint32_t n) { return n == lengths[0]; }))
     c->set_uniform_row_length(lengths[0]);
+  else if (std::optional<uint32_t> rowBytes = packBitsRowBytes(rows))
+    c->set_packbits_row_bytes(*rowBytes);
   else
     for (uint32_t length : lengths) c->add_row_lengths(length);
   payload.push_back(frameOf(std::move(rows.bytes)));
@@ -97,25 +147,41 @@ proto::WireMessage failureFor(const SlabNamer& slab, std::string_view error, boo
 // checked are the assigned ones).
 Result<EncodedRows> channelFrom(const v1::EncodedChannel& c, const zmq::message_t& frame, uint32_t rows,
                                 const std::string& what) {
-  if (!c.has_uniform_row_length() && uint32_t(c.row_lengths_size()) != rows)
+  const int forms = int(c.row_lengths_size() != 0) + int(c.has_uniform_row_length()) + int(c.has_packbits_row_bytes());
+  if (forms > 1) return Status::invalidArgument(what + ": more than one of row_lengths, uniform_row_length, packbits_row_bytes");
+  if (forms == 0 || (c.row_lengths_size() != 0 && uint32_t(c.row_lengths_size()) != rows))
     return Status::invalidArgument(what + ": " + std::to_string(c.row_lengths_size()) + " rows, expected " +
                                    std::to_string(rows));
-  if (c.has_uniform_row_length() && c.row_lengths_size() != 0)
-    return Status::invalidArgument(what + ": both uniform_row_length and row_lengths");
   if (c.compression() > uint32_t(PsdCompression::kRle))
     return Status::invalidArgument(what + ": compression " + std::to_string(c.compression()) + " unknown");
+  if (c.has_packbits_row_bytes() && c.compression() != uint32_t(PsdCompression::kRle))
+    return Status::invalidArgument(what + ": packbits_row_bytes on rows that are not RLE");
   EncodedRows out;
   out.compression = PsdCompression(c.compression());
-  if (c.has_uniform_row_length())
+  const auto* p = static_cast<const uint8_t*>(frame.data());
+  if (c.has_uniform_row_length()) {
     out.rowLengths.assign(rows, c.uniform_row_length());
-  else
+  } else if (c.has_packbits_row_bytes()) {
+    // Each row's end found by walking its codes: exactly packbits_row_bytes decoded, in order.
+    const uint8_t* at = p;
+    const uint8_t* end = p + frame.size();
+    out.rowLengths.reserve(rows);
+    for (uint32_t r = 0; r < rows; ++r) {
+      const uint8_t* next = packBitsRowEnd(at, end, c.packbits_row_bytes());
+      if (!next)
+        return Status::invalidArgument(what + ": row " + std::to_string(r) + " is not one PackBits row of " +
+                                       std::to_string(c.packbits_row_bytes()) + " bytes");
+      out.rowLengths.push_back(uint32_t(next - at));
+      at = next;
+    }
+  } else {
     out.rowLengths.assign(c.row_lengths().begin(), c.row_lengths().end());
+  }
   // The codec checked this for messages; a result read back from the spool did not pass it.
   const uint64_t bytes = std::accumulate(out.rowLengths.begin(), out.rowLengths.end(), uint64_t(0));
   if (frame.size() != bytes)
     return Status::invalidArgument(what + ": " + std::to_string(frame.size()) + " bytes, its row lengths say " +
                                    std::to_string(bytes));
-  const auto* p = static_cast<const uint8_t*>(frame.data());
   out.bytes.assign(p, p + frame.size());
   return out;
 }

@@ -8,13 +8,17 @@ namespace {
 
 using Kind = v1::PayloadFrame::Kind;
 
-// A channel's frame size: uniform_row_length x rows, or the sum of its row_lengths (nullopt when
-// it sets both: a channel says its row lengths one way only).
+// How many ways the channel says its row lengths (one is right).
+int rowLengthForms(const v1::EncodedChannel& channel) {
+  return int(channel.row_lengths_size() != 0) + int(channel.has_uniform_row_length()) +
+         int(channel.has_packbits_row_bytes());
+}
+
+// A channel's frame size: uniform_row_length x rows, or the sum of its row_lengths; nullopt for
+// PackBits rows, whose ends only a walk of the rows finds (decodeSlabResult's).
 std::optional<uint64_t> channelBytes(const v1::EncodedChannel& channel, uint32_t rows) {
-  if (channel.has_uniform_row_length()) {
-    if (channel.row_lengths_size() != 0) return std::nullopt;
-    return uint64_t(channel.uniform_row_length()) * rows;  // both 32-bit: no overflow
-  }
+  if (channel.has_packbits_row_bytes()) return std::nullopt;
+  if (channel.has_uniform_row_length()) return uint64_t(channel.uniform_row_length()) * rows;  // 32-bit each
   uint64_t bytes = 0;
   // row_lengths are uint32 and the header is capped (64 KiB by default), so this sum
   // stays far from overflow; saturate anyway so no limit setting can make it wrap.
@@ -31,7 +35,8 @@ void addChannels(const v1::EncodedLayer& layer, uint32_t rows, const std::string
     const v1::EncodedChannel& channel = layer.channels(c);
     ExpectedFrame frame{v1::PayloadFrame::LAYER_ROWS, channelBytes(channel, rows), prefix + " channel " + std::to_string(c)};
     frame.sizeRule = channel.has_uniform_row_length() ? "uniform_row_length x rows" : "its row_lengths' sum";
-    if (!frame.size) frame.contradiction = "both uniform_row_length and row_lengths";
+    if (rowLengthForms(channel) > 1)
+      frame.contradiction = "more than one of row_lengths, uniform_row_length, packbits_row_bytes";
     out.push_back(std::move(frame));
   }
 }

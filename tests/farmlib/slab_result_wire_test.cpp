@@ -5,9 +5,12 @@
 
 #include <gtest/gtest.h>
 
+#include <functional>
 #include <string>
 #include <utility>
 #include <vector>
+
+#include "slabfarm/psd_row_codec.h"
 
 namespace slabfarm {
 namespace {
@@ -181,7 +184,68 @@ TEST(SlabResultWireTest, UniformRowLengthsAreCheckedAgainstTheFrame) {
   m.envelope.mutable_result()->mutable_layers(0)->mutable_channels(1)->set_uniform_row_length(6);
   EXPECT_EQ(refusal(m), "job j7 frame 3 slab 2 layer 'Diffuse' channel 1: 15 bytes, its row lengths say 18");
   m.envelope.mutable_result()->mutable_layers(0)->mutable_channels(1)->add_row_lengths(5);
-  EXPECT_EQ(refusal(m), "job j7 frame 3 slab 2 layer 'Diffuse' channel 1: both uniform_row_length and row_lengths");
+  EXPECT_EQ(refusal(m), "job j7 frame 3 slab 2 layer 'Diffuse' channel 1: more than one of row_lengths, "
+                       "uniform_row_length, packbits_row_bytes");
+}
+
+// Three PackBits rows of `width` bytes: a flat one, one of distinct bytes, one mixed.
+EncodedRows packBitsRows(size_t width) {
+  EncodedRows e;
+  e.compression = PsdCompression::kRle;
+  for (int r = 0; r < 3; ++r) {
+    std::vector<uint8_t> row(width, 7);
+    for (size_t x = 0; x < width; ++x)
+      if (r == 1 || (r == 2 && x % 5 == 0)) row[x] = uint8_t(x * 3 + 1);
+    e.rowLengths.push_back(uint32_t(packBits(row.data(), row.size(), e.bytes)));
+  }
+  return e;
+}
+
+// RLE rows of different lengths send their decoded size (the master walks the PackBits codes
+// to each row's end) instead of a table, and arrive with the same lengths and bytes.
+TEST(SlabResultWireTest, PackBitsRowsTravelAsTheirDecodedSize) {
+  SlabDelivery d = delivery();
+  d.result.layers[2].alpha = packBitsRows(300);
+  const proto::WireMessage m = sent(std::move(d));
+  const v1::EncodedChannel& alpha = m.envelope.result().layers(1).channels(0);
+  EXPECT_EQ(alpha.packbits_row_bytes(), 300u);
+  EXPECT_EQ(alpha.row_lengths_size(), 0);
+  EXPECT_FALSE(alpha.has_uniform_row_length());
+  Result<SlabDelivery> got = decodeSlabResult(m.envelope.result(), m.payload, jobRegistry(), kY0, kY1);
+  ASSERT_TRUE(got.ok()) << got.status().message();
+  EXPECT_EQ(got.value().result.layers[2].alpha.rowLengths, packBitsRows(300).rowLengths);
+  EXPECT_EQ(got.value().result.layers[2].alpha.bytes, packBitsRows(300).bytes);
+  // Rows that are not PackBits of one decoded size keep their table (rows() are not PackBits).
+  EXPECT_EQ(m.envelope.result().layers(1).channels(1).row_lengths_size(), 3);
+}
+
+// The walk is a check: rows of another decoded size, bytes after the last row, PackBits sizes
+// on raw rows are refused.
+TEST(SlabResultWireTest, PackBitsRowsMustDecodeToTheirSizeExactly) {
+  SlabDelivery d = delivery();
+  d.result.layers[2].alpha = packBitsRows(300);
+  const proto::WireMessage good = sent(std::move(d));
+  auto with = [&](const std::function<void(proto::WireMessage&)>& change) {
+    proto::WireMessage m{good.envelope, {}};
+    for (const zmq::message_t& f : good.payload) m.payload.emplace_back(f.data(), f.size());
+    change(m);
+    return refusal(m);
+  };
+  auto alpha = [](proto::WireMessage& m) { return m.envelope.mutable_result()->mutable_layers(1)->mutable_channels(0); };
+  EXPECT_EQ(with([&](proto::WireMessage& m) { alpha(m)->set_packbits_row_bytes(299); }),
+            "job j7 frame 3 slab 2 layer 'Depth' channel 0: row 0 is not one PackBits row of 299 bytes");
+  EXPECT_EQ(with([&](proto::WireMessage& m) { alpha(m)->set_packbits_row_bytes(301); }),
+            "job j7 frame 3 slab 2 layer 'Depth' channel 0: row 0 is not one PackBits row of 301 bytes");
+  const size_t bytes = good.payload[4].size();
+  EXPECT_EQ(with([&](proto::WireMessage& m) {
+              std::string more(static_cast<const char*>(m.payload[4].data()), m.payload[4].size());
+              more += '\x01';
+              m.payload[4] = zmq::message_t(more.data(), more.size());
+            }),
+            "job j7 frame 3 slab 2 layer 'Depth' channel 0: " + std::to_string(bytes + 1) +
+                " bytes, its row lengths say " + std::to_string(bytes));
+  EXPECT_EQ(with([&](proto::WireMessage& m) { alpha(m)->set_compression(uint32_t(PsdCompression::kRaw)); }),
+            "job j7 frame 3 slab 2 layer 'Depth' channel 0: packbits_row_bytes on rows that are not RLE");
 }
 
 TEST(SlabResultWireTest, AFailureCarriesItsFirstLineAndNoPayload) {

@@ -246,7 +246,16 @@ TEST(WireDecode, ChecksAUniformChannelAgainstItsRowsAndLength) {
   channel->set_uniform_row_length(11);
   EXPECT_EQ(refusal(encode(again())), "payload frame 1 (layer 0 channel 1): 20 bytes, expected 22 (uniform_row_length x rows)");
   channel->add_row_lengths(20);
-  EXPECT_EQ(refusal(encode(again())), "payload frame 1 (layer 0 channel 1): both uniform_row_length and row_lengths");
+  EXPECT_EQ(refusal(encode(again())),
+            "payload frame 1 (layer 0 channel 1): more than one of row_lengths, uniform_row_length, packbits_row_bytes");
+  // PackBits rows: their ends are found by decodeSlabResult's walk, not by a size here.
+  channel->clear_row_lengths();
+  channel->clear_uniform_row_length();
+  channel->set_packbits_row_bytes(48);
+  EXPECT_TRUE(decode(encode(again())).ok());
+  channel->set_uniform_row_length(10);
+  EXPECT_EQ(refusal(encode(again())),
+            "payload frame 1 (layer 0 channel 1): more than one of row_lengths, uniform_row_length, packbits_row_bytes");
 }
 
 TEST(WireDecode, RefusesAShaderFileOfAnotherSize) {

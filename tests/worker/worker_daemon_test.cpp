@@ -308,14 +308,20 @@ class WorkerDaemonTest : public testing_support::TempDirTest {
 void expectChannel(const v1::EncodedChannel& header, const zmq::message_t& frame, const EncodedRows& direct,
                    const std::string& what) {
   EXPECT_EQ(header.compression(), uint32_t(direct.compression)) << what;
-  // Rows all of one length travel as uniform_row_length (docs/protocol.md, "Uniform rows").
+  // Rows all of one length travel as uniform_row_length, other PackBits rows as their decoded
+  // size (docs/protocol.md, "Row lengths"; farmlib's tests walk them back to the lengths).
   const bool uniform = std::all_of(direct.rowLengths.begin(), direct.rowLengths.end(),
                                    [&](uint32_t n) { return n == direct.rowLengths[0]; });
   EXPECT_EQ(header.has_uniform_row_length(), uniform) << what;
-  const std::vector<uint32_t> lengths =
-      header.has_uniform_row_length() ? std::vector<uint32_t>(direct.rowLengths.size(), header.uniform_row_length())
-                                      : std::vector<uint32_t>(header.row_lengths().begin(), header.row_lengths().end());
-  EXPECT_EQ(lengths, direct.rowLengths) << what;
+  if (header.has_packbits_row_bytes()) {
+    EXPECT_EQ(direct.compression, PsdCompression::kRle) << what;
+    EXPECT_EQ(header.row_lengths_size(), 0) << what;
+  } else {
+    const std::vector<uint32_t> lengths =
+        header.has_uniform_row_length() ? std::vector<uint32_t>(direct.rowLengths.size(), header.uniform_row_length())
+                                        : std::vector<uint32_t>(header.row_lengths().begin(), header.row_lengths().end());
+    EXPECT_EQ(lengths, direct.rowLengths) << what;
+  }
   EXPECT_TRUE(bytesOf(frame) == bytesOf(direct.bytes)) << what << ": rows differ";
 }
 

@@ -7,8 +7,9 @@
 // Frames, in the order the header lists them: for each layer the slab carries (ascending
 // registry index) its alpha, red, green and blue rows; the composite's four channels; then each
 // shader file's bytes. Every channel is its EncodedRows as the renderer encoded them
-// (compression + row lengths in the header — one uniform_row_length when every row has it —
-// the rows back to back in the frame), so the master stitches by concatenation.
+// (compression + row lengths in the header: a table, one uniform_row_length when every row has
+// it, or packbits_row_bytes for PackBits rows the master walks; docs/protocol.md "Row
+// lengths"; the rows back to back in the frame), so the master stitches by concatenation.
 //
 // Ownership: encoding moves the rows and file bytes into the frames without a copy (each frame
 // frees its buffer when ZeroMQ is done with it); decoding copies out of the frames, which stay
@@ -68,7 +69,7 @@ proto::WireMessage encodeSlabFailure(const v1::SlabResultHeader& of, std::string
 
 // A worker's `ok` result as core types, checked against the job: the assigned rows
 // [expectedY0, expectedY1), every layer of `registry` that slabCarriesLayer exactly once with 4
-// channels of y1 − y0 rows, a composite, shader files with plain names (no folder, no "..", not
+// channels of y1 − y0 rows (PackBits rows walked: each exactly its decoded size), a composite, shader files with plain names (no folder, no "..", not
 // absolute) within `limits`, no frame left over. The error is one line naming the slab ("job j1
 // frame 0 slab 3: layer 'Diffuse' missing"). Copies the rows out of `payload`.
 Result<SlabDelivery> decodeSlabResult(const v1::SlabResultHeader& header, const std::vector<zmq::message_t>& payload,
