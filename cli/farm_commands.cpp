@@ -1,6 +1,6 @@
 // The farm's subcommands (docs/commands.md, docs/farm.md):
 //   slabfarm master --bind tcp://*:7450 --spool DIR [--shader-path DIR]...
-//   slabfarm worker [--master ENDPOINT] [--cache DIR] [--staging DIR] [--threads N]
+//   slabfarm worker [--master ENDPOINT] [--cache DIR] [--cache-size MIB] [--staging DIR] [--threads N]
 //                   [--shader-path DIR]... [--id ID]
 //   slabfarm submit JOB.toml [--master ENDPOINT] [-o OUT] [--priority N] [--wait]
 //   slabfarm status [JOB] [--json];  slabfarm cancel JOB;  slabfarm workers [--json]
@@ -105,6 +105,7 @@ int runMaster(const MasterCommand& o) {
 struct WorkerCommand {
   std::string master = client::kDefaultMasterEndpoint;
   std::string cache, staging, id;
+  uint64_t cacheMiB = worker::kDefaultBlobCacheBytes >> 20;  // the blob cache's bound
   uint32_t threads = 0;
   std::vector<std::string> shaderPath;
   int parentPid = 0;  // `render -j N`: end with that process
@@ -129,6 +130,7 @@ int runWorker(const WorkerCommand& o) {
   wo.master = o.master;
   wo.workerId = o.id;
   wo.cacheDir = o.cache.empty() ? defaultCache() : fs::path(o.cache);
+  wo.cacheBytes = o.cacheMiB << 20;
   wo.shaderPath = o.shaderPath;
   wo.threads = o.threads;
   wo.log = logLine;
@@ -185,6 +187,9 @@ int runSubmit(const SubmitCommand& o) {
   Result<client::Submitted> submitted = farm.value().submit(job, job.scene, absolute, o.priority);
   if (!submitted.ok()) return reportError(submitted.status());
   for (const std::string& w : submitted.value().warnings) std::fprintf(stderr, "slabfarm: warning: %s\n", w.c_str());
+  // What the submit cost (docs/bundles.md): an unchanged scene uploads nothing.
+  std::fprintf(stderr, "slabfarm: scene: %u files, uploaded %u blobs, %llu bytes\n", submitted.value().files,
+               submitted.value().blobsUploaded, static_cast<unsigned long long>(submitted.value().bytesUploaded));
   const std::string id = submitted.value().jobId;
   std::printf("%s\n", id.c_str());
   std::fflush(stdout);
@@ -368,6 +373,10 @@ void addFarmCommands(CLI::App& app, CommandRun& run) {
         ->capture_default_str();
     cmd->add_option("--cache", o->cache, "scene bundle cache (default: $XDG_CACHE_HOME or ~/.cache, slabfarm/bundles)")
         ->type_name("DIR");
+    cmd->add_option("--cache-size", o->cacheMiB, "the cache's bound for scene files, MiB: least recently used ones go first, never a running slab's (docs/bundles.md)")
+        ->check(CLI::Range(uint64_t(1), uint64_t(1) << 40))
+        ->type_name("MIB")
+        ->capture_default_str();
     cmd->add_option("--staging", o->staging, "folder for the shaders' files while a slab renders (default: a fresh one in $TMPDIR, removed at the end)")
         ->type_name("DIR");
     cmd->add_option("--threads", o->threads, "render threads; 0: one per core")

@@ -11,7 +11,9 @@ Measured side by side, medians of --runs:
      (assembly: shader files, Proc, stitching, PSD), from the master's per-job traffic line;
   3. re-queue latency after SIGKILL of a worker mid-frame: a master and two workers, a job
      submitted, one worker killed while it renders; latency = kill -> the master's "is silent:
-     dead, N slabs re-queued" line.
+     dead, N slabs re-queued" line;
+  4. bundles sent once (bundle_uploads): the same job submitted twice to one master and two
+     workers: scene bytes uploaded and the job's wire / payload, per submit.
 Goals (issue 5): -j 2 <= 1.10 x in-process; wire / payload <= 1.01; master share <= 2 %;
 re-queue <= 3 s.
 """
@@ -91,6 +93,48 @@ def requeue_latency(slabfarm: str, tmp: Path, size: str, subpixels: int) -> floa
             p.wait()
 
 
+UPLOAD = re.compile(r"slabfarm: scene: (\d+) files, uploaded (\d+) blobs, (\d+) bytes")
+
+
+def bundle_uploads(slabfarm: str, tmp: Path, size: str, subpixels: int) -> list[tuple[int, float]]:
+    """Issue 12, item 4 (docs/bundles.md): a master and two workers (own caches), the same job
+    submitted twice with --wait. Per submit: the scene bytes the client uploaded (its stderr
+    line) and the job's wire / payload from the master's traffic line (all its traffic). A build
+    whose client predates manifests prints no upload line: its uploads count as the archive's
+    size, the bytes it sends every time."""
+    spool = tmp / "spool"
+    master = subprocess.Popen([slabfarm, "master", "--bind", "tcp://127.0.0.1:0", "--spool", str(spool)],
+                              stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    endpoint = master.stdout.readline().strip()
+    lines: list[str] = []
+    reader = threading.Thread(target=lambda: lines.extend(master.stderr), daemon=True)
+    reader.start()
+    workers = [subprocess.Popen([slabfarm, "worker", "--master", endpoint, "--threads", "1",
+                                 "--cache", str(tmp / f"cache{i}"), "--id", f"w{i}"],
+                                stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL) for i in range(2)]
+    out = []
+    try:
+        for k in range(2):
+            job = tmp / f"job{k}.toml"
+            job.write_text(f'scene = "{MODEL}"\noutput = "{tmp / f"b{k}.psd"}"\n[render]\nsize = "{size}"\n'
+                           f'subpixels = {subpixels}\nlayers = "all"\n')
+            _, err = timed([slabfarm, "submit", str(job), "--master", endpoint, "--wait"])
+            m = UPLOAD.search(err)
+            archives = list((spool / "bundles").glob("*.bundle"))
+            sent = int(m.group(3)) if m else (archives[0].stat().st_size if archives else -1)
+            deadline = time.monotonic() + 30
+            while time.monotonic() < deadline and not any(f"job j{k + 1} traffic" in l for l in lines):
+                time.sleep(0.05)
+            traffic = [TRAFFIC.search(l) for l in lines if f"job j{k + 1} traffic" in l]
+            out.append((sent, float(traffic[0].group(3)) if traffic and traffic[0] else float("nan")))
+    finally:
+        for p in [*workers, master]:
+            if p.poll() is None:
+                p.terminate()
+            p.wait()
+    return out
+
+
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--slabfarm", default=os.environ.get("SLABFARM_BIN", "build/bin/slabfarm"))
@@ -98,6 +142,7 @@ def main() -> None:
     ap.add_argument("--kills", type=int, default=5)
     ap.add_argument("--size", default="1920x1080")
     ap.add_argument("--subpixels", type=int, default=4)
+    ap.add_argument("--bundle-runs", type=int, default=3, help="runs of bundle_uploads (0: skip)")
     a = ap.parse_args()
     common = [MODEL, "--size", a.size, "--subpixels", str(a.subpixels), "--layers", "all"]
     local, farm, ratio, share, results_only = [], [], [], [], []
@@ -136,6 +181,17 @@ def main() -> None:
     good = [k for k in kills if k == k]
     if good:
         print(f"re-queue latency after SIGKILL (median of {len(good)}): {med(good):.3f} s  goal <= 3 s")
+    uploads = []
+    for r in range(a.bundle_runs):
+        with tempfile.TemporaryDirectory(prefix="slabfarm-bundle-bench-") as d:
+            uploads.append(bundle_uploads(a.slabfarm, Path(d), a.size, a.subpixels))
+        print(f"bundles run {r + 1}: " + ", ".join(f"submit {i + 1}: {b} scene bytes uploaded, wire/payload {x:.4f}"
+                                                 for i, (b, x) in enumerate(uploads[-1])))
+    if uploads:
+        for i in range(2):
+            print(f"submit {i + 1} of the same scene (median of {len(uploads)}): "
+                  f"{med(u[i][0] for u in uploads)} scene bytes uploaded, "
+                  f"job wire / payload {med(u[i][1] for u in uploads):.4f}")
 
 
 if __name__ == "__main__":

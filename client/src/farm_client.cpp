@@ -5,13 +5,14 @@
 #include <cerrno>
 #include <cinttypes>
 #include <cstdio>
+#include <fstream>
 #include <optional>
 #include <utility>
 
 #include <zmq.hpp>
 
 #include "slabfarm/job_settings_wire.h"
-#include "slabfarm/scene_bundle.h"
+#include "slabfarm/bundle_manifest.h"
 #include "slabfarm/proto/wire_codec.h"
 #include "slabfarm/sha256.h"
 #include "slabfarm/v1/farm.pb.h"
@@ -73,6 +74,21 @@ FarmWorkerStatus workerStatusOf(const v1::WorkerStatus& m) {
   w.slabsInFlight = m.slabs_in_flight();
   w.millisecondsSinceHeartbeat = m.milliseconds_since_heartbeat();
   return w;
+}
+
+std::string bytesOf(const Sha256& h) { return std::string(reinterpret_cast<const char*>(h.data()), h.size()); }
+
+// A scene file's bytes, checked against its manifest entry: a file changed since the manifest
+// was made is an error here rather than a refusal by the master.
+Result<std::vector<uint8_t>> readBlob(const std::filesystem::path& path, const ManifestFile& entry) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return Status::ioError(path.string() + ": cannot open");
+  std::vector<uint8_t> bytes(entry.size);
+  in.read(reinterpret_cast<char*>(bytes.data()), std::streamsize(bytes.size()));
+  const bool whole = uint64_t(in.gcount()) == entry.size && in.peek() == std::char_traits<char>::eof();
+  if (!whole || sha256Of(bytes) != entry.sha256)
+    return Status::ioError(path.string() + ": changed while it was submitted; submit again");
+  return bytes;
 }
 
 bool sameStatus(const FarmJobStatus& a, const FarmJobStatus& b) {
@@ -151,6 +167,25 @@ struct FarmClient::Impl {
     }
   }
 
+  // One blob as blob_chunk messages of kBundleChunkBytes, in offset order, paced by blocking
+  // sends on a full queue (send()).
+  Status sendBlob(const Sha256& hash, const std::vector<uint8_t>& bytes) {
+    uint64_t offset = 0;
+    do {
+      const size_t n = size_t(std::min<uint64_t>(kBundleChunkBytes, bytes.size() - offset));
+      proto::WireMessage chunk;
+      v1::BlobChunk* c = chunk.envelope.mutable_blob_chunk();
+      c->set_sha256(bytesOf(hash));
+      c->set_offset(offset);
+      c->set_total_size(bytes.size());
+      chunk.payload.emplace_back(bytes.data() + offset, n);
+      Result<uint64_t> sent = send(std::move(chunk));
+      if (!sent.ok()) return sent.status();
+      offset += n;
+    } while (offset < bytes.size());
+    return Status::ok();
+  }
+
   Result<proto::WireMessage> request(proto::WireMessage&& message, v1::Envelope::BodyCase expected) {
     Result<uint64_t> id = send(std::move(message));
     if (!id.ok()) return id.status();
@@ -187,36 +222,41 @@ Result<Submitted> FarmClient::submit(const RenderJob& job, const std::filesystem
     return Status::invalidArgument("output '" + outputPattern +
                                    "': must be an absolute path (a path on the master's disk)");
   }
-  Result<SceneBundle> packed = makeSceneBundle(scenePath);
-  if (!packed.ok()) return packed.status();
-  const SceneBundle& bundle = packed.value();
-  const std::string hash(reinterpret_cast<const char*>(bundle.sha256.data()), bundle.sha256.size());
+  Result<SceneManifest> made = makeSceneManifest(scenePath);
+  if (!made.ok()) return made.status();
+  const SceneManifest& scene = made.value();
+  const uint64_t firstId = impl_->nextRequestId;
 
-  // 1. The bundle, in offset order (an empty bundle is one empty chunk). The master answers
+  // 1. The manifest; the master answers with the entries whose blobs it lacks.
+  proto::WireMessage offer;
+  offer.envelope.mutable_bundle_offer()->set_manifest_sha256(bytesOf(scene.sha256));
+  offer.payload.emplace_back(scene.bytes.data(), scene.bytes.size());
+  Result<proto::WireMessage> wanted = impl_->request(std::move(offer), v1::Envelope::kBlobsWanted);
+  if (!wanted.ok()) return wanted.status();
+  Submitted out{{}, toHex(scene.archiveSha256), scene.archiveSize, toHex(scene.sha256),
+                uint32_t(scene.manifest.files.size()), 0, 0, scene.warnings};
+
+  // 2. Those blobs, each in offset order (an empty file is one empty chunk). The master answers
   // chunks only with an error; such an error, echoing a chunk's id, fails the submit below.
-  const uint64_t total = bundle.bytes.size();
-  uint64_t firstId = impl_->nextRequestId;
-  uint64_t offset = 0;
-  do {
-    const size_t n = size_t(std::min<uint64_t>(kBundleChunkBytes, total - offset));
-    proto::WireMessage chunk;
-    v1::BundleChunk* c = chunk.envelope.mutable_bundle_chunk();
-    c->set_sha256(hash);
-    c->set_offset(offset);
-    c->set_total_size(total);
-    chunk.payload.emplace_back(bundle.bytes.data() + offset, n);
-    Result<uint64_t> sent = impl_->send(std::move(chunk));
-    if (!sent.ok()) return sent.status();
-    offset += n;
-  } while (offset < total);
+  for (uint32_t entry : wanted.value().envelope.blobs_wanted().entries()) {
+    if (entry >= scene.manifest.files.size()) return impl_->fail("blobs_wanted names entry " + std::to_string(entry) + ", past the manifest");
+    Result<std::vector<uint8_t>> blob = readBlob(scene.paths[entry], scene.manifest.files[entry]);
+    if (!blob.ok()) return blob.status();
+    Status sent = impl_->sendBlob(scene.manifest.files[entry].sha256, blob.value());
+    if (!sent.isOk()) return sent;
+    ++out.blobsUploaded;
+    out.bytesUploaded += blob.value().size();
+  }
 
-  // 2. The job.
+  // 3. The job.
   proto::WireMessage m;
   v1::JobSubmit* s = m.envelope.mutable_submit();
   setJobSubmitSettings(*s, job.settings);
-  s->mutable_bundle()->set_sha256(hash);
-  s->mutable_bundle()->set_size(total);
-  s->mutable_bundle()->set_scene_path(bundle.sceneName);
+  s->mutable_bundle()->set_sha256(bytesOf(scene.archiveSha256));
+  s->mutable_bundle()->set_size(scene.archiveSize);
+  s->mutable_bundle()->set_scene_path(scene.sceneName);
+  s->mutable_bundle()->set_manifest_sha256(bytesOf(scene.sha256));
+  s->mutable_bundle()->set_manifest_size(scene.bytes.size());
   s->set_output_pattern(outputPattern);
   s->set_priority(priority);
   Result<uint64_t> id = impl_->send(std::move(m));
@@ -231,7 +271,8 @@ Result<Submitted> FarmClient::submit(const RenderJob& job, const std::filesystem
       return impl_->fail(e.error().message());
     if (e.body_case() == v1::Envelope::kSubmitted && (rid == id.value() || rid == 0)) {
       if (e.submitted().job_id().empty()) return impl_->fail("submitted, but no job id in the reply");
-      return Submitted{e.submitted().job_id(), toHex(bundle.sha256), total, bundle.warnings};
+      out.jobId = e.submitted().job_id();
+      return out;
     }
   }
 }

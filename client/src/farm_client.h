@@ -4,9 +4,12 @@
 // request_id) and waits for the reply that echoes it, ignoring anything else that arrives
 // (a late reply to an earlier call that timed out, progress events of an earlier watch).
 //
-// submit packs the scene bundle (makeSceneBundle), uploads it as bundle_chunk messages of
-// 1 MiB in offset order, then sends the JobSubmit (the job's settings as job_settings_wire.h
-// writes them, bundle reference, output pattern, priority). wait watches a job until it is
+// submit makes the scene's manifest (makeSceneManifest: each file's name, size and SHA-256;
+// docs/bundles.md), offers it to the master (bundle_offer), uploads only the blobs the master
+// answers it lacks (blobs_wanted) as blob_chunk messages of 1 MiB in offset order, then sends
+// the JobSubmit (the job's settings as job_settings_wire.h writes them, bundle reference with
+// the manifest's hash, output pattern, priority). An unchanged scene submitted again uploads no
+// scene bytes. The master must be one that knows bundle_offer (docs/bundles.md, "Older peers"). wait watches a job until it is
 // done, failed or cancelled: it sends `watch` for the master's progress events and asks
 // `status` every statusEvery (and at once after each event), so it ends even if an event is
 // lost and notices a master that stops answering.
@@ -45,8 +48,12 @@ struct WaitOptions {
 
 struct Submitted {
   std::string jobId;
-  std::string bundleSha256Hex;
-  uint64_t bundleBytes = 0;
+  std::string bundleSha256Hex;  // of the archive the scene's files pack into (older workers')
+  uint64_t bundleBytes = 0;     // that archive's size
+  std::string manifestSha256Hex;
+  uint32_t files = 0;           // the manifest's entries
+  uint32_t blobsUploaded = 0;   // the blobs the master lacked, sent
+  uint64_t bytesUploaded = 0;   // their bytes: the scene bytes this submit sent
   std::vector<std::string> warnings;  // the bundle's (referenced files that do not exist)
 };
 

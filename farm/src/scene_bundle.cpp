@@ -9,8 +9,9 @@
 #include <cerrno>
 #include <cstring>
 #include <fstream>
-#include <map>
 
+#include "bundle_entry_names.h"
+#include "little_endian.h"
 #include "slabfarm/relative_name.h"
 #include "slabfarm/scene_references.h"
 #include "slabfarm/scene.h"
@@ -22,15 +23,6 @@ namespace fs = std::filesystem;
 namespace {
 
 constexpr char kMagic[8] = {'S', 'F', 'B', 'U', 'N', 'D', 'L', 'E'};
-
-// Little-endian integers into bytes already sized (growing a vector byte by byte makes GCC 12
-// report false -Wstringop-overflow warnings at -O3).
-void putU32(uint8_t* at, uint32_t v) {
-  for (int i = 0; i < 4; ++i) at[i] = uint8_t(v >> (8 * i));
-}
-void putU64(uint8_t* at, uint64_t v) {
-  for (int i = 0; i < 8; ++i) at[i] = uint8_t(v >> (8 * i));
-}
 
 // The deepest folder holding both (absolute, lexically normal paths).
 fs::path commonFolder(const fs::path& a, const fs::path& b) {
@@ -54,37 +46,6 @@ Status appendFile(const fs::path& file, uint64_t maxBytes, std::vector<uint8_t>&
   if (in.bad()) return Status::ioError(file.string() + ": read failed");
   return Status::ok();
 }
-
-// Reads little-endian integers off the archive, reporting where it ran out.
-class Cursor {
- public:
-  explicit Cursor(std::span<const uint8_t> bytes) : bytes_(bytes) {}
-  bool has(uint64_t n) const { return n <= bytes_.size() - pos_; }
-  uint64_t pos() const { return pos_; }
-  uint64_t left() const { return bytes_.size() - pos_; }
-  uint32_t u32() {
-    uint32_t v = 0;
-    for (int i = 0; i < 4; ++i) v |= uint32_t(bytes_[pos_ + size_t(i)]) << (8 * i);
-    pos_ += 4;
-    return v;
-  }
-  uint64_t u64() {
-    uint64_t v = 0;
-    for (int i = 0; i < 8; ++i) v |= uint64_t(bytes_[pos_ + size_t(i)]) << (8 * i);
-    pos_ += 8;
-    return v;
-  }
-  std::string text(size_t n) {
-    std::string s(reinterpret_cast<const char*>(bytes_.data() + pos_), n);
-    pos_ += n;
-    return s;
-  }
-  void skip(uint64_t n) { pos_ += n; }
-
- private:
-  std::span<const uint8_t> bytes_;
-  uint64_t pos_ = 0;
-};
 
 Status bundleError(const std::string& what) { return Status::corrupt("scene bundle: " + what); }
 
@@ -137,7 +98,7 @@ Result<std::vector<NamedFile>> namedEntries(const fs::path& scene, const std::ve
 }
 
 // The archive: its header, then each entry's header and bytes.
-Status pack(const std::vector<NamedFile>& entries, const BundleLimits& limits, std::vector<uint8_t>& bytes) {
+Status pack(const std::vector<BundleFile>& entries, const BundleLimits& limits, std::vector<uint8_t>& bytes) {
   bytes = bundleHeaderBytes(uint32_t(entries.size()));
   for (const auto& [name, file] : entries) {
     const size_t sizeAt = bytes.size() + 4 + name.size();
@@ -153,30 +114,8 @@ Status pack(const std::vector<NamedFile>& entries, const BundleLimits& limits, s
 
 // ---- reading
 
-// The names seen so far: name -> entry number (1-based), of files and of the folders above them.
-struct EntryNames {
-  std::map<std::string, uint32_t> files, folders;
-};
-
-// A name no earlier entry has, is a folder of, or lies below.
-Status checkNameFree(const std::string& name, uint32_t i, const std::string& where, EntryNames& seen) {
-  if (auto f = seen.files.find(name); f != seen.files.end())
-    return bundleError(where + ": name " + quotedName(name) + " repeats entry " + std::to_string(f->second));
-  if (auto f = seen.folders.find(name); f != seen.folders.end())
-    return bundleError(where + ": name " + quotedName(name) + " is a folder of entry " + std::to_string(f->second));
-  for (size_t slash = name.find('/'); slash != std::string::npos; slash = name.find('/', slash + 1)) {
-    const std::string folder = name.substr(0, slash);
-    if (auto f = seen.files.find(folder); f != seen.files.end())
-      return bundleError(where + ": name " + quotedName(name) + " goes below entry " + std::to_string(f->second) +
-                         ", a file");
-    seen.folders.emplace(folder, i);
-  }
-  seen.files.emplace(name, i);
-  return Status::ok();
-}
-
 // Entry `i` of `count` at the cursor: its name (checked), size and where its bytes are.
-Result<BundleEntry> readEntry(Cursor& c, uint32_t i, uint32_t count, EntryNames& seen) {
+Result<BundleEntry> readEntry(LittleEndianCursor& c, uint32_t i, uint32_t count, EntryNames& seen) {
   const std::string where = "entry " + std::to_string(i) + " of " + std::to_string(count);
   auto truncated = [&] { return bundleError(where + ": truncated at byte " + std::to_string(c.pos())); };
   if (!c.has(4)) return truncated();
@@ -188,7 +127,7 @@ Result<BundleEntry> readEntry(Cursor& c, uint32_t i, uint32_t count, EntryNames&
   BundleEntry e;
   e.name = c.text(nameBytes);
   if (Status s = checkRelativeName(e.name); !s.isOk()) return bundleError(where + ": " + s.message());
-  if (Status s = checkNameFree(e.name, i, where, seen); !s.isOk()) return s;
+  if (Status s = checkNameFree(e.name, where, seen); !s.isOk()) return bundleError(s.message());
   if (!c.has(8)) return truncated();
   e.size = c.u64();
   e.offset = c.pos();
@@ -252,7 +191,7 @@ std::vector<uint8_t> bundleEntryHeaderBytes(const std::string& name, uint64_t si
   return out;
 }
 
-Result<SceneBundle> makeSceneBundle(const fs::path& scenePath, const BundleLimits& limits) {
+Result<BundleFiles> sceneBundleFiles(const fs::path& scenePath, const BundleLimits& limits) {
   std::error_code ec;
   const fs::path scene = fs::absolute(scenePath, ec).lexically_normal();
   if (ec) return Status::ioError(scenePath.string() + ": " + ec.message());
@@ -261,18 +200,27 @@ Result<SceneBundle> makeSceneBundle(const fs::path& scenePath, const BundleLimit
   Result<SceneReferences> refs = sceneReferences(scene, loaded.value());
   if (!refs.ok()) return refs.status();
 
-  SceneBundle bundle;
-  Result<std::vector<fs::path>> files = presentFiles(scene, refs.value(), bundle.warnings);
+  BundleFiles out;
+  Result<std::vector<fs::path>> files = presentFiles(scene, refs.value(), out.warnings);
   if (!files.ok()) return files.status();
   if (files.value().size() + 1 > limits.maxEntries)
     return Status::invalidArgument(scene.string() + ": " + std::to_string(files.value().size() + 1) +
                                    " files, more than a scene bundle's " + std::to_string(limits.maxEntries));
   Result<std::vector<NamedFile>> entries = namedEntries(scene, files.value());
   if (!entries.ok()) return entries.status();
-  bundle.sceneName = entries.value().front().first;
-  if (Status s = pack(entries.value(), limits, bundle.bytes); !s.isOk()) return s;
+  for (auto& [name, file] : entries.value()) out.files.push_back({std::move(name), std::move(file)});
+  return out;
+}
+
+Result<SceneBundle> makeSceneBundle(const fs::path& scenePath, const BundleLimits& limits) {
+  Result<BundleFiles> files = sceneBundleFiles(scenePath, limits);
+  if (!files.ok()) return files.status();
+  SceneBundle bundle;
+  bundle.warnings = std::move(files.value().warnings);
+  bundle.sceneName = files.value().files.front().name;
+  if (Status s = pack(files.value().files, limits, bundle.bytes); !s.isOk()) return s;
   if (bundle.bytes.size() > limits.maxBytes)
-    return Status::invalidArgument(scene.string() + ": the scene bundle would exceed " +
+    return Status::invalidArgument(scenePath.string() + ": the scene bundle would exceed " +
                                    std::to_string(limits.maxBytes) + " bytes");
   bundle.sha256 = sha256Of(bundle.bytes);
   return bundle;
@@ -281,7 +229,7 @@ Result<SceneBundle> makeSceneBundle(const fs::path& scenePath, const BundleLimit
 Result<std::vector<BundleEntry>> readBundleIndex(std::span<const uint8_t> bytes, const BundleLimits& limits) {
   if (bytes.size() > limits.maxBytes)
     return bundleError(std::to_string(bytes.size()) + " bytes, more than the cap of " + std::to_string(limits.maxBytes));
-  Cursor c(bytes);
+  LittleEndianCursor c(bytes);
   if (!c.has(16) || std::memcmp(bytes.data(), kMagic, 8) != 0) return bundleError("not a slabfarm scene bundle (no SFBUNDLE header)");
   c.skip(8);
   const uint32_t version = c.u32();

@@ -1,8 +1,14 @@
-// MasterServer::Impl: scene bundles (master_loop.h; docs/master.md, "The socket loop"): chunks
-// served to workers that ask (at most 1 MiB each), chunks uploaded by clients into the store.
+// MasterServer::Impl: scene bundles (master_loop.h; docs/bundles.md, docs/master.md "The socket
+// loop"). As manifests and blobs: a client's manifest checked and kept, answered with the blobs
+// the master lacks; those blobs' chunks stored; blob chunks served to workers that ask; a
+// manifest job's blobs checked at submit. As whole archives (older peers): chunks uploaded by
+// older clients, chunks served to older workers — packed from the manifest's blobs when the
+// archive asked for is a manifest job's.
 #include <algorithm>
+#include <set>
 
 #include "master_loop.h"
+#include "slabfarm/bundle_manifest.h"
 #include "slabfarm/sha256.h"
 
 namespace slabfarm::master {
@@ -10,10 +16,24 @@ namespace {
 
 constexpr uint32_t kMaxChunk = 1u << 20;
 
+std::string bytesOf(const Sha256& h) { return std::string(h.begin(), h.end()); }
+
 }  // namespace
+
+// ---- archives (older clients and workers)
 
 void MasterServer::Impl::onBundleRequest(const std::string& route, const v1::BundleChunkRequest& r, uint64_t request) {
   const std::optional<Sha256> hash = sha256FromBytes(r.sha256());
+  if (hash && !bundles->has(*hash)) {
+    // An older worker, a manifest job: the archive its BundleRef names, packed once.
+    for (const auto& [id, job] : jobs) {
+      const std::optional<Sha256> manifest = sha256FromBytes(job.bundle.manifest_sha256());
+      if (job.bundle.sha256() != r.sha256() || !manifest) continue;
+      if (Status st = packArchive(*hash, *manifest); !st.isOk())
+        log("bundle request from " + proto::routingIdText(route) + ": " + st.message());
+      break;
+    }
+  }
   if (!hash || !bundles->has(*hash)) {
     sendError(route, v1::ErrorReply::BAD_MESSAGE, "bundle request for a bundle this master does not have", request);
     return;
@@ -43,10 +63,144 @@ void MasterServer::Impl::onBundleChunk(const std::string& route, proto::WireMess
     return;
   }
   const zmq::message_t& data = m.payload.at(0);  // the codec checked the layout
-  if (Status st = bundles->putChunk(*hash, c.offset(), c.total_size(), data.data(), data.size()); !st.isOk()) {
-    log("bundle upload from " + proto::routingIdText(route) + ": " + st.message());
-    sendError(route, v1::ErrorReply::BAD_MESSAGE, st.message(), m.envelope.request_id());
+  if (Result<bool> st = bundles->putChunk(*hash, c.offset(), c.total_size(), data.data(), data.size()); !st.ok()) {
+    log("bundle upload from " + proto::routingIdText(route) + ": " + st.status().message());
+    sendError(route, v1::ErrorReply::BAD_MESSAGE, st.status().message(), m.envelope.request_id());
   }
+}
+
+Status MasterServer::Impl::packArchive(const Sha256& archive, const Sha256& manifestHash) {
+  Result<std::vector<uint8_t>> bytes = blobs->readAll(manifestHash, maxManifestBytes());
+  if (!bytes.ok()) return bytes.status();
+  Result<BundleManifest> manifest = decodeManifest(bytes.value());
+  if (!manifest.ok()) return manifest.status();
+  const uint64_t total = manifestArchiveSize(manifest.value());
+  uint64_t offset = 0;
+  auto put = [&](const std::vector<uint8_t>& piece) -> Status {
+    Result<bool> st = bundles->putChunk(archive, offset, total, piece.data(), piece.size());
+    offset += piece.size();
+    return st.status();
+  };
+  if (Status s = put(bundleHeaderBytes(uint32_t(manifest.value().files.size()))); !s.isOk()) return s;
+  for (const ManifestFile& f : manifest.value().files) {
+    if (Status s = put(bundleEntryHeaderBytes(f.name, f.size)); !s.isOk()) return s;
+    for (uint64_t at = 0; at < f.size; at += kMaxChunk) {
+      Result<std::vector<uint8_t>> piece = blobs->readChunk(f.sha256, at, kMaxChunk);
+      if (!piece.ok()) return piece.status();
+      if (Status s = put(piece.value()); !s.isOk()) return s;
+    }
+  }
+  log("bundle " + shortHex(archive) + "..: packed from manifest " + shortHex(manifestHash) + ".. for an older worker");
+  return Status::ok();
+}
+
+// ---- manifests and blobs
+
+void MasterServer::Impl::onBundleOffer(const std::string& route, proto::WireMessage&& m) {
+  const uint64_t request = m.envelope.request_id();
+  auto refuse = [&](const std::string& why) {
+    log("bundle offer from " + proto::routingIdText(route) + ": " + why);
+    sendError(route, v1::ErrorReply::BAD_MESSAGE, "bundle offer: " + why, request);
+  };
+  const std::optional<Sha256> hash = sha256FromBytes(m.envelope.bundle_offer().manifest_sha256());
+  if (!hash) return refuse("manifest_sha256 is not 32 bytes");
+  const zmq::message_t& frame = m.payload.at(0);  // the codec checked the layout
+  const std::span<const uint8_t> bytes(static_cast<const uint8_t*>(frame.data()), frame.size());
+  if (bytes.size() > maxManifestBytes()) return refuse("a manifest of " + std::to_string(bytes.size()) + " bytes, above the limit");
+  if (const Sha256 actual = sha256Of(bytes); actual != *hash)
+    return refuse("the manifest hashes to " + shortHex(actual) + ".., not " + shortHex(*hash) + "..");
+  Result<BundleManifest> manifest = decodeManifest(bytes);
+  if (!manifest.ok()) return refuse(manifest.status().message());
+  if (Result<bool> st = blobs->putChunk(*hash, 0, bytes.size(), bytes.data(), bytes.size()); !st.ok())
+    return refuse(st.status().message());
+  proto::WireMessage reply;
+  reply.envelope.set_request_id(request);
+  v1::BlobsWanted* w = reply.envelope.mutable_blobs_wanted();
+  w->set_manifest_sha256(bytesOf(*hash));
+  std::set<Sha256> listed;
+  uint64_t wantedBytes = 0;
+  const std::vector<ManifestFile>& files = manifest.value().files;
+  for (size_t i = 0; i < files.size(); ++i) {
+    if (!listed.insert(files[i].sha256).second || blobs->has(files[i].sha256)) continue;
+    wantedBlobs[files[i].sha256] = files[i].size;
+    w->add_entries(uint32_t(i));
+    wantedBytes += files[i].size;
+  }
+  log("manifest " + shortHex(*hash) + "..: " + std::to_string(files.size()) + " files, " +
+      std::to_string(w->entries_size()) + " blobs (" + std::to_string(wantedBytes) + " bytes) wanted");
+  send(route, std::move(reply));
+}
+
+// The master answers chunks only when it refuses one.
+void MasterServer::Impl::onBlobChunk(const std::string& route, proto::WireMessage&& m) {
+  const v1::BlobChunk& c = m.envelope.blob_chunk();
+  const uint64_t request = m.envelope.request_id();
+  auto refuse = [&](const std::string& why) {
+    log("blob upload from " + proto::routingIdText(route) + ": " + why);
+    sendError(route, v1::ErrorReply::BAD_MESSAGE, why, request);
+  };
+  const std::optional<Sha256> hash = sha256FromBytes(c.sha256());
+  if (!hash) return refuse("blob chunk: sha256 is not 32 bytes");
+  if (blobs->has(*hash)) return;  // uploaded meanwhile by another client: content-addressed
+  const auto wanted = wantedBlobs.find(*hash);
+  if (wanted == wantedBlobs.end()) return refuse("blob " + shortHex(*hash) + "..: no offered manifest lists it");
+  if (wanted->second != c.total_size())
+    return refuse("blob " + shortHex(*hash) + "..: total_size " + std::to_string(c.total_size()) +
+                  ", its manifest says " + std::to_string(wanted->second));
+  const zmq::message_t& data = m.payload.at(0);  // the codec checked the layout
+  Result<bool> stored = blobs->putChunk(*hash, c.offset(), c.total_size(), data.data(), data.size());
+  if (!stored.ok()) return refuse(stored.status().message());
+  if (stored.value()) {
+    wantedBlobs.erase(wanted);
+    log("blob " + shortHex(*hash) + "..: stored, " + std::to_string(c.total_size()) + " bytes");
+  }
+}
+
+void MasterServer::Impl::onBlobRequest(const std::string& route, const v1::BlobChunkRequest& r, uint64_t request) {
+  const std::optional<Sha256> hash = sha256FromBytes(r.sha256());
+  if (!hash || !blobs->has(*hash)) {
+    sendError(route, v1::ErrorReply::BAD_MESSAGE, "blob request for a blob this master does not have", request);
+    return;
+  }
+  Result<std::vector<uint8_t>> bytes = blobs->readChunk(*hash, r.offset(), std::min(r.length(), kMaxChunk));
+  Result<uint64_t> total = blobs->size(*hash);
+  if (!bytes.ok() || !total.ok()) {
+    sendError(route, v1::ErrorReply::BAD_MESSAGE, bytes.ok() ? total.status().message() : bytes.status().message(), request);
+    return;
+  }
+  proto::WireMessage m;
+  m.envelope.set_request_id(request);
+  v1::BlobChunk* c = m.envelope.mutable_blob_chunk();
+  c->set_sha256(r.sha256());
+  c->set_offset(r.offset());
+  c->set_total_size(total.value());
+  m.payload.emplace_back(bytes.value().data(), bytes.value().size());
+  send(route, std::move(m));
+}
+
+Status MasterServer::Impl::checkManifestBundle(const v1::BundleRef& ref) const {
+  const std::optional<Sha256> hash = sha256FromBytes(ref.manifest_sha256());
+  const std::optional<Sha256> archive = sha256FromBytes(ref.sha256());
+  if (!hash || !archive) return Status::invalidArgument("submit: the bundle's manifest_sha256 or sha256 is not 32 bytes");
+  if (!blobs->has(*hash)) return Status::invalidArgument("submit: the bundle's manifest was not offered (send bundle_offer first)");
+  Result<std::vector<uint8_t>> bytes = blobs->readAll(*hash, maxManifestBytes());
+  if (!bytes.ok()) return bytes.status().withContext("submit");
+  if (bytes.value().size() != ref.manifest_size())
+    return Status::invalidArgument("submit: manifest_size " + std::to_string(ref.manifest_size()) + ", the manifest has " +
+                                   std::to_string(bytes.value().size()) + " bytes");
+  Result<BundleManifest> manifest = decodeManifest(bytes.value());
+  if (!manifest.ok()) return manifest.status().withContext("submit");
+  const std::vector<ManifestFile>& files = manifest.value().files;
+  if (ref.scene_path() != files.front().name)
+    return Status::invalidArgument("submit: scene_path is not the manifest's first entry");
+  if (ref.size() != manifestArchiveSize(manifest.value()))
+    return Status::invalidArgument("submit: the bundle's size is not its manifest's archive size");
+  size_t missing = 0;
+  for (const ManifestFile& f : files) missing += blobs->has(f.sha256) ? 0 : 1;
+  if (missing > 0)
+    return Status::invalidArgument("submit: " + std::to_string(missing) + " of the manifest's " +
+                                   std::to_string(files.size()) + " blobs were not uploaded");
+  return Status::ok();
 }
 
 }  // namespace slabfarm::master

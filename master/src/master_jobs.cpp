@@ -48,9 +48,13 @@ Status nameJobShaders(const JobAssembler& assembler, const RenderSettings& setti
 // A submit checked and turned into the job's record and its scheduling spec: the same for a
 // new submit and for a job the journal brings back (master_journal.cpp).
 Result<PreparedJob> MasterServer::Impl::prepareJob(const v1::JobSubmit& s) const {
-  const std::optional<Sha256> hash = sha256FromBytes(s.bundle().sha256());
-  if (!hash || !bundles->has(*hash))
-    return Status::invalidArgument("submit: the scene bundle was not uploaded (send its bundle_chunks first)");
+  if (!s.bundle().manifest_sha256().empty()) {
+    if (Status st = checkManifestBundle(s.bundle()); !st.isOk()) return st;
+  } else {
+    const std::optional<Sha256> hash = sha256FromBytes(s.bundle().sha256());
+    if (!hash || !bundles->has(*hash))
+      return Status::invalidArgument("submit: the scene bundle was not uploaded (send its bundle_chunks first)");
+  }
   if (s.output_pattern().empty() || !fs::path(s.output_pattern()).is_absolute())
     return Status::invalidArgument("submit: the output pattern must be an absolute path on the master");
   Result<RenderSettings> submitted = jobSubmitSettings(s);

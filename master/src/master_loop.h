@@ -1,7 +1,7 @@
 // MasterServer::Impl: the master's socket loop (master_server.h) — its state and a handler per
 // message, by file: the loop and the dispatch of each message (master_server.cpp); workers:
 // hello, work requests, heartbeats, results, assignments (master_workers.cpp); scene bundles
-// served and uploaded (master_bundles.cpp); jobs: submit, cancel, watch, the scheduler's
+// served and uploaded, as archives or manifests and blobs (master_bundles.cpp); jobs: submit, cancel, watch, the scheduler's
 // events, writing frames, the end of a job (master_jobs.cpp); the journal's resume at start
 // (master_journal.cpp); status and workers replies (master_queries.cpp). Private to master/src.
 //
@@ -31,8 +31,8 @@
 
 #include <zmq.hpp>
 
-#include "bundle_store.h"
 #include "clock.h"
+#include "content_store.h"
 #include "frame_writer_queue.h"
 #include "job_assembler.h"
 #include "job_journal.h"
@@ -73,7 +73,11 @@ struct MasterServer::Impl {
   proto::WireLimits limits;
   SteadyClock clock;
   Scheduler scheduler{clock};
-  std::optional<BundleStore> bundles;
+  std::optional<ContentStore> bundles;  // <spool>/bundles: whole archives (content_store.h)
+  std::optional<ContentStore> blobs;    // <spool>/blobs: manifests and the files they list
+  // Blobs an offered manifest lists and the master lacks: hash -> size. Uploads of anything else
+  // are refused (a client cannot fill the spool with blobs no manifest asked for).
+  std::map<Sha256, uint64_t> wantedBlobs;
   std::unique_ptr<JobJournal> journal;  // <spool>/journal.sqlite (job_journal.h)
   std::map<std::string, JobRecord> jobs;
   std::map<std::string, std::string> routeOfWorker;  // worker id -> routing id
@@ -121,6 +125,13 @@ struct MasterServer::Impl {
   // Scene bundles (master_bundles.cpp).
   void onBundleRequest(const std::string& route, const v1::BundleChunkRequest& r, uint64_t request);
   void onBundleChunk(const std::string& route, proto::WireMessage&& m);
+  void onBundleOffer(const std::string& route, proto::WireMessage&& m);
+  void onBlobChunk(const std::string& route, proto::WireMessage&& m);
+  void onBlobRequest(const std::string& route, const v1::BlobChunkRequest& r, uint64_t request);
+  // A manifest job's bundle checked at submit: its manifest and every blob there.
+  Status checkManifestBundle(const v1::BundleRef& ref) const;
+  // The archive an older worker asks for, packed from a job's manifest's blobs into `bundles`.
+  Status packArchive(const Sha256& archive, const Sha256& manifest);
 
   // Jobs (master_jobs.cpp).
   Result<PreparedJob> prepareJob(const v1::JobSubmit& s) const;

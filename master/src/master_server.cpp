@@ -19,9 +19,12 @@ MasterServer::~MasterServer() = default;
 Result<std::unique_ptr<MasterServer>> MasterServer::bind(MasterOptions options) {
   if (options.spool.empty()) return Status::invalidArgument("master: no spool folder");
   auto impl = std::make_unique<Impl>(std::move(options));
-  Result<BundleStore> store = BundleStore::open(impl->options.spool, kMaxBundleBytes);
+  Result<ContentStore> store = ContentStore::open(impl->options.spool / "bundles", kMaxBundleBytes, ".bundle", "bundle");
   if (!store.ok()) return store.status();
   impl->bundles = std::move(store).value();
+  Result<ContentStore> blobs = ContentStore::open(impl->options.spool / "blobs", kMaxBundleBytes, "", "blob");
+  if (!blobs.ok()) return blobs.status();
+  impl->blobs = std::move(blobs).value();
   Result<std::unique_ptr<JobJournal>> journal = JobJournal::open(impl->options.spool);
   if (!journal.ok()) return journal.status().withContext("master");
   impl->journal = std::move(journal).value();
@@ -100,8 +103,14 @@ void MasterServer::Impl::handle(const std::string& route, proto::WireMessage&& m
       onHeartbeat(route);
       onBundleRequest(route, e.bundle_request(), request);
       return;
+    case v1::Envelope::kBlobRequest:
+      onHeartbeat(route);
+      onBlobRequest(route, e.blob_request(), request);
+      return;
     // Clients.
     case v1::Envelope::kBundleChunk: onBundleChunk(route, std::move(m)); return;
+    case v1::Envelope::kBundleOffer: onBundleOffer(route, std::move(m)); return;
+    case v1::Envelope::kBlobChunk: onBlobChunk(route, std::move(m)); return;
     case v1::Envelope::kSubmit: onSubmit(route, e.submit(), request); return;
     case v1::Envelope::kStatusRequest: replyStatus(route, e.status_request().job_id(), request); return;
     case v1::Envelope::kJobCancel: onJobCancel(route, e.job_cancel().job_id(), request); return;

@@ -43,6 +43,12 @@ std::vector<ExpectedFrame> expectedPayload(const v1::Envelope& envelope) {
     case v1::Envelope::kBundleChunk:
       frames.push_back({v1::PayloadFrame::BUNDLE_BYTES, std::nullopt, "bundle bytes"});
       break;
+    case v1::Envelope::kBundleOffer:
+      frames.push_back({v1::PayloadFrame::MANIFEST, std::nullopt, "manifest"});
+      break;
+    case v1::Envelope::kBlobChunk:
+      frames.push_back({v1::PayloadFrame::BLOB_BYTES, std::nullopt, "blob bytes"});
+      break;
     default:
       break;
   }
@@ -77,6 +83,15 @@ WireStatus checkPayloadLayout(const v1::Envelope& envelope) {
     if (chunk.offset() > chunk.total_size() || size > chunk.total_size() - chunk.offset()) {
       return WireError{"bundle chunk: offset " + std::to_string(chunk.offset()) + " + " +
                        std::to_string(size) + " bytes is past the bundle's total_size " +
+                       std::to_string(chunk.total_size())};
+    }
+  }
+  if (envelope.body_case() == v1::Envelope::kBlobChunk) {
+    const v1::BlobChunk& chunk = envelope.blob_chunk();
+    const uint64_t size = envelope.payload(0).size();
+    if (chunk.offset() > chunk.total_size() || size > chunk.total_size() - chunk.offset()) {
+      return WireError{"blob chunk: offset " + std::to_string(chunk.offset()) + " + " +
+                       std::to_string(size) + " bytes is past the blob's total_size " +
                        std::to_string(chunk.total_size())};
     }
   }

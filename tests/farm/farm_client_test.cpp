@@ -1,4 +1,4 @@
-// FarmClient against a fake master: the bundle upload and the submit, replies turned into
+// FarmClient against a fake master: the manifest offer, the blobs' upload and the submit, replies turned into
 // plain values, the master's errors, stale replies skipped, timeouts, and wait().
 #include "farm_client.h"
 
@@ -8,6 +8,7 @@
 #include <random>
 
 #include "fake_master.h"
+#include "slabfarm/bundle_manifest.h"
 #include "slabfarm/job_settings_wire.h"
 #include "slabfarm/render_job.h"
 #include "slabfarm/sha256.h"
@@ -74,11 +75,20 @@ FarmClient connected(const std::string& endpoint, std::chrono::milliseconds time
   return std::move(c).value();
 }
 
-TEST(FarmClient, SubmitUploadsTheBundleInOrderThenTheJob) {
+// A fake master's answer to a bundle_offer: it lacks the manifest's entries `wanted`.
+proto::WireMessage blobsWanted(const proto::WireMessage& offer, const std::vector<uint32_t>& wanted) {
+  proto::WireMessage r;
+  r.envelope.mutable_blobs_wanted()->set_manifest_sha256(offer.envelope.bundle_offer().manifest_sha256());
+  for (uint32_t i : wanted) r.envelope.mutable_blobs_wanted()->add_entries(i);
+  return r;
+}
+
+TEST(FarmClient, SubmitOffersTheManifestUploadsTheWantedBlobsInOrderThenTheJob) {
   TempDir dir;
   const std::filesystem::path scene = writeScene(dir);
   FakeMaster master([](const proto::WireMessage& m) {
     std::vector<proto::WireMessage> out;
+    if (m.envelope.has_bundle_offer()) out.push_back(blobsWanted(m, {1}));  // the .mtl only
     if (m.envelope.has_submit()) {
       proto::WireMessage r;
       r.envelope.mutable_submitted()->set_job_id("j1");
@@ -95,25 +105,44 @@ TEST(FarmClient, SubmitUploadsTheBundleInOrderThenTheJob) {
   EXPECT_EQ(s.value().jobId, "j1");
 
   const std::vector<testing::Recorded> got = master.received();
-  ASSERT_EQ(got.size(), 4u) << "three chunks and the submit";
-  std::string bundle;
-  for (size_t i = 0; i < 3; ++i) {
-    ASSERT_TRUE(got[i].envelope.has_bundle_chunk()) << i;
-    const v1::BundleChunk& c = got[i].envelope.bundle_chunk();
-    EXPECT_EQ(c.offset(), bundle.size());
+  ASSERT_EQ(got.size(), 5u) << "the offer, the .mtl's three chunks and the submit";
+  ASSERT_TRUE(got[0].envelope.has_bundle_offer());
+  ASSERT_EQ(got[0].payload.size(), 1u);
+  const std::string& manifestBytes = got[0].payload[0];
+  const auto manifestSpan = std::span(reinterpret_cast<const uint8_t*>(manifestBytes.data()), manifestBytes.size());
+  const Sha256 manifestHash = sha256Of(manifestSpan);
+  EXPECT_EQ(got[0].envelope.bundle_offer().manifest_sha256(), std::string(reinterpret_cast<const char*>(manifestHash.data()), 32));
+  Result<BundleManifest> manifest = decodeManifest(manifestSpan);
+  ASSERT_TRUE(manifest.ok()) << manifest.status().message();
+  ASSERT_EQ(manifest.value().files.size(), 2u);
+  EXPECT_EQ(manifest.value().files[0].name, "tri.obj");
+  EXPECT_EQ(manifest.value().files[1].name, "tri.mtl");
+  std::string blob;
+  for (size_t i = 1; i < 4; ++i) {
+    ASSERT_TRUE(got[i].envelope.has_blob_chunk()) << i;
+    const v1::BlobChunk& c = got[i].envelope.blob_chunk();
+    EXPECT_EQ(c.offset(), blob.size());
     ASSERT_EQ(got[i].payload.size(), 1u);
     EXPECT_LE(got[i].payload[0].size(), kBundleChunkBytes);
-    bundle += got[i].payload[0];
-    EXPECT_EQ(c.total_size(), s.value().bundleBytes);
+    blob += got[i].payload[0];
+    EXPECT_EQ(c.total_size(), manifest.value().files[1].size);
+    EXPECT_EQ(c.sha256(), std::string(reinterpret_cast<const char*>(manifest.value().files[1].sha256.data()), 32));
   }
-  EXPECT_EQ(bundle.size(), s.value().bundleBytes);
-  const Sha256 hash = sha256Of({reinterpret_cast<const uint8_t*>(bundle.data()), bundle.size()});
-  EXPECT_EQ(toHex(hash), s.value().bundleSha256Hex);
+  EXPECT_EQ(sha256Of({reinterpret_cast<const uint8_t*>(blob.data()), blob.size()}), manifest.value().files[1].sha256);
+  EXPECT_EQ(s.value().blobsUploaded, 1u);
+  EXPECT_EQ(s.value().bytesUploaded, blob.size());
+  EXPECT_EQ(s.value().files, 2u);
 
-  ASSERT_TRUE(got[3].envelope.has_submit());
-  const v1::JobSubmit& sub = got[3].envelope.submit();
-  EXPECT_EQ(sub.bundle().sha256(), std::string(reinterpret_cast<const char*>(hash.data()), 32));
-  EXPECT_EQ(sub.bundle().size(), bundle.size());
+  ASSERT_TRUE(got[4].envelope.has_submit());
+  const v1::JobSubmit& sub = got[4].envelope.submit();
+  EXPECT_EQ(sub.bundle().manifest_sha256(), got[0].envelope.bundle_offer().manifest_sha256());
+  EXPECT_EQ(sub.bundle().manifest_size(), manifestBytes.size());
+  // The archive the files pack into, for older workers: what makeSceneBundle makes.
+  Result<SceneBundle> archive = makeSceneBundle(scene);
+  ASSERT_TRUE(archive.ok());
+  EXPECT_EQ(sub.bundle().sha256(), std::string(reinterpret_cast<const char*>(archive.value().sha256.data()), 32));
+  EXPECT_EQ(sub.bundle().size(), archive.value().bytes.size());
+  EXPECT_EQ(s.value().bundleSha256Hex, toHex(archive.value().sha256));
   EXPECT_EQ(sub.bundle().scene_path(), "tri.obj");
   EXPECT_EQ(sub.output_pattern(), "/farm/out/shot_####.psd");
   EXPECT_EQ(sub.priority(), 5);
@@ -142,7 +171,8 @@ TEST(FarmClient, AChunkRefusedByTheMasterFailsTheSubmit) {
   TempDir dir;
   FakeMaster master([](const proto::WireMessage& m) {
     std::vector<proto::WireMessage> out;
-    if (m.envelope.has_bundle_chunk() && m.envelope.bundle_chunk().offset() > 0)
+    if (m.envelope.has_bundle_offer()) out.push_back(blobsWanted(m, {0, 1}));
+    if (m.envelope.has_blob_chunk() && m.envelope.blob_chunk().offset() > 0)
       out.push_back(errorReply("bundle 1a2b3c4d: chunk at 1048576: disk full"));
     return out;
   });

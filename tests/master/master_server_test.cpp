@@ -21,6 +21,7 @@
 #include "slabfarm/proto/wire_codec.h"
 #include "slabfarm/render_job.h"
 #include "slabfarm/sha256.h"
+#include "running_master.h"
 
 namespace slabfarm::master {
 namespace {
@@ -28,72 +29,6 @@ namespace {
 namespace fs = std::filesystem;
 using proto::WireMessage;
 using namespace std::chrono_literals;
-
-fs::path scratch(const std::string& name) {
-  const fs::path dir = fs::path(testing::TempDir()) / ("master_server_test_" + name);
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  return dir;
-}
-
-std::string readFile(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  return std::string(std::istreambuf_iterator<char>(in), {});
-}
-
-// The master on a free loopback port, served by a thread until the test ends.
-class RunningMaster {
- public:
-  explicit RunningMaster(const fs::path& spool, const std::function<void(MasterOptions&)>& adjust = {}) {
-    MasterOptions o;
-    o.bind = "tcp://127.0.0.1:0";
-    o.spool = spool;
-    o.defaultSlabRows = 5;
-    if (adjust) adjust(o);
-    auto m = MasterServer::bind(o);
-    EXPECT_TRUE(m.ok()) << m.status().message();
-    server_ = std::move(m).value();
-    thread_ = std::thread([this] { status_ = server_->run(stop_); });
-  }
-  ~RunningMaster() {
-    stop_ = true;
-    thread_.join();
-  }
-  std::string endpoint() const { return server_->endpoint(); }
-  Status status() const { return status_; }
-
- private:
-  std::unique_ptr<MasterServer> server_;
-  std::atomic<bool> stop_{false};
-  Status status_;
-  std::thread thread_;
-};
-
-// A DEALER peer (client or fake worker) with a receive timeout.
-struct Peer {
-  zmq::context_t context{1};
-  zmq::socket_t socket{context, zmq::socket_type::dealer};
-  Peer(const std::string& endpoint, const std::string& id) {
-    EXPECT_TRUE(proto::configureSocket(socket).ok());
-    socket.set(zmq::sockopt::routing_id, id);
-    socket.set(zmq::sockopt::rcvtimeo, 10000);
-    socket.connect(endpoint);
-  }
-  void send(WireMessage&& m) {
-    proto::WireStatus st = proto::send(socket, std::move(m), zmq::send_flags::none);
-    EXPECT_TRUE(st.ok()) << st.error().message;
-  }
-  // The next message whose body is `body` (others, e.g. heartbeats, are skipped).
-  std::optional<WireMessage> next(v1::Envelope::BodyCase body) {
-    for (int i = 0; i < 200; ++i) {
-      std::optional<proto::Received> r = proto::recvFrom(socket);
-      if (!r) return std::nullopt;
-      if (!r->message.ok()) continue;
-      if (r->message.value().envelope.body_case() == body) return std::move(r->message).value();
-    }
-    return std::nullopt;
-  }
-};
 
 const char* kJob =
     "demo = true\n[render]\nsize = \"24x14\"\nsubpixels = 2\nlayers = \"default\"\nshutter = 0\nthreads = 1\n";

@@ -27,6 +27,8 @@ v1::BundleRef bundleRef() {
   b.set_sha256(std::string(32, '\x11'));
   b.set_size(123456789);
   b.set_scene_path("shot/scene.gltf");
+  b.set_manifest_sha256(std::string(32, '\x22'));
+  b.set_manifest_size(300);
   return b;
 }
 
@@ -66,6 +68,31 @@ WireMessage withBody(int fieldNumber) {
       break;
     }
     case v1::Envelope::kBundleChunk: return sampleBundleChunk(4096, 8192, 20000);
+    case v1::Envelope::kBundleOffer: {
+      e.mutable_bundle_offer()->set_manifest_sha256(std::string(32, '\x22'));
+      m.payload.push_back(patternFrame(300, 4));
+      break;
+    }
+    case v1::Envelope::kBlobsWanted: {
+      e.mutable_blobs_wanted()->set_manifest_sha256(std::string(32, '\x22'));
+      for (uint32_t i : {0u, 2u, 3u}) e.mutable_blobs_wanted()->add_entries(i);
+      break;
+    }
+    case v1::Envelope::kBlobChunk: {
+      v1::BlobChunk* c = e.mutable_blob_chunk();
+      c->set_sha256(std::string(32, '\x33'));
+      c->set_offset(1024);
+      c->set_total_size(5000);
+      m.payload.push_back(patternFrame(2048, 5));
+      break;
+    }
+    case v1::Envelope::kBlobRequest: {
+      v1::BlobChunkRequest* r = e.mutable_blob_request();
+      r->set_sha256(std::string(32, '\x33'));
+      r->set_offset(0);
+      r->set_length(4096);
+      break;
+    }
     case v1::Envelope::kHeartbeat: {
       v1::Heartbeat* h = e.mutable_heartbeat();
       h->set_worker_id("render07/0");

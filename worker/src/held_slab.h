@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "bundle_fetch.h"
+#include "scene_fetch.h"
 #include "slab_assignment.h"
 #include "slabfarm/v1/farm.pb.h"
 
@@ -29,6 +30,9 @@ struct HeldSlab {
   std::optional<BundleFetch> fetch;
   std::set<uint64_t> requestIds;     // its bundle requests: an error answering one ends the fetch
   std::vector<uint8_t> bundleBytes;  // fetched, for the render thread to put into the cache
+  std::optional<SceneFetch> sceneFetch;  // a manifest bundle's blobs being fetched
+  std::optional<BundleManifest> manifest;  // a manifest bundle's, once known
+  std::vector<FetchedBlob> blobs;        // fetched, for the render thread to put into the cache
   bool refetched = false;
   std::chrono::steady_clock::time_point started;
   std::shared_ptr<std::atomic<bool>> cancelled = std::make_shared<std::atomic<bool>>(false);

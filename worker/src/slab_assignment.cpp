@@ -20,6 +20,13 @@ Result<AssignedSlab> readAssignment(const v1::SlabAssignment& a) {
                                    " bytes, expected 32");
   out.bundle = *bundle;
   out.bundleSize = a.bundle().size();
+  if (!a.bundle().manifest_sha256().empty()) {
+    out.manifest = sha256FromBytes(a.bundle().manifest_sha256());
+    if (!out.manifest)
+      return Status::invalidArgument("bundle manifest_sha256: " + std::to_string(a.bundle().manifest_sha256().size()) +
+                                     " bytes, expected 32");
+    out.manifestSize = a.bundle().manifest_size();
+  }
   out.slabIndex = a.slab_index();
   out.attempt = a.attempt();
 

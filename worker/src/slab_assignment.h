@@ -6,6 +6,7 @@
 #pragma once
 
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -21,6 +22,10 @@ struct AssignedSlab {
   SlabTask task;            // scenePath and stagingRoot are the caller's to fill
   Sha256 bundle{};          // BundleRef.sha256
   uint64_t bundleSize = 0;  // BundleRef.size
+  // BundleRef.manifest_sha256/_size: the bundle as a manifest of blobs (docs/bundles.md); absent
+  // from an older master, whose archive is fetched whole (bundle_fetch.h, BundleCache).
+  std::optional<Sha256> manifest;
+  uint64_t manifestSize = 0;
   uint32_t slabIndex = 0;
   uint32_t attempt = 0;
 };

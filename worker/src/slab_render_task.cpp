@@ -44,13 +44,43 @@ std::optional<fs::path> sceneOf(BundleCache& cache, const SlabRenderInput& in, T
   return std::nullopt;
 }
 
+// A manifest bundle: the fetched blobs put into the blob cache, the scene's folder pinned for
+// the render, then the cache trimmed (never what the pin holds). nullopt with `out` filled
+// when there is nothing to render.
+std::optional<ScenePin> pinnedSceneOf(BlobCache& blobs, SlabRenderInput& in, TaskOutcome& out) {
+  for (const FetchedBlob& b : in.blobs) {
+    if (Status s = blobs.put(b.hash, b.bytes); !s.isOk()) {
+      out.message = encodeSlabFailure(in.assignment, s.message(), false);
+      out.log.push_back(in.name + ": " + s.message());
+      return std::nullopt;
+    }
+  }
+  in.blobs.clear();
+  Result<ScenePin> pin = blobs.acquire(*in.assigned.manifest, *in.manifest);
+  if (!pin.ok()) {
+    // Missing (evicted by another worker sharing the cache) or damaged (removed): fetched again.
+    out.refetch = true;
+    out.log.push_back(in.name + ": " + pin.status().message());
+    return std::nullopt;
+  }
+  if (Status s = blobs.trim(); !s.isOk()) out.log.push_back(in.name + ": blob cache: " + s.message());
+  return std::move(pin).value();
+}
+
 }  // namespace
 
-TaskOutcome renderSlabTask(BundleCache& cache, SlabRunner& runner, SlabRenderInput in) {
+TaskOutcome renderSlabTask(BundleCache& cache, BlobCache& blobs, SlabRunner& runner, SlabRenderInput in) {
   TaskOutcome out;
   out.slab = true;
   try {
-    std::optional<fs::path> scene = sceneOf(cache, in, out);
+    std::optional<ScenePin> pin;  // held until the render ends
+    std::optional<fs::path> scene;
+    if (in.assigned.manifest) {
+      pin = pinnedSceneOf(blobs, in, out);
+      if (pin) scene = pin->scenePath();
+    } else {
+      scene = sceneOf(cache, in, out);
+    }
     if (!scene) return out;
     SlabTask task = in.assigned.task;
     task.scenePath = *scene;

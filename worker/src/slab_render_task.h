@@ -1,5 +1,6 @@
 // renderSlabTask: what the worker's task thread does with a slab it holds — the fetched bundle
-// put into the cache (verified), the scene's path from the cache, SlabRunner::run, and the
+// put into the cache (verified), or the fetched blobs into the blob cache (each verified) and
+// the scene's folder pinned for the render, the cache trimmed to its bound; the scene's path, SlabRunner::run, and the
 // outcome as the message to send: the slab's result in farm's layout (slab_result_wire.h) or a
 // failure. A damaged cached copy asks the loop to fetch it again instead of failing the slab.
 //
@@ -15,7 +16,9 @@
 #include <string>
 #include <vector>
 
+#include "blob_cache.h"
 #include "bundle_cache.h"
+#include "scene_fetch.h"
 #include "slab_assignment.h"
 #include "slab_runner.h"
 #include "slabfarm/v1/farm.pb.h"
@@ -28,10 +31,14 @@ struct SlabRenderInput {
   AssignedSlab assigned;          // the task to render, its bundle
   std::string name;               // for the log lines ("job j1 frame 0 slab 3 (rows 48-64)")
   std::vector<uint8_t> bundleBytes;  // fetched now; empty when the cache had the bundle
+  // A manifest bundle (AssignedSlab::manifest set): its manifest, and the blobs fetched now.
+  std::optional<BundleManifest> manifest;
+  std::vector<FetchedBlob> blobs;
   std::filesystem::path stagingRoot;
   std::shared_ptr<std::atomic<bool>> cancelled;  // set by the loop; no result once it is
 };
 
-TaskOutcome renderSlabTask(BundleCache& cache, SlabRunner& runner, SlabRenderInput input);
+// The caches are the archive cache (older masters' bundles) and the blob cache (manifests).
+TaskOutcome renderSlabTask(BundleCache& cache, BlobCache& blobs, SlabRunner& runner, SlabRenderInput input);
 
 }  // namespace slabfarm::worker

@@ -12,12 +12,14 @@ Status runWorkerDaemon(const WorkerDaemonOptions& options, const std::atomic<boo
   if (Status s = resolveWorkerOptions(o); !s.isOk()) return s;
   Result<std::unique_ptr<BundleCache>> cache = BundleCache::open(o.cacheDir);
   if (!cache.ok()) return cache.status().withContext("worker: bundle cache");
+  Result<std::unique_ptr<BlobCache>> blobs = BlobCache::open(o.cacheDir, o.cacheBytes);
+  if (!blobs.ok()) return blobs.status().withContext("worker: blob cache");
   SlabRunnerOptions runnerOptions;
   runnerOptions.shaderDirectories = o.shaderPath;
   runnerOptions.threads = o.threads;
   Result<std::unique_ptr<SlabRunner>> runner = SlabRunner::create(runnerOptions);
   if (!runner.ok()) return runner.status().withContext("worker: shaders");
-  WorkerLoop loop(std::move(o), std::move(cache).value(), std::move(runner).value(), stop);
+  WorkerLoop loop(std::move(o), std::move(cache).value(), std::move(blobs).value(), std::move(runner).value(), stop);
   return loop.run();
 }
 

@@ -3,7 +3,8 @@
 // id as its routing id so the master recognises a reconnect (ROUTER_HANDOVER):
 //   hello (capabilities, shaders) + work_request{1} on every (re)connection;
 //   an assignment: the scene bundle from the cache, or fetched in 1 MiB chunks with up to four
-//     requests outstanding; the job's settings and shaders; a refusal (ok = false, refused)
+//     requests outstanding — as its manifest and the blobs the bounded blob cache lacks
+//     (docs/bundles.md), or as one archive from an older master; the job's settings and shaders; a refusal (ok = false, refused)
 //     when this worker lacks a shader or has another version of it;
 //   the slab rendered by SlabRunner on a render thread while this loop keeps reading and
 //     sending heartbeats (every `heartbeat`, with the slab in progress); the result (encoded
@@ -31,6 +32,7 @@
 #include <string>
 #include <vector>
 
+#include "blob_cache.h"
 #include "slabfarm/status.h"
 
 namespace slabfarm::worker {
@@ -39,6 +41,7 @@ struct WorkerDaemonOptions {
   std::string master = "tcp://127.0.0.1:7450";
   std::string workerId;                     // empty: "<hostname>-<pid>"
   std::filesystem::path cacheDir;           // bundle cache root
+  uint64_t cacheBytes = kDefaultBlobCacheBytes;  // the blob cache's bound (blob_cache.h)
   std::filesystem::path stagingDir;         // per-slab staging root
   std::vector<std::string> shaderPath;      // the worker's own --shader-path folders
   uint32_t threads = 0;                     // render threads (0: all cores)

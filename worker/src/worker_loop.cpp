@@ -24,8 +24,9 @@ constexpr int kMaxMessagesPerWake = 64;
 }  // namespace
 
 WorkerLoop::WorkerLoop(WorkerDaemonOptions options, std::unique_ptr<BundleCache> cache,
-                       std::unique_ptr<SlabRunner> runner, const std::atomic<bool>& stop)
-    : o_(std::move(options)), cache_(std::move(cache)), runner_(std::move(runner)), stop_(stop),
+                       std::unique_ptr<BlobCache> blobs, std::unique_ptr<SlabRunner> runner,
+                       const std::atomic<bool>& stop)
+    : o_(std::move(options)), cache_(std::move(cache)), blobs_(std::move(blobs)), runner_(std::move(runner)), stop_(stop),
       backoff_(o_.backoffMin) {}
 
 Status WorkerLoop::run() {
@@ -137,6 +138,7 @@ void WorkerLoop::handle(proto::WireMessage&& m, Clock::time_point now) {
     case v1::Envelope::kHeartbeat: return;  // hearing it was the point
     case v1::Envelope::kAssignment: onAssignment(e.assignment(), now); return;
     case v1::Envelope::kBundleChunk: onChunk(std::move(m), now); return;
+    case v1::Envelope::kBlobChunk: onBlobChunk(std::move(m), now); return;
     case v1::Envelope::kCancel: onCancel(e.cancel()); return;
     case v1::Envelope::kError: onError(e); return;
     default:

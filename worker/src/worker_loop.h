@@ -4,7 +4,7 @@
 // heartbeats, results (worker_messages.cpp); the slab it holds — assignment, bundle fetch,
 // cancel, render on the task thread and its outcome (worker_slab.cpp).
 //
-// Ownership: owns the options, the bundle cache, the slab runner, the ZeroMQ context and
+// Ownership: owns the options, the bundle and blob caches, the slab runner, the ZeroMQ context and
 // socket, the held slab and the task thread; borrows `stop`. Thread contract: every method on
 // the thread that calls run(); the task thread sees only what startRender hands it.
 #pragma once
@@ -19,6 +19,7 @@
 
 #include <zmq.hpp>
 
+#include "blob_cache.h"
 #include "bundle_cache.h"
 #include "held_slab.h"
 #include "slab_runner.h"
@@ -34,8 +35,8 @@ class WorkerLoop {
   using Clock = std::chrono::steady_clock;
 
   // REQUIRES: options resolved (resolveWorkerOptions).
-  WorkerLoop(WorkerDaemonOptions options, std::unique_ptr<BundleCache> cache, std::unique_ptr<SlabRunner> runner,
-             const std::atomic<bool>& stop);
+  WorkerLoop(WorkerDaemonOptions options, std::unique_ptr<BundleCache> cache, std::unique_ptr<BlobCache> blobs,
+             std::unique_ptr<SlabRunner> runner, const std::atomic<bool>& stop);
 
   // Serves until `stop`; an error only when the first connection cannot be made.
   Status run();
@@ -63,16 +64,20 @@ class WorkerLoop {
   // The held slab (worker_slab.cpp).
   void onAssignment(const v1::SlabAssignment& a, Clock::time_point now);
   void onChunk(proto::WireMessage&& m, Clock::time_point now);
+  void onBlobChunk(proto::WireMessage&& m, Clock::time_point now);
   void onCancel(const v1::Cancel& c);
   void onError(const v1::Envelope& e);
-  void startFetch(Clock::time_point now);
+  void startFetch(Clock::time_point now);  // the archive, or the manifest's missing blobs
   void pumpFetch(Clock::time_point now);
+  void pumpSceneFetch(Clock::time_point now);
+  void finishSceneFetch(Clock::time_point now);
   void pumpTasks();
   void finishTask(TaskOutcome out);
   void startRender();
 
   WorkerDaemonOptions o_;
-  std::unique_ptr<BundleCache> cache_;
+  std::unique_ptr<BundleCache> cache_;  // archives (older masters)
+  std::unique_ptr<BlobCache> blobs_;    // manifests and their files, bounded (blob_cache.h)
   std::unique_ptr<SlabRunner> runner_;
   const std::atomic<bool>& stop_;
   std::string isa_;  // Embree's kernels on this CPU, found at the first hello

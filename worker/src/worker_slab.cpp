@@ -35,6 +35,7 @@ void WorkerLoop::onAssignment(const v1::SlabAssignment& a, Clock::time_point now
   if (Status s = checkShaders(slab_->assigned.task.requiredShaders, runner_->shaders()); !s.isOk())
     return failSlab(s.message(), true);
   log(name + ": assigned (attempt " + std::to_string(a.attempt()) + ")");
+  if (slab_->assigned.manifest) return startFetch(now);  // complete at once when all is cached
   if (cache_->has(slab_->assigned.bundle)) {
     slab_->phase = HeldSlab::Phase::kReady;
     return;
@@ -43,6 +44,15 @@ void WorkerLoop::onAssignment(const v1::SlabAssignment& a, Clock::time_point now
 }
 
 void WorkerLoop::startFetch(Clock::time_point now) {
+  if (slab_->assigned.manifest) {
+    Result<SceneFetch> fetch = SceneFetch::start(*slab_->assigned.manifest, slab_->assigned.manifestSize, *blobs_);
+    if (!fetch.ok()) return failSlab(fetch.status().message(), false);
+    slab_->sceneFetch.emplace(std::move(fetch).value());
+    slab_->phase = HeldSlab::Phase::kFetching;
+    if (slab_->sceneFetch->complete()) return finishSceneFetch(now);
+    log("manifest " + shortHex(*slab_->assigned.manifest) + "..: fetching the blobs this worker lacks");
+    return pumpFetch(now);
+  }
   Result<BundleFetch> fetch = BundleFetch::start(slab_->assigned.bundle, slab_->assigned.bundleSize);
   if (!fetch.ok()) return failSlab(fetch.status().message(), false);
   slab_->fetch.emplace(std::move(fetch).value());
@@ -54,6 +64,7 @@ void WorkerLoop::startFetch(Clock::time_point now) {
 
 // The chunk requests the fetch's window allows now (new ones, and re-asks of silent ones).
 void WorkerLoop::pumpFetch(Clock::time_point now) {
+  if (slab_ && slab_->sceneFetch && socket_) return pumpSceneFetch(now);
   if (!slab_ || !slab_->fetch || !socket_) return;
   Result<std::vector<ChunkRequest>> requests = slab_->fetch->requests(now, o_.deadAfter);
   if (!requests.ok()) return failSlab(requests.status().message(), false);
@@ -94,6 +105,51 @@ void WorkerLoop::onChunk(proto::WireMessage&& m, Clock::time_point now) {
   slab_->phase = HeldSlab::Phase::kReady;
 }
 
+void WorkerLoop::pumpSceneFetch(Clock::time_point now) {
+  Result<std::vector<BlobRequest>> requests = slab_->sceneFetch->requests(now, o_.deadAfter);
+  if (!requests.ok()) return failSlab(requests.status().message(), false);
+  for (const BlobRequest& r : requests.value()) {
+    proto::WireMessage m;
+    m.envelope.set_request_id(++nextRequestId_);
+    v1::BlobChunkRequest* b = m.envelope.mutable_blob_request();
+    b->set_sha256(std::string(r.hash.begin(), r.hash.end()));
+    b->set_offset(r.chunk.offset);
+    b->set_length(r.chunk.length);
+    slab_->requestIds.insert(nextRequestId_);
+    sendMessage(std::move(m), "blob request");
+  }
+}
+
+void WorkerLoop::onBlobChunk(proto::WireMessage&& m, Clock::time_point now) {
+  const v1::BlobChunk& c = m.envelope.blob_chunk();
+  const std::optional<Sha256> hash = sha256FromBytes(c.sha256());
+  if (!slab_ || !slab_->sceneFetch || !hash) {
+    log("master " + o_.master + ": dropped a blob chunk this worker is not fetching");
+    return;
+  }
+  const zmq::message_t& frame = m.payload.at(0);  // decode() checked the layout: one frame
+  Result<bool> accepted = slab_->sceneFetch->accept(
+      *hash, c.offset(), c.total_size(), std::span<const uint8_t>(static_cast<const uint8_t*>(frame.data()), frame.size()));
+  if (!accepted.ok()) return failSlab(accepted.status().message(), false);
+  if (!accepted.value()) {
+    log("blob " + shortHex(*hash) + "..: dropped a chunk at offset " + std::to_string(c.offset()) +
+        " not asked for (or answered twice)");
+    return;
+  }
+  if (!slab_->sceneFetch->complete()) return pumpFetch(now);
+  log("manifest " + shortHex(slab_->sceneFetch->manifestHash()) + "..: fetched " +
+      std::to_string(slab_->sceneFetch->bytesFetched()) + " bytes in " + secondsText(now - slab_->started));
+  finishSceneFetch(now);
+}
+
+void WorkerLoop::finishSceneFetch(Clock::time_point) {
+  slab_->manifest = slab_->sceneFetch->manifest();
+  slab_->blobs = slab_->sceneFetch->take();
+  slab_->sceneFetch.reset();
+  slab_->requestIds.clear();
+  slab_->phase = HeldSlab::Phase::kReady;
+}
+
 void WorkerLoop::onCancel(const v1::Cancel& c) {
   if (c.whole_job()) jobsToFinish_.insert(c.job_id());  // its renderer and shaders go too
   if (!slab_ || slab_->assignment.job_id() != c.job_id()) return;
@@ -111,15 +167,18 @@ void WorkerLoop::onError(const v1::Envelope& e) {
   const std::string text = quotedName(firstLine(r.message()));
   if (slab_ && slab_->fetch && slab_->requestIds.count(e.request_id()) != 0)
     return failSlab("bundle " + shortHex(slab_->fetch->hash()) + "..: the master refused a chunk request: " + text, false);
+  if (slab_ && slab_->sceneFetch && slab_->requestIds.count(e.request_id()) != 0)
+    return failSlab("manifest " + shortHex(slab_->sceneFetch->manifestHash()) + "..: the master refused a blob request: " + text, false);
   log("master " + o_.master + ": error " + v1::ErrorReply::Code_Name(r.code()) + ": " + text);
 }
 
 void WorkerLoop::startRender() {
   slab_->phase = HeldSlab::Phase::kRendering;
-  SlabRenderInput in{slab_->assignment, slab_->assigned, slab_->name, std::move(slab_->bundleBytes),
+  SlabRenderInput in{slab_->assignment, slab_->assigned,       slab_->name,
+                     std::move(slab_->bundleBytes), slab_->manifest, std::move(slab_->blobs),
                      o_.stagingDir, slab_->cancelled};
-  task_.start([cache = cache_.get(), runner = runner_.get(), in = std::move(in)]() mutable {
-    return renderSlabTask(*cache, *runner, std::move(in));
+  task_.start([cache = cache_.get(), blobs = blobs_.get(), runner = runner_.get(), in = std::move(in)]() mutable {
+    return renderSlabTask(*cache, *blobs, *runner, std::move(in));
   });
 }
 

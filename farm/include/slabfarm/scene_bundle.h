@@ -46,6 +46,20 @@ struct BundleEntry {
   uint64_t size = 0;
 };
 
+// A file of a bundle: its name in the bundle and where it is on disk.
+struct BundleFile {
+  std::string name;
+  std::filesystem::path path;
+};
+struct BundleFiles {
+  std::vector<BundleFile> files;      // the scene first, then by name
+  std::vector<std::string> warnings;  // as SceneBundle::warnings
+};
+
+// Loads the scene (core's loadScene) and names the files a bundle of it holds (the scene and
+// the referenced files that exist), without reading them. Errors as makeSceneBundle's.
+Result<BundleFiles> sceneBundleFiles(const std::filesystem::path& scenePath, const BundleLimits& limits = {});
+
 // Loads the scene (core's loadScene), collects the files it references and packs them.
 // Errors: the scene's own load error; a reference written as an absolute path; an unreadable
 // file; a name that is not a plain relative name; the limits.

@@ -5,6 +5,8 @@
 //     then of composite (when set), each exactly the sum of its channel's row_lengths; then one
 //     SHADER_FILE frame per files[i], each exactly files[i].size bytes;
 //   bundle_chunk (BundleChunk): one BUNDLE_BYTES frame, offset + its size <= total_size;
+//   bundle_offer (BundleOffer): one MANIFEST frame;
+//   blob_chunk (BlobChunk): one BLOB_BYTES frame, offset + its size <= total_size;
 //   every other body: no payload.
 // Consumers walk a result's frames in the same order; expectedPayload() is that order.
 // Pure functions of the envelope; thread-safe.
