@@ -1,9 +1,7 @@
 // Scene bundles: packing, index reading, unpacking (scene_bundle.h).
 #include "slabfarm/scene_bundle.h"
 
-#include <fcntl.h>
 #include <sys/stat.h>
-#include <unistd.h>
 
 #include <algorithm>
 #include <cerrno>
@@ -12,6 +10,7 @@
 
 #include "bundle_entry_names.h"
 #include "little_endian.h"
+#include "slabfarm/file_write.h"
 #include "slabfarm/relative_name.h"
 #include "slabfarm/scene_references.h"
 #include "slabfarm/scene.h"
@@ -155,24 +154,6 @@ Status makeFolders(const fs::path& dir, const fs::path& relative) {
   return Status::ok();
 }
 
-Status writeExclusive(const fs::path& file, const uint8_t* data, uint64_t size) {
-  const int fd = ::open(file.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC, 0644);
-  if (fd < 0) return Status::ioError(file.string() + ": cannot create: " + std::strerror(errno));
-  uint64_t done = 0;
-  while (done < size) {
-    const ssize_t n = ::write(fd, data + done, size_t(std::min<uint64_t>(size - done, uint64_t(1) << 30)));
-    if (n < 0 && errno == EINTR) continue;
-    if (n <= 0) {
-      const int e = errno;
-      ::close(fd);
-      return Status::ioError(file.string() + ": write failed: " + std::strerror(e));
-    }
-    done += uint64_t(n);
-  }
-  if (::close(fd) != 0) return Status::ioError(file.string() + ": write failed: " + std::strerror(errno));
-  return Status::ok();
-}
-
 }  // namespace
 
 std::vector<uint8_t> bundleHeaderBytes(uint32_t entryCount) {
@@ -266,7 +247,7 @@ Result<fs::path> unpackSceneBundle(std::span<const uint8_t> bytes, const Sha256&
   for (const BundleEntry& e : index.value()) {
     const fs::path relative(e.name);
     if (Status s = makeFolders(dir, relative.parent_path()); !s.isOk()) return s;
-    if (Status s = writeExclusive(dir / relative, bytes.data() + e.offset, e.size); !s.isOk()) return s;
+    if (Status s = writeNewFile(dir / relative, bytes.data() + e.offset, size_t(e.size)); !s.isOk()) return s;
   }
   return dir / fs::path(index.value().front().name);
 }

@@ -10,6 +10,7 @@
 #include <system_error>
 
 #include "slab_result_file.h"
+#include "slabfarm/file_write.h"
 
 namespace slabfarm::master {
 namespace fs = std::filesystem;
@@ -20,17 +21,9 @@ namespace {
 Status appendToFile(const fs::path& file, const void* data, size_t size, bool sync) {
   const int fd = ::open(file.c_str(), O_WRONLY | O_CREAT | O_APPEND | O_CLOEXEC | O_NOFOLLOW, 0644);
   if (fd < 0) return Status::ioError(file.string() + ": cannot open: " + std::strerror(errno));
-  const auto* at = static_cast<const uint8_t*>(data);
-  size_t done = 0;
-  while (done < size) {
-    const ssize_t n = ::write(fd, at + done, size - done);
-    if (n < 0 && errno == EINTR) continue;
-    if (n <= 0) {
-      const int e = errno;
-      ::close(fd);
-      return Status::ioError(file.string() + ": write failed: " + std::strerror(e));
-    }
-    done += size_t(n);
+  if (Status s = writeAll(fd, data, size, file); !s.isOk()) {
+    ::close(fd);
+    return s;
   }
   if (sync && ::fsync(fd) != 0) {
     const int e = errno;

@@ -18,6 +18,19 @@ constexpr uint32_t kMaxChunk = 1u << 20;
 
 std::string bytesOf(const Sha256& h) { return std::string(h.begin(), h.end()); }
 
+// What a worker's chunk request is answered with: up to 1 MiB of a stored file, and its size.
+struct ServedChunk {
+  std::vector<uint8_t> bytes;
+  uint64_t total = 0;
+};
+Result<ServedChunk> readServedChunk(const ContentStore& store, const Sha256& hash, uint64_t offset, uint32_t length) {
+  Result<std::vector<uint8_t>> bytes = store.readChunk(hash, offset, std::min(length, kMaxChunk));
+  if (!bytes.ok()) return bytes.status();
+  Result<uint64_t> total = store.size(hash);
+  if (!total.ok()) return total.status();
+  return ServedChunk{std::move(bytes).value(), total.value()};
+}
+
 }  // namespace
 
 // ---- archives (older clients and workers)
@@ -38,19 +51,15 @@ void MasterServer::Impl::onBundleRequest(const std::string& route, const v1::Bun
     sendError(route, v1::ErrorReply::BAD_MESSAGE, "bundle request for a bundle this master does not have", request);
     return;
   }
-  Result<std::vector<uint8_t>> bytes = bundles->readChunk(*hash, r.offset(), std::min(r.length(), kMaxChunk));
-  Result<uint64_t> total = bundles->size(*hash);
-  if (!bytes.ok() || !total.ok()) {
-    sendError(route, v1::ErrorReply::BAD_MESSAGE, bytes.ok() ? total.status().message() : bytes.status().message(), request);
-    return;
-  }
+  Result<ServedChunk> chunk = readServedChunk(*bundles, *hash, r.offset(), r.length());
+  if (!chunk.ok()) return sendError(route, v1::ErrorReply::BAD_MESSAGE, chunk.status().message(), request);
   proto::WireMessage m;
   m.envelope.set_request_id(request);
   v1::BundleChunk* c = m.envelope.mutable_bundle_chunk();
   c->set_sha256(r.sha256());
   c->set_offset(r.offset());
-  c->set_total_size(total.value());
-  m.payload.emplace_back(bytes.value().data(), bytes.value().size());
+  c->set_total_size(chunk.value().total);
+  m.payload.emplace_back(chunk.value().bytes.data(), chunk.value().bytes.size());
   send(route, std::move(m));
 }
 
@@ -162,19 +171,15 @@ void MasterServer::Impl::onBlobRequest(const std::string& route, const v1::BlobC
     sendError(route, v1::ErrorReply::BAD_MESSAGE, "blob request for a blob this master does not have", request);
     return;
   }
-  Result<std::vector<uint8_t>> bytes = blobs->readChunk(*hash, r.offset(), std::min(r.length(), kMaxChunk));
-  Result<uint64_t> total = blobs->size(*hash);
-  if (!bytes.ok() || !total.ok()) {
-    sendError(route, v1::ErrorReply::BAD_MESSAGE, bytes.ok() ? total.status().message() : bytes.status().message(), request);
-    return;
-  }
+  Result<ServedChunk> chunk = readServedChunk(*blobs, *hash, r.offset(), r.length());
+  if (!chunk.ok()) return sendError(route, v1::ErrorReply::BAD_MESSAGE, chunk.status().message(), request);
   proto::WireMessage m;
   m.envelope.set_request_id(request);
   v1::BlobChunk* c = m.envelope.mutable_blob_chunk();
   c->set_sha256(r.sha256());
   c->set_offset(r.offset());
-  c->set_total_size(total.value());
-  m.payload.emplace_back(bytes.value().data(), bytes.value().size());
+  c->set_total_size(chunk.value().total);
+  m.payload.emplace_back(chunk.value().bytes.data(), chunk.value().bytes.size());
   send(route, std::move(m));
 }
 

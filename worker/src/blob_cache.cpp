@@ -13,6 +13,9 @@
 #include <fstream>
 #include <utility>
 
+#include "scratch_name.h"
+#include "slabfarm/file_write.h"
+
 namespace slabfarm::worker {
 
 namespace fs = std::filesystem;
@@ -47,35 +50,6 @@ class CacheLock {
  private:
   int fd_;
 };
-
-// ".tmp-<hex>-<pid>-<n>": the pid, or 0 when the name is not one.
-long tempPid(const std::string& name) {
-  const size_t last = name.rfind('-');
-  if (last == std::string::npos || last == 0) return 0;
-  const size_t before = name.rfind('-', last - 1);
-  if (before == std::string::npos) return 0;
-  const std::string pid = name.substr(before + 1, last - before - 1);
-  if (pid.empty() || pid.find_first_not_of("0123456789") != std::string::npos || pid.size() > 9) return 0;
-  return std::stol(pid);
-}
-
-Status writeWhole(const fs::path& file, std::span<const uint8_t> bytes) {
-  const int fd = ::open(file.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC, 0644);
-  if (fd < 0) return Status::ioError(file.string() + ": cannot create: " + std::strerror(errno));
-  size_t done = 0;
-  while (done < bytes.size()) {
-    const ssize_t n = ::write(fd, bytes.data() + done, bytes.size() - done);
-    if (n < 0 && errno == EINTR) continue;
-    if (n <= 0) {
-      const int e = errno;
-      ::close(fd);
-      return Status::ioError(file.string() + ": write failed: " + std::strerror(e));
-    }
-    done += size_t(n);
-  }
-  if (::close(fd) != 0) return Status::ioError(file.string() + ": write failed: " + std::strerror(errno));
-  return Status::ok();
-}
 
 struct BlobOnDisk {
   fs::path path;
@@ -123,7 +97,7 @@ Result<std::unique_ptr<BlobCache>> BlobCache::open(const fs::path& cacheDir, uin
   for (fs::directory_iterator it(cacheDir / "blobs", ec), end; !ec && it != end; it.increment(ec)) {
     const std::string name = it->path().filename().string();
     if (name.rfind(".tmp-", 0) != 0) continue;
-    const long pid = tempPid(name);
+    const long pid = scratchNamePid(name);
     if (pid > 0 && ::kill(pid_t(pid), 0) != 0 && errno == ESRCH) fs::remove(it->path(), ec);
   }
   return std::unique_ptr<BlobCache>(new BlobCache(cacheDir, maxBytes));
@@ -146,7 +120,7 @@ Status BlobCache::put(const Sha256& hash, std::span<const uint8_t> bytes) {
     n = ++tempCounter_;
   }
   const fs::path temp = dir_ / "blobs" / (".tmp-" + toHex(hash) + "-" + std::to_string(::getpid()) + "-" + std::to_string(n));
-  if (Status s = writeWhole(temp, bytes); !s.isOk()) {
+  if (Status s = writeNewFile(temp, bytes.data(), bytes.size()); !s.isOk()) {
     std::error_code ignored;
     fs::remove(temp, ignored);
     return s.withContext(label(hash));

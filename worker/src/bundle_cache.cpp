@@ -11,6 +11,7 @@
 #include <fstream>
 #include <vector>
 
+#include "scratch_name.h"
 #include "slabfarm/relative_name.h"
 
 namespace slabfarm::worker {
@@ -22,17 +23,6 @@ namespace {
 constexpr const char* kManifestHeader = "slabfarm scene bundle 1";
 
 std::string label(const Sha256& hash) { return "scene bundle " + shortHex(hash) + ".."; }
-
-// ".tmp-<hex>-<pid>-<n>" / ".trash-<hex>-<pid>-<n>": the pid, or 0 when the name is not one.
-long scratchPid(const std::string& name) {
-  const size_t last = name.rfind('-');
-  if (last == std::string::npos || last == 0) return 0;
-  const size_t before = name.rfind('-', last - 1);
-  if (before == std::string::npos) return 0;
-  const std::string pid = name.substr(before + 1, last - before - 1);
-  if (pid.empty() || pid.find_first_not_of("0123456789") != std::string::npos || pid.size() > 9) return 0;
-  return std::stol(pid);
-}
 
 struct ManifestEntry {
   std::string name;
@@ -70,7 +60,7 @@ Result<std::unique_ptr<BundleCache>> BundleCache::open(const fs::path& root, con
   for (fs::directory_iterator it(root, ec), end; !ec && it != end; it.increment(ec)) {
     const std::string name = it->path().filename().string();
     if (name.rfind(".tmp-", 0) != 0 && name.rfind(".trash-", 0) != 0) continue;
-    const long pid = scratchPid(name);
+    const long pid = scratchNamePid(name);
     if (pid > 0 && ::kill(pid_t(pid), 0) != 0 && errno == ESRCH) {
       std::error_code ignored;
       fs::remove_all(it->path(), ignored);
