@@ -23,6 +23,7 @@ import argparse
 import os
 import re
 import signal
+import socket
 import statistics
 import subprocess
 import sys
@@ -96,16 +97,54 @@ def requeue_latency(slabfarm: str, tmp: Path, size: str, subpixels: int) -> floa
 UPLOAD = re.compile(r"slabfarm: scene: (\d+) files, uploaded (\d+) blobs, (\d+) bytes")
 
 
-def bundle_uploads(slabfarm: str, tmp: Path, size: str, subpixels: int) -> list[tuple[int, float]]:
+class UpstreamCounter:
+    """A TCP relay in front of the master: counts the bytes a client sends through it (its whole
+    submit as it goes on the wire, ZMTP framing included), whatever the client's build."""
+
+    def __init__(self, master_port: int):
+        self.sent = 0
+        self.listener = socket.create_server(("127.0.0.1", 0))
+        self.port = self.listener.getsockname()[1]
+        self.master_port = master_port
+        threading.Thread(target=self._accept, daemon=True).start()
+
+    def _accept(self):
+        while True:
+            try:
+                client, _ = self.listener.accept()
+            except OSError:
+                return
+            upstream = socket.create_connection(("127.0.0.1", self.master_port))
+            threading.Thread(target=self._pump, args=(client, upstream, True), daemon=True).start()
+            threading.Thread(target=self._pump, args=(upstream, client, False), daemon=True).start()
+
+    def _pump(self, src, dst, counted: bool):
+        try:
+            while data := src.recv(1 << 16):
+                if counted:
+                    self.sent += len(data)
+                dst.sendall(data)
+        except OSError:
+            pass
+        finally:
+            for s in (src, dst):
+                try:
+                    s.shutdown(socket.SHUT_RDWR)
+                except OSError:
+                    pass
+
+
+def bundle_uploads(slabfarm: str, tmp: Path, size: str, subpixels: int) -> list[tuple[int, int, float]]:
     """Issue 12, item 4 (docs/bundles.md): a master and two workers (own caches), the same job
-    submitted twice with --wait. Per submit: the scene bytes the client uploaded (its stderr
-    line) and the job's wire / payload from the master's traffic line (all its traffic). A build
-    whose client predates manifests prints no upload line: its uploads count as the archive's
-    size, the bytes it sends every time."""
+    submitted twice. Per submit: the bytes the client sent the master (counted by a relay on
+    the wire, the submit alone: no --wait), the scene bytes it says it uploaded (-1 for a build
+    that does not say), and the job's wire / payload from the master's traffic line (all its
+    traffic, the workers' fetches included)."""
     spool = tmp / "spool"
     master = subprocess.Popen([slabfarm, "master", "--bind", "tcp://127.0.0.1:0", "--spool", str(spool)],
                               stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     endpoint = master.stdout.readline().strip()
+    relay = UpstreamCounter(int(endpoint.rsplit(":", 1)[1]))
     lines: list[str] = []
     reader = threading.Thread(target=lambda: lines.extend(master.stderr), daemon=True)
     reader.start()
@@ -118,16 +157,19 @@ def bundle_uploads(slabfarm: str, tmp: Path, size: str, subpixels: int) -> list[
             job = tmp / f"job{k}.toml"
             job.write_text(f'scene = "{MODEL}"\noutput = "{tmp / f"b{k}.psd"}"\n[render]\nsize = "{size}"\n'
                            f'subpixels = {subpixels}\nlayers = "all"\n')
-            _, err = timed([slabfarm, "submit", str(job), "--master", endpoint, "--wait"])
+            before = relay.sent
+            _, err = timed([slabfarm, "submit", str(job), "--master", f"tcp://127.0.0.1:{relay.port}"])
+            time.sleep(0.2)  # the relay's last reads
+            wire = relay.sent - before
             m = UPLOAD.search(err)
-            archives = list((spool / "bundles").glob("*.bundle"))
-            sent = int(m.group(3)) if m else (archives[0].stat().st_size if archives else -1)
-            deadline = time.monotonic() + 30
+            deadline = time.monotonic() + 600
             while time.monotonic() < deadline and not any(f"job j{k + 1} traffic" in l for l in lines):
                 time.sleep(0.05)
             traffic = [TRAFFIC.search(l) for l in lines if f"job j{k + 1} traffic" in l]
-            out.append((sent, float(traffic[0].group(3)) if traffic and traffic[0] else float("nan")))
+            out.append((wire, int(m.group(3)) if m else -1,
+                        float(traffic[0].group(3)) if traffic and traffic[0] else float("nan")))
     finally:
+        relay.listener.close()
         for p in [*workers, master]:
             if p.poll() is None:
                 p.terminate()
@@ -172,8 +214,9 @@ def main() -> None:
             kills.append(lat)
             print(f"kill {k + 1}: re-queue latency {lat:.3f} s")
     med = statistics.median
-    print(f"-j 2 / in-process (median {med(farm):.3f} s / {med(local):.3f} s): {med(farm) / med(local):.3f}"
-          f"  goal <= 1.10")
+    if farm:
+        print(f"-j 2 / in-process (median {med(farm):.3f} s / {med(local):.3f} s): {med(farm) / med(local):.3f}"
+              f"  goal <= 1.10")
     if ratio:
         print(f"wire / payload (median; all traffic, scene bundles included): {med(ratio):.4f}  goal <= 1.01")
         print(f"result messages / payload (median): {med(results_only):.4f}")
@@ -185,13 +228,13 @@ def main() -> None:
     for r in range(a.bundle_runs):
         with tempfile.TemporaryDirectory(prefix="slabfarm-bundle-bench-") as d:
             uploads.append(bundle_uploads(a.slabfarm, Path(d), a.size, a.subpixels))
-        print(f"bundles run {r + 1}: " + ", ".join(f"submit {i + 1}: {b} scene bytes uploaded, wire/payload {x:.4f}"
-                                                 for i, (b, x) in enumerate(uploads[-1])))
+        print(f"bundles run {r + 1}: " + ", ".join(
+            f"submit {i + 1}: client -> master {w} bytes, scene bytes said {b}, job wire/payload {x:.4f}"
+            for i, (w, b, x) in enumerate(uploads[-1])))
     if uploads:
         for i in range(2):
-            print(f"submit {i + 1} of the same scene (median of {len(uploads)}): "
-                  f"{med(u[i][0] for u in uploads)} scene bytes uploaded, "
-                  f"job wire / payload {med(u[i][1] for u in uploads):.4f}")
+            print(f"submit {i + 1} of the same scene (median of {len(uploads)}): client -> master "
+                  f"{med(u[i][0] for u in uploads)} bytes, job wire / payload {med(u[i][2] for u in uploads):.4f}")
 
 
 if __name__ == "__main__":

@@ -11,11 +11,13 @@
 #include <gtest/gtest.h>
 #include <stdlib.h>
 
+#include <map>
 #include <mutex>
 #include <nlohmann/json.hpp>
 #include <thread>
 
 #include "bundle_cache.h"
+#include "slabfarm/bundle_manifest.h"
 #include "slabfarm/scene_bundle.h"
 #include "shader_inventory.h"
 #include "slabfarm/frame_renderer.h"
@@ -61,6 +63,8 @@ class FakeMaster {
     bundle_ = b.bytes;
     bundleHash_ = b.sha256;
   }
+  // Blobs answered to blob_request at once, by hash (docs/bundles.md).
+  void serveBlob(const Sha256& hash, std::string bytes) { blobs_[bytesOf(hash)] = std::move(bytes); }
   bool heartbeats = true;  // every heartbeatInterval, to the worker last heard from
   milliseconds heartbeatInterval{100};
 
@@ -89,6 +93,7 @@ class FakeMaster {
         pending_.push_back({got.at, e.request_id(), e.bundle_request()});
         maxPending_ = std::max(maxPending_, pending_.size());
       }
+      if (e.has_blob_request()) answerBlobRequest(e.request_id(), e.blob_request());
       if (want(got)) return got;
     }
     return std::nullopt;
@@ -110,6 +115,7 @@ class FakeMaster {
   }
 
   size_t bundleRequests() const { return bundleRequests_; }
+  size_t blobRequests() const { return blobRequests_; }
   size_t maxPending() const { return maxPending_; }
   const std::vector<Clock::time_point>& heartbeatTimes() const { return heartbeatTimes_; }
   const std::vector<Clock::time_point>& helloTimes() const { return helloTimes_; }
@@ -122,6 +128,20 @@ class FakeMaster {
     uint64_t requestId;
     v1::BundleChunkRequest request;
   };
+  void answerBlobRequest(uint64_t id, const v1::BlobChunkRequest& r) {
+    ++blobRequests_;
+    const auto blob = blobs_.find(r.sha256());
+    ASSERT_NE(blob, blobs_.end()) << "a blob request for a blob not served";
+    ASSERT_LE(r.offset() + r.length(), blob->second.size());
+    WireMessage m;
+    m.envelope.set_request_id(id);
+    v1::BlobChunk* c = m.envelope.mutable_blob_chunk();
+    c->set_sha256(r.sha256());
+    c->set_offset(r.offset());
+    c->set_total_size(blob->second.size());
+    m.payload.emplace_back(blob->second.data() + r.offset(), r.length());
+    ASSERT_TRUE(proto::sendTo(router_, route_, std::move(m)).ok());
+  }
   void pump() {
     const Clock::time_point now = Clock::now();
     if (heartbeats && !route_.empty() && now - lastHeartbeat_ >= heartbeatInterval) {
@@ -153,7 +173,8 @@ class FakeMaster {
   std::vector<uint8_t> bundle_;
   Sha256 bundleHash_{};
   std::vector<Pending> pending_;
-  size_t maxPending_ = 0, bundleRequests_ = 0;
+  size_t maxPending_ = 0, bundleRequests_ = 0, blobRequests_ = 0;
+  std::map<std::string, std::string> blobs_;
   std::vector<v1::Envelope::BodyCase> bodies_;
   std::vector<Clock::time_point> heartbeatTimes_, helloTimes_;
   Clock::time_point lastHeartbeat_{};
@@ -410,6 +431,57 @@ TEST_F(WorkerDaemonTest, FetchesTheBundleRendersAndReturnsTheDirectRendersBytes)
   ASSERT_TRUE(master_.nextBody(v1::Envelope::kWorkRequest, milliseconds(5000)));
   EXPECT_TRUE(!fs::exists(dir_ / "staging") || fs::is_empty(dir_ / "staging"));
   EXPECT_EQ(master_.count(v1::Envelope::kHello), 1u);  // heartbeats kept it connected
+}
+
+// A manifest bundle (docs/bundles.md): the worker fetches the manifest and its blobs; a blob
+// whose bytes are not its hash fails the slab in one line and the worker goes on; served right,
+// the slab renders; the next slab of the scene asks for nothing.
+TEST_F(WorkerDaemonTest, AManifestsBlobsAreFetchedVerifiedAndKept) {
+  Result<SceneManifest> made = makeSceneManifest(scene_);
+  ASSERT_TRUE(made.ok()) << made.status().message();
+  const SceneManifest& m = made.value();
+  master_.serveBlob(m.sha256, bytesOf(m.bytes));
+  size_t pad = m.manifest.files.size();
+  for (size_t i = 0; i < m.manifest.files.size(); ++i) {
+    std::string bytes = testing_support::readFile(m.paths[i]);
+    if (m.manifest.files[i].name == "shot/pad.bin") {
+      pad = i;
+      bytes[12345] ^= 1;  // the master's copy is damaged
+    }
+    master_.serveBlob(m.manifest.files[i].sha256, bytes);
+  }
+  ASSERT_LT(pad, m.manifest.files.size());
+  auto manifestAssignment = [&](uint32_t slab, uint32_t y0, uint32_t y1) {
+    WireMessage a = assignment(slab, y0, y1, settings_);
+    a.envelope.mutable_assignment()->mutable_bundle()->set_manifest_sha256(bytesOf(m.sha256));
+    a.envelope.mutable_assignment()->mutable_bundle()->set_manifest_size(m.bytes.size());
+    return a;
+  };
+  RunningWorker worker(options());
+  expectHelloAndWorkRequest();
+  master_.send(manifestAssignment(0, 0, 8));
+  std::optional<Got> failed = master_.nextBody(v1::Envelope::kResult, milliseconds(10000));
+  ASSERT_TRUE(failed) << worker.log();
+  const v1::SlabResultHeader& f = failed->message.envelope.result();
+  EXPECT_FALSE(f.ok());
+  EXPECT_FALSE(f.refused());
+  testing_support::expectOneLine(f.error(), "blob " + shortHex(m.manifest.files[pad].sha256), "the bytes received hash to");
+  ASSERT_TRUE(master_.nextBody(v1::Envelope::kWorkRequest, milliseconds(5000))) << "the worker goes on";
+
+  master_.serveBlob(m.manifest.files[pad].sha256, testing_support::readFile(m.paths[pad]));
+  master_.send(manifestAssignment(1, 8, 16));
+  std::optional<Got> result = master_.nextBody(v1::Envelope::kResult, milliseconds(10000));
+  ASSERT_TRUE(result) << worker.log();
+  ASSERT_TRUE(result->message.envelope.result().ok()) << result->message.envelope.result().error();
+  EXPECT_EQ(master_.bundleRequests(), 0u);
+  ASSERT_TRUE(master_.nextBody(v1::Envelope::kWorkRequest, milliseconds(5000)));
+  const size_t blobRequests = master_.blobRequests();
+  master_.send(manifestAssignment(2, 16, 24));
+  std::optional<Got> cached = master_.nextBody(v1::Envelope::kResult, milliseconds(10000));
+  ASSERT_TRUE(cached) << worker.log();
+  EXPECT_TRUE(cached->message.envelope.result().ok()) << cached->message.envelope.result().error();
+  EXPECT_EQ(master_.blobRequests(), blobRequests) << "all of the scene was in the blob cache";
+  EXPECT_TRUE(fs::exists(dir_ / "cache/scenes" / toHex(m.sha256) / "shot/pad.bin"));
 }
 
 TEST_F(WorkerDaemonTest, HeartbeatsKeepComingWhileASlabRenders) {
