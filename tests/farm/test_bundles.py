@@ -3,13 +3,14 @@ processes, `submit --wait` twice with the same scene. The first submit uploads e
 scene and the worker fetches them; the second uploads no scene bytes (the client says so, and the
 master stores no blob) and the worker fetches nothing (its blob cache has the scene); one file
 changed uploads that file alone. Both jobs' frames are byte-identical to `render --workers 0`.
+Two workers sharing one cache folder fetch a new scene once between them.
 """
 
 from __future__ import annotations
 
 import re
 
-from conftest import job_file, ok, rich_scene, run
+from conftest import Daemon, job_file, ok, rich_scene, run
 
 SMALL = dict(size="64x36", slab_rows=8, subpixels=2, layers="all")
 UPLOAD = re.compile(r"slabfarm: scene: (\d+) files, uploaded (\d+) blobs, (\d+) bytes")
@@ -48,3 +49,17 @@ def test_the_second_submit_of_a_scene_uploads_nothing_and_the_worker_fetches_not
     assert uploaded(ok(farm.client("submit", third_job, "--wait"))) == (files, 1, scene.stat().st_size)
     assert worker.log().count("fetching the blobs this worker lacks") == 2, worker.log()
     assert (tmp_path / "c.psd").read_bytes() == (tmp_path / "ref.psd").read_bytes()
+
+
+def test_two_workers_sharing_a_cache_fetch_a_scene_once(slabfarm_bin, farm, tmp_path):
+    scene = rich_scene(tmp_path)
+    job = job_file(tmp_path, "a.toml", scene, str(tmp_path / "a.psd"), **SMALL)
+    farm.start_master()
+    for w in ("w1", "w2"):
+        farm.workers[w] = Daemon(slabfarm_bin, "worker", "--master", farm.endpoint, "--id", w, "--threads", 1,
+                                 "--cache", tmp_path / "shared-cache")
+        farm.master.wait_for(lambda l, w=w: f"worker {w} joined" in l, what=f"{w} joining")
+    ok(farm.client("submit", job, "--wait"))
+    logs = [farm.workers[w].log() for w in ("w1", "w2")]
+    assert sum(log.count("fetching the blobs this worker lacks") for log in logs) == 1, "\n".join(logs)
+    assert all("rendered in" in log for log in logs), "\n".join(logs)

@@ -2,7 +2,7 @@
 // loadable; the bound — least recently used blobs evicted first, never a pinned scene's, a scene
 // larger than the bound kept while pinned; a wrong hash refused at put with one line; a damaged
 // blob found at the first use, removed, and asked for again; and the scene fetch asking only for
-// what the cache lacks.
+// what the cache lacks; one fetch lock per scene among workers sharing the folder.
 #include "blob_cache.h"
 
 #include <gtest/gtest.h>
@@ -172,6 +172,19 @@ TEST_F(BlobCacheTest, ADamagedBlobIsFoundAtFirstUseRemovedAndAskedForAgain) {
   Result<SceneFetch> cached = SceneFetch::start(f.hash, manifestBytes.size(), *cache);
   ASSERT_TRUE(cached.ok());
   EXPECT_TRUE(cached.value().complete());
+}
+
+// Workers sharing the folder: one holds a scene's fetch lock at a time; another gets it once
+// the holder lets go (or dies: flock).
+TEST_F(BlobCacheTest, OneWorkerOfASharedFolderFetchesAScene) {
+  auto first = openCache(), second = openCache();
+  const OneFile f = oneFile("a.obj", "bytes");
+  std::optional<FetchLock> held = first->tryFetchLock(f.hash);
+  ASSERT_TRUE(held);
+  EXPECT_FALSE(second->tryFetchLock(f.hash)) << "the other worker waits";
+  EXPECT_TRUE(second->tryFetchLock(oneFile("b.obj", "other").hash)) << "another scene is free";
+  held.reset();
+  EXPECT_TRUE(second->tryFetchLock(f.hash));
 }
 
 }  // namespace

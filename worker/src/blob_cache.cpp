@@ -83,6 +83,16 @@ ScenePin& ScenePin::operator=(ScenePin&& other) noexcept {
   return *this;
 }
 
+FetchLock::~FetchLock() {
+  if (fd_ >= 0) ::close(fd_);
+}
+
+std::optional<FetchLock> BlobCache::tryFetchLock(const Sha256& manifestHash) {
+  const int fd = lockFile(dir_ / "scenes" / (toHex(manifestHash) + ".fetch"), LOCK_EX | LOCK_NB);
+  if (fd < 0) return std::nullopt;
+  return FetchLock(fd);
+}
+
 ScenePin::~ScenePin() {
   if (fd_ >= 0) ::close(fd_);  // closing releases the flock
 }

@@ -7,6 +7,8 @@
 //   scenes/<manifest hex>/  a bundle's files under their names: hard links to blobs/<hex>
 //   scenes/<manifest hex>.lock  held shared (flock) by every slab rendering from that folder
 //   blobs.lock              held exclusively while a scene folder is made or the cache trimmed
+//   scenes/<manifest hex>.fetch  held exclusively (FetchLock) by the one worker of the folder
+//                           fetching that scene's missing blobs; the others wait, then find them
 // Bound: the bytes in blobs/ (maxBytes, default kDefaultBlobCacheBytes, `worker --cache-size`).
 // trim() evicts least recently used blobs (a blob's mtime is set when a slab uses it) until the
 // cache is within its bound, never one a running slab uses: it first removes the scene folders
@@ -25,8 +27,10 @@
 #include <filesystem>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <set>
 #include <span>
+#include <utility>
 #include <vector>
 
 #include "slabfarm/bundle_manifest.h"
@@ -53,6 +57,23 @@ class ScenePin {
   std::filesystem::path scene_;
 };
 
+// The right to fetch a scene's missing blobs into the cache, held until they are put (or the
+// fetch is abandoned): released when destroyed, or when its process dies.
+class FetchLock {
+ public:
+  explicit FetchLock(int fd) : fd_(fd) {}
+  FetchLock(FetchLock&& other) noexcept : fd_(std::exchange(other.fd_, -1)) {}
+  FetchLock& operator=(FetchLock&& other) noexcept {
+    std::swap(fd_, other.fd_);  // other's destructor releases what this held
+    return *this;
+  }
+  FetchLock(const FetchLock&) = delete;
+  ~FetchLock();
+
+ private:
+  int fd_;
+};
+
 class BlobCache {
  public:
   // Creates the folders when missing; removes temporary files of puts whose process is gone.
@@ -71,6 +92,9 @@ class BlobCache {
   // name, marked used now. kIoError when a blob is missing, kCorrupt when one was damaged (and
   // removed): either way fetch the missing ones and acquire again.
   Result<ScenePin> acquire(const Sha256& manifestHash, const BundleManifest& manifest);
+  // The fetch lock of the manifest's scene, or nullopt when another worker sharing the folder
+  // holds it (it is fetching the same blobs: wait, then look at the cache again).
+  std::optional<FetchLock> tryFetchLock(const Sha256& manifestHash);
   // Evicts as described above until the blobs' bytes are within the bound.
   Status trim();
 

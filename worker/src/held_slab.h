@@ -31,6 +31,8 @@ struct HeldSlab {
   std::set<uint64_t> requestIds;     // its bundle requests: an error answering one ends the fetch
   std::vector<uint8_t> bundleBytes;  // fetched, for the render thread to put into the cache
   std::optional<SceneFetch> sceneFetch;  // a manifest bundle's blobs being fetched
+  std::optional<FetchLock> fetchLock;    // held while this worker fetches them (blob_cache.h)
+  bool waitingForFetch = false;          // another worker on this cache fetches them
   std::optional<BundleManifest> manifest;  // a manifest bundle's, once known
   std::vector<FetchedBlob> blobs;        // fetched, for the render thread to put into the cache
   bool refetched = false;

@@ -56,6 +56,7 @@ std::optional<ScenePin> pinnedSceneOf(BlobCache& blobs, SlabRenderInput& in, Tas
     }
   }
   in.blobs.clear();
+  in.fetchLock.reset();  // they are in the cache: workers waiting for them look again
   Result<ScenePin> pin = blobs.acquire(*in.assigned.manifest, *in.manifest);
   if (!pin.ok()) {
     // Missing (evicted by another worker sharing the cache) or damaged (removed): fetched again.

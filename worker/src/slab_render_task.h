@@ -34,6 +34,8 @@ struct SlabRenderInput {
   // A manifest bundle (AssignedSlab::manifest set): its manifest, and the blobs fetched now.
   std::optional<BundleManifest> manifest;
   std::vector<FetchedBlob> blobs;
+  std::shared_ptr<FetchLock> fetchLock;  // released once the blobs are in the cache (shared:
+                                         // the task is a copyable std::function)
   std::filesystem::path stagingRoot;
   std::shared_ptr<std::atomic<bool>> cancelled;  // set by the loop; no result once it is
 };

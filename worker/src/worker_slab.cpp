@@ -45,10 +45,20 @@ void WorkerLoop::onAssignment(const v1::SlabAssignment& a, Clock::time_point now
 
 void WorkerLoop::startFetch(Clock::time_point now) {
   if (slab_->assigned.manifest) {
-    Result<SceneFetch> fetch = SceneFetch::start(*slab_->assigned.manifest, slab_->assigned.manifestSize, *blobs_);
+    const Sha256& manifest = *slab_->assigned.manifest;
+    // One worker of a shared cache fetches a scene; another given it meanwhile waits for it
+    // (pumpFetch tries again) rather than fetching the same blobs a second time.
+    slab_->fetchLock = blobs_->tryFetchLock(manifest);
+    slab_->phase = HeldSlab::Phase::kFetching;
+    if (!slab_->fetchLock) {
+      if (!slab_->waitingForFetch) log("manifest " + shortHex(manifest) + "..: another worker on this cache fetches it: waiting");
+      slab_->waitingForFetch = true;
+      return;
+    }
+    slab_->waitingForFetch = false;
+    Result<SceneFetch> fetch = SceneFetch::start(manifest, slab_->assigned.manifestSize, *blobs_);
     if (!fetch.ok()) return failSlab(fetch.status().message(), false);
     slab_->sceneFetch.emplace(std::move(fetch).value());
-    slab_->phase = HeldSlab::Phase::kFetching;
     if (slab_->sceneFetch->complete()) return finishSceneFetch(now);
     log("manifest " + shortHex(*slab_->assigned.manifest) + "..: fetching the blobs this worker lacks");
     return pumpFetch(now);
@@ -64,6 +74,7 @@ void WorkerLoop::startFetch(Clock::time_point now) {
 
 // The chunk requests the fetch's window allows now (new ones, and re-asks of silent ones).
 void WorkerLoop::pumpFetch(Clock::time_point now) {
+  if (slab_ && slab_->waitingForFetch && socket_) return startFetch(now);
   if (slab_ && slab_->sceneFetch && socket_) return pumpSceneFetch(now);
   if (!slab_ || !slab_->fetch || !socket_) return;
   Result<std::vector<ChunkRequest>> requests = slab_->fetch->requests(now, o_.deadAfter);
@@ -146,6 +157,7 @@ void WorkerLoop::finishSceneFetch(Clock::time_point) {
   slab_->manifest = slab_->sceneFetch->manifest();
   slab_->blobs = slab_->sceneFetch->take();
   slab_->sceneFetch.reset();
+  if (slab_->blobs.empty()) slab_->fetchLock.reset();  // nothing to put: all was cached
   slab_->requestIds.clear();
   slab_->phase = HeldSlab::Phase::kReady;
 }
@@ -176,7 +188,9 @@ void WorkerLoop::startRender() {
   slab_->phase = HeldSlab::Phase::kRendering;
   SlabRenderInput in{slab_->assignment, slab_->assigned,       slab_->name,
                      std::move(slab_->bundleBytes), slab_->manifest, std::move(slab_->blobs),
-                     o_.stagingDir, slab_->cancelled};
+                     nullptr, o_.stagingDir, slab_->cancelled};
+  if (slab_->fetchLock) in.fetchLock = std::make_shared<FetchLock>(std::move(*slab_->fetchLock));
+  slab_->fetchLock.reset();
   task_.start([cache = cache_.get(), blobs = blobs_.get(), runner = runner_.get(), in = std::move(in)]() mutable {
     return renderSlabTask(*cache, *blobs, *runner, std::move(in));
   });
