@@ -11,7 +11,9 @@ Measured side by side, medians of --runs:
      (assembly: shader files, Proc, stitching, PSD), from the master's per-job traffic line;
   3. re-queue latency after SIGKILL of a worker mid-frame: a master and two workers, a job
      submitted, one worker killed while it renders; latency = kill -> the master's "is silent:
-     dead, N slabs re-queued" line.
+     dead, N slabs re-queued" line;
+  4. bundles sent once (bundle_uploads): the same job submitted twice to one master and two
+     workers: scene bytes uploaded and the job's wire / payload, per submit.
 Goals (issue 5): -j 2 <= 1.10 x in-process; wire / payload <= 1.01; master share <= 2 %;
 re-queue <= 3 s.
 """
@@ -21,6 +23,7 @@ import argparse
 import os
 import re
 import signal
+import socket
 import statistics
 import subprocess
 import sys
@@ -91,6 +94,89 @@ def requeue_latency(slabfarm: str, tmp: Path, size: str, subpixels: int) -> floa
             p.wait()
 
 
+UPLOAD = re.compile(r"slabfarm: scene: (\d+) files, uploaded (\d+) blobs, (\d+) bytes")
+
+
+class UpstreamCounter:
+    """A TCP relay in front of the master: counts the bytes a client sends through it (its whole
+    submit as it goes on the wire, ZMTP framing included), whatever the client's build."""
+
+    def __init__(self, master_port: int):
+        self.sent = 0
+        self.listener = socket.create_server(("127.0.0.1", 0))
+        self.port = self.listener.getsockname()[1]
+        self.master_port = master_port
+        threading.Thread(target=self._accept, daemon=True).start()
+
+    def _accept(self):
+        while True:
+            try:
+                client, _ = self.listener.accept()
+            except OSError:
+                return
+            upstream = socket.create_connection(("127.0.0.1", self.master_port))
+            threading.Thread(target=self._pump, args=(client, upstream, True), daemon=True).start()
+            threading.Thread(target=self._pump, args=(upstream, client, False), daemon=True).start()
+
+    def _pump(self, src, dst, counted: bool):
+        try:
+            while data := src.recv(1 << 16):
+                if counted:
+                    self.sent += len(data)
+                dst.sendall(data)
+        except OSError:
+            pass
+        finally:
+            for s in (src, dst):
+                try:
+                    s.shutdown(socket.SHUT_RDWR)
+                except OSError:
+                    pass
+
+
+def bundle_uploads(slabfarm: str, tmp: Path, size: str, subpixels: int) -> list[tuple[int, int, float]]:
+    """Issue 12, item 4 (docs/bundles.md): a master and two workers (own caches), the same job
+    submitted twice. Per submit: the bytes the client sent the master (counted by a relay on
+    the wire, the submit alone: no --wait), the scene bytes it says it uploaded (-1 for a build
+    that does not say), and the job's wire / payload from the master's traffic line (all its
+    traffic, the workers' fetches included)."""
+    spool = tmp / "spool"
+    master = subprocess.Popen([slabfarm, "master", "--bind", "tcp://127.0.0.1:0", "--spool", str(spool)],
+                              stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    endpoint = master.stdout.readline().strip()
+    relay = UpstreamCounter(int(endpoint.rsplit(":", 1)[1]))
+    lines: list[str] = []
+    reader = threading.Thread(target=lambda: lines.extend(master.stderr), daemon=True)
+    reader.start()
+    workers = [subprocess.Popen([slabfarm, "worker", "--master", endpoint, "--threads", "1",
+                                 "--cache", str(tmp / f"cache{i}"), "--id", f"w{i}"],
+                                stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL) for i in range(2)]
+    out = []
+    try:
+        for k in range(2):
+            job = tmp / f"job{k}.toml"
+            job.write_text(f'scene = "{MODEL}"\noutput = "{tmp / f"b{k}.psd"}"\n[render]\nsize = "{size}"\n'
+                           f'subpixels = {subpixels}\nlayers = "all"\n')
+            before = relay.sent
+            _, err = timed([slabfarm, "submit", str(job), "--master", f"tcp://127.0.0.1:{relay.port}"])
+            time.sleep(0.2)  # the relay's last reads
+            wire = relay.sent - before
+            m = UPLOAD.search(err)
+            deadline = time.monotonic() + 600
+            while time.monotonic() < deadline and not any(f"job j{k + 1} traffic" in l for l in lines):
+                time.sleep(0.05)
+            traffic = [TRAFFIC.search(l) for l in lines if f"job j{k + 1} traffic" in l]
+            out.append((wire, int(m.group(3)) if m else -1,
+                        float(traffic[0].group(3)) if traffic and traffic[0] else float("nan")))
+    finally:
+        relay.listener.close()
+        for p in [*workers, master]:
+            if p.poll() is None:
+                p.terminate()
+            p.wait()
+    return out
+
+
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--slabfarm", default=os.environ.get("SLABFARM_BIN", "build/bin/slabfarm"))
@@ -98,6 +184,7 @@ def main() -> None:
     ap.add_argument("--kills", type=int, default=5)
     ap.add_argument("--size", default="1920x1080")
     ap.add_argument("--subpixels", type=int, default=4)
+    ap.add_argument("--bundle-runs", type=int, default=3, help="runs of bundle_uploads (0: skip)")
     a = ap.parse_args()
     common = [MODEL, "--size", a.size, "--subpixels", str(a.subpixels), "--layers", "all"]
     local, farm, ratio, share, results_only = [], [], [], [], []
@@ -127,8 +214,9 @@ def main() -> None:
             kills.append(lat)
             print(f"kill {k + 1}: re-queue latency {lat:.3f} s")
     med = statistics.median
-    print(f"-j 2 / in-process (median {med(farm):.3f} s / {med(local):.3f} s): {med(farm) / med(local):.3f}"
-          f"  goal <= 1.10")
+    if farm:
+        print(f"-j 2 / in-process (median {med(farm):.3f} s / {med(local):.3f} s): {med(farm) / med(local):.3f}"
+              f"  goal <= 1.10")
     if ratio:
         print(f"wire / payload (median; all traffic, scene bundles included): {med(ratio):.4f}  goal <= 1.01")
         print(f"result messages / payload (median): {med(results_only):.4f}")
@@ -136,6 +224,17 @@ def main() -> None:
     good = [k for k in kills if k == k]
     if good:
         print(f"re-queue latency after SIGKILL (median of {len(good)}): {med(good):.3f} s  goal <= 3 s")
+    uploads = []
+    for r in range(a.bundle_runs):
+        with tempfile.TemporaryDirectory(prefix="slabfarm-bundle-bench-") as d:
+            uploads.append(bundle_uploads(a.slabfarm, Path(d), a.size, a.subpixels))
+        print(f"bundles run {r + 1}: " + ", ".join(
+            f"submit {i + 1}: client -> master {w} bytes, scene bytes said {b}, job wire/payload {x:.4f}"
+            for i, (w, b, x) in enumerate(uploads[-1])))
+    if uploads:
+        for i in range(2):
+            print(f"submit {i + 1} of the same scene (median of {len(uploads)}): client -> master "
+                  f"{med(u[i][0] for u in uploads)} bytes, job wire / payload {med(u[i][2] for u in uploads):.4f}")
 
 
 if __name__ == "__main__":

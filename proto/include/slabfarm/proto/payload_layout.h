@@ -6,6 +6,8 @@
 //     uniform_row_length x (y1 - y0) when the channel sets that instead (never both); then one
 //     SHADER_FILE frame per files[i], each exactly files[i].size bytes;
 //   bundle_chunk (BundleChunk): one BUNDLE_BYTES frame, offset + its size <= total_size;
+//   bundle_offer (BundleOffer): one MANIFEST frame;
+//   blob_chunk (BlobChunk): one BLOB_BYTES frame, offset + its size <= total_size;
 //   every other body: no payload.
 // Consumers walk a result's frames in the same order; expectedPayload() is that order.
 // Pure functions of the envelope; thread-safe.
