@@ -33,7 +33,7 @@ void addChannels(const v1::EncodedLayer& layer, uint32_t rows, const std::string
                  std::vector<ExpectedFrame>& out) {
   for (int c = 0; c < layer.channels_size(); ++c) {
     const v1::EncodedChannel& channel = layer.channels(c);
-    ExpectedFrame frame{v1::PayloadFrame::LAYER_ROWS, channelBytes(channel, rows), prefix + " channel " + std::to_string(c)};
+    ExpectedFrame frame{v1::PayloadFrame::LAYER_ROWS, channelBytes(channel, rows), prefix + " channel " + std::to_string(c), "", ""};
     frame.sizeRule = channel.has_uniform_row_length() ? "uniform_row_length x rows" : "its row_lengths' sum";
     if (rowLengthForms(channel) > 1)
       frame.contradiction = "more than one of row_lengths, uniform_row_length, packbits_row_bytes";
@@ -56,18 +56,18 @@ std::vector<ExpectedFrame> expectedPayload(const v1::Envelope& envelope) {
       if (result.has_composite()) addChannels(result.composite(), rows, "composite", frames);
       for (int i = 0; i < result.files_size(); ++i) {
         frames.push_back({v1::PayloadFrame::SHADER_FILE, result.files(i).size(), "file " + std::to_string(i),
-                          "the file's size"});
+                          "the file's size", ""});
       }
       break;
     }
     case v1::Envelope::kBundleChunk:
-      frames.push_back({v1::PayloadFrame::BUNDLE_BYTES, std::nullopt, "bundle bytes"});
+      frames.push_back({v1::PayloadFrame::BUNDLE_BYTES, std::nullopt, "bundle bytes", "", ""});
       break;
     case v1::Envelope::kBundleOffer:
-      frames.push_back({v1::PayloadFrame::MANIFEST, std::nullopt, "manifest"});
+      frames.push_back({v1::PayloadFrame::MANIFEST, std::nullopt, "manifest", "", ""});
       break;
     case v1::Envelope::kBlobChunk:
-      frames.push_back({v1::PayloadFrame::BLOB_BYTES, std::nullopt, "blob bytes"});
+      frames.push_back({v1::PayloadFrame::BLOB_BYTES, std::nullopt, "blob bytes", "", ""});
       break;
     default:
       break;
