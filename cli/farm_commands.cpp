@@ -75,7 +75,7 @@ struct MasterCommand {
   std::string bind = "tcp://*:7450";
   std::string spool;
   std::vector<std::string> shaderPath;
-  uint32_t slabRows = 16;
+  uint32_t slabRows = 0;  // 0: cut by cost (docs/slab-planning.md)
 };
 
 int runMaster(const MasterCommand& o) {
@@ -352,8 +352,9 @@ void addFarmCommands(CLI::App& app, CommandRun& run) {
     cmd->add_option("--shader-path", o->shaderPath, "folder searched first for the jobs' shaders (repeatable; the master runs the Proc phase)")
         ->type_name("DIR")
         ->allow_extra_args(false);
-    cmd->add_option("--slab-rows", o->slabRows, "pixel rows per slab for jobs with slab_rows = 0")
-        ->check(CLI::Range(1u, kMaxSlabRows))
+    cmd->add_option("--slab-rows", o->slabRows,
+                    "pixel rows per slab for jobs with slab_rows = 0 (0: slabs cut by measured cost)")
+        ->check(CLI::Range(0u, kMaxSlabRows))
         ->type_name("H")
         ->capture_default_str();
     cmd->footer("Stops on SIGINT or SIGTERM. Exit codes: 0 stopped, 1 could not bind or serve, 2 bad usage.");

@@ -12,8 +12,15 @@ Measured side by side, medians of --runs:
   3. re-queue latency after SIGKILL of a worker mid-frame: a master and two workers, a job
      submitted, one worker killed while it renders; latency = kill -> the master's "is silent:
      dead, N slabs re-queued" line.
+  4. the tail of a frame (issue 12): a master and two one-thread workers render one frame of
+     the demo (its defaults, as `render --demo`) and of the model; tail = (last slab's end - the median slab's end) / the frame's
+     wall time (first assignment to last slab end), from the workers' log lines ("assigned",
+     "rendered in") as they arrive, so any master can be measured; with --before BIN, that
+     binary (e.g. a build of main) side by side with --slabfarm, alternating. The master's own
+     per-frame line ("frame N: K slabs, wall ..., tail ... %"), when it prints one, is shown too.
 Goals (issue 5): -j 2 <= 1.10 x in-process; wire / payload <= 1.01; master share <= 2 %;
-re-queue <= 3 s.
+re-queue <= 3 s. Issue 12: tail <= 5 % on the demo and on the model.
+--parts picks what runs (wall,kill,tail; all by default).
 """
 from __future__ import annotations
 
@@ -30,6 +37,8 @@ import time
 from pathlib import Path
 
 MODEL = "/usr/share/assimp/models/glTF2/2CylinderEngine-glTF-Binary/2CylinderEngine.glb"
+MASTER_TAIL = re.compile(r"frame (-?\d+): (\d+) slabs, wall ([\d.]+) s, median slab end ([\d.]+) s, tail ([\d.]+) %")
+WORKER_SLAB = re.compile(r"job (\S+) frame (-?\d+) slab (\d+) \(rows (\d+)-(\d+)\): (assigned|rendered in)")
 TRAFFIC = re.compile(r"traffic: wire (\d+) bytes, slab payload (\d+) bytes \(x([\d.]+)\), "
                      r"results alone x([\d.]+); assembly ([\d.]+) s of ([\d.]+) s")
 
@@ -91,41 +100,116 @@ def requeue_latency(slabfarm: str, tmp: Path, size: str, subpixels: int) -> floa
             p.wait()
 
 
-def main() -> None:
-    ap = argparse.ArgumentParser()
-    ap.add_argument("--slabfarm", default=os.environ.get("SLABFARM_BIN", "build/bin/slabfarm"))
-    ap.add_argument("--runs", type=int, default=3)
-    ap.add_argument("--kills", type=int, default=5)
-    ap.add_argument("--size", default="1920x1080")
-    ap.add_argument("--subpixels", type=int, default=4)
-    a = ap.parse_args()
+class Farm:
+    """A master and `workers` one-thread workers on loopback, every log line kept with its arrival time."""
+
+    def __init__(self, slabfarm: str, tmp: Path, workers: int = 2):
+        self.slabfarm, self.lines = slabfarm, []
+        self.master = subprocess.Popen([slabfarm, "master", "--bind", "tcp://127.0.0.1:0", "--spool", str(tmp / "spool")],
+                                       stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+        self.endpoint = self.master.stdout.readline().strip()
+        self._follow("master", self.master.stderr)
+        self.workers = [subprocess.Popen([slabfarm, "worker", "--master", self.endpoint, "--threads", "1",
+                                          "--cache", str(tmp / f"cache{i}"), "--id", f"w{i}"],
+                                         stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+                        for i in range(workers)]
+        for i, w in enumerate(self.workers):
+            self._follow(f"w{i}", w.stderr)
+        deadline = time.monotonic() + 30
+        while self.count("master", " joined (") < workers and time.monotonic() < deadline:
+            time.sleep(0.01)
+
+    def _follow(self, source: str, stream) -> None:
+        def read():
+            for line in stream:
+                self.lines.append((time.monotonic(), source, line.rstrip("\n")))
+        threading.Thread(target=read, daemon=True).start()
+
+    def count(self, source: str, text: str) -> int:
+        return sum(1 for _, s, l in list(self.lines) if s == source and text in l)
+
+    def stop(self) -> None:
+        for p in [*self.workers, self.master]:
+            if p.poll() is None:
+                p.send_signal(signal.SIGTERM)
+        for p in [*self.workers, self.master]:
+            try:
+                p.wait(10)
+            except subprocess.TimeoutExpired:
+                p.kill()
+                p.wait()
+
+
+def farm_tail(slabfarm: str, tmp: Path, job: str) -> dict:
+    """One single-frame job through Farm: its tail from the workers' lines, and the master's own line."""
+    tmp.mkdir(parents=True)
+    farm = Farm(slabfarm, tmp)
+    try:
+        (tmp / "job.toml").write_text(job.format(out=tmp / "out.psd"))
+        timed([slabfarm, "submit", str(tmp / "job.toml"), "--master", farm.endpoint, "--wait", "--timeout", "600"])
+        assigned, ended = {}, {}
+        for t, source, line in list(farm.lines):
+            m = WORKER_SLAB.search(line) if source != "master" else None
+            if m:
+                key = (m.group(2), m.group(3))
+                book = assigned if m.group(6) == "assigned" else ended
+                book.setdefault(key, (t, int(m.group(4)), int(m.group(5))))
+        start = min(t for t, _, _ in assigned.values())
+        ends = sorted(t for t, _, _ in ended.values())
+        wall = ends[-1] - start
+        mine = [MASTER_TAIL.search(l) for _, s, l in farm.lines if s == "master"]
+        mine = [m for m in mine if m]
+        return {"tail": (ends[-1] - ends[(len(ends) - 1) // 2]) / wall, "wall": wall, "slabs": len(ends),
+                "rows": sorted((y0, y1) for _, y0, y1 in ended.values()),
+                "master": float(mine[0].group(5)) / 100 if mine else None,
+                "plan": next((l.split("submitted: ", 1)[1] for _, s, l in farm.lines if s == "master" and "submitted: " in l), "")}
+    finally:
+        farm.stop()
+
+
+def tail_part(a: argparse.Namespace, tmp: Path) -> None:
+    # The demo as `render --demo` renders it by default (640x360, S = 4); the model as above.
+    render = f'[render]\nsize = "{a.size}"\nsubpixels = {a.subpixels}\nlayers = "all"\n'
+    scenes = {"demo": 'demo = true\noutput = "{out}"\n',
+              "model": f'scene = "{MODEL}"\noutput = "{{out}}"\n' + render}
+    sides = [("before", a.before)] if a.before else []
+    sides.append(("after", a.slabfarm))
+    tails: dict[tuple[str, str], list[float]] = {}
+    for run in range(a.tail_runs):
+        for scene, job in scenes.items():
+            for side, binary in sides:
+                r = farm_tail(binary, tmp / f"tail-{run}-{scene}-{side}", job)
+                tails.setdefault((scene, side), []).append(r["tail"])
+                own = f", master's line {100 * r['master']:.1f} %" if r["master"] is not None else ""
+                print(f"tail run {run + 1} {scene} {side}: {100 * r['tail']:.1f} % of {r['wall']:.3f} s, "
+                      f"{r['slabs']} slabs{own}; {r['plan']}", flush=True)
+    med = statistics.median
+    for scene in scenes:
+        row = "  ".join(f"{side} {100 * med(tails[(scene, side)]):.1f} % "
+                        f"({100 * min(tails[(scene, side)]):.1f}-{100 * max(tails[(scene, side)]):.1f})" for side, _ in sides)
+        print(f"tail, {scene} (median of {a.tail_runs}, range): {row}  goal <= 5 %")
+
+
+def wall_part(a: argparse.Namespace, tmp: Path) -> None:
+    """1 and 2: render -j 2 against in-process, and the master's traffic line."""
     common = [MODEL, "--size", a.size, "--subpixels", str(a.subpixels), "--layers", "all"]
     local, farm, ratio, share, results_only = [], [], [], [], []
-    with tempfile.TemporaryDirectory(prefix="slabfarm-farm-bench-") as d:
-        tmp = Path(d)
-        for run in range(a.runs):
-            t_local, _ = timed([a.slabfarm, "render", *common, "-o", str(tmp / "local.psd"),
-                                "--workers", "0", "--threads", "2"])
-            t_farm, err = timed([a.slabfarm, "render", *common, "-o", str(tmp / "farm.psd"), "-j", "2"])
-            local.append(t_local)
-            farm.append(t_farm)
-            same = (tmp / "local.psd").read_bytes() == (tmp / "farm.psd").read_bytes()
-            m = TRAFFIC.search(err)
-            if m:
-                ratio.append(float(m.group(3)))
-                share.append(100 * float(m.group(5)) / t_farm)
-                results_only.append(float(m.group(4)))
-            print(f"run {run + 1}: in-process {t_local:.3f} s, -j 2 {t_farm:.3f} s, x{t_farm / t_local:.3f}, "
-                  f"PSDs identical: {same}" + (f", wire/payload {m.group(3)}, master {share[-1]:.2f} %" if m else
-                                                ", no traffic line in the log") +
-                  (f", results alone {results_only[-1]:.4f}" if m else ""))
-        kills = []
-        for k in range(a.kills):
-            sub = tmp / f"kill{k}"
-            sub.mkdir()
-            lat = requeue_latency(a.slabfarm, sub, a.size, a.subpixels)
-            kills.append(lat)
-            print(f"kill {k + 1}: re-queue latency {lat:.3f} s")
+    for run in range(a.runs):
+        t_local, _ = timed([a.slabfarm, "render", *common, "-o", str(tmp / "local.psd"),
+                            "--workers", "0", "--threads", "2"])
+        t_farm, err = timed([a.slabfarm, "render", *common, "-o", str(tmp / "farm.psd"), "-j", "2"])
+        local.append(t_local)
+        farm.append(t_farm)
+        same = (tmp / "local.psd").read_bytes() == (tmp / "farm.psd").read_bytes()
+        m = TRAFFIC.search(err)
+        if m:
+            ratio.append(float(m.group(3)))
+            share.append(100 * float(m.group(5)) / t_farm)
+            results_only.append(float(m.group(4)))
+        print(f"run {run + 1}: in-process {t_local:.3f} s, -j 2 {t_farm:.3f} s, x{t_farm / t_local:.3f}, "
+              f"PSDs identical: {same}" + (f", wire/payload {m.group(3)}, master {share[-1]:.2f} %" if m else
+                                            ", no traffic line in the log") +
+              (f", results alone {results_only[-1]:.4f}" if m else ""), flush=True)
     med = statistics.median
     print(f"-j 2 / in-process (median {med(farm):.3f} s / {med(local):.3f} s): {med(farm) / med(local):.3f}"
           f"  goal <= 1.10")
@@ -133,9 +217,40 @@ def main() -> None:
         print(f"wire / payload (median; all traffic, scene bundles included): {med(ratio):.4f}  goal <= 1.01")
         print(f"result messages / payload (median): {med(results_only):.4f}")
         print(f"master share of the wall time (median): {med(share):.2f} %  goal <= 2 %")
+
+
+def kill_part(a: argparse.Namespace, tmp: Path) -> None:
+    """3: re-queue latency after SIGKILL of a busy worker."""
+    kills = []
+    for k in range(a.kills):
+        sub = tmp / f"kill{k}"
+        sub.mkdir()
+        lat = requeue_latency(a.slabfarm, sub, a.size, a.subpixels)
+        kills.append(lat)
+        print(f"kill {k + 1}: re-queue latency {lat:.3f} s", flush=True)
     good = [k for k in kills if k == k]
     if good:
-        print(f"re-queue latency after SIGKILL (median of {len(good)}): {med(good):.3f} s  goal <= 3 s")
+        print(f"re-queue latency after SIGKILL (median of {len(good)}): {statistics.median(good):.3f} s  goal <= 3 s")
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--slabfarm", default=os.environ.get("SLABFARM_BIN", "build/bin/slabfarm"))
+    ap.add_argument("--runs", type=int, default=3)
+    ap.add_argument("--kills", type=int, default=5)
+    ap.add_argument("--size", default="1920x1080")
+    ap.add_argument("--subpixels", type=int, default=4)
+    ap.add_argument("--parts", default="wall,kill,tail", help="what to measure, of: wall, kill, tail")
+    ap.add_argument("--tail-runs", type=int, default=5)
+    ap.add_argument("--before", help="a second slabfarm binary measured side by side for the tail")
+    a = ap.parse_args()
+    parts = {"wall": wall_part, "kill": kill_part, "tail": tail_part}
+    chosen = a.parts.split(",")
+    if any(p not in parts for p in chosen):
+        sys.exit(f"bench_farm: --parts {a.parts}: each of wall, kill, tail")
+    with tempfile.TemporaryDirectory(prefix="slabfarm-farm-bench-") as d:
+        for p in chosen:
+            parts[p](a, Path(d))
 
 
 if __name__ == "__main__":

@@ -13,6 +13,10 @@ namespace {
 
 namespace fs = std::filesystem;
 
+// The slab height that stands in for a cut by cost until it is planned (and after a restart,
+// or when planning fails: docs/slab-planning.md).
+constexpr uint32_t kStandInSlabRows = 16;
+
 // Every frame of the job cut into slabs of `rows` rows (the last one shorter), of equal cost.
 std::vector<FrameSpec> framesOf(const RenderSettings& settings, uint32_t rows) {
   std::vector<FrameSpec> frames;
@@ -71,7 +75,11 @@ Result<PreparedJob> MasterServer::Impl::prepareJob(const v1::JobSubmit& s) const
   p.record.settings = jobSettingsToWire(settings);
   p.spec.priority = s.priority();
   if (Status st = nameJobShaders(*assembler.value(), settings, p.record.settings, p.spec.shaders); !st.isOk()) return st;
-  p.spec.frames = framesOf(settings, settings.slabRows > 0 ? settings.slabRows : options.defaultSlabRows);
+  // A slab_rows the job gives, or the master's --slab-rows, keeps equal slabs; else the cut by
+  // cost replaces these stand-ins once planned (onSubmit).
+  const uint32_t rows = settings.slabRows > 0 ? settings.slabRows : options.defaultSlabRows;
+  p.planByCost = rows == 0;
+  p.spec.frames = framesOf(settings, rows > 0 ? rows : kStandInSlabRows);
   p.record.assembler = std::move(assembler).value();
   p.record.atSubmit = counters;
   p.record.submitted = std::chrono::steady_clock::now();
@@ -82,7 +90,13 @@ void MasterServer::Impl::onSubmit(const std::string& route, const v1::JobSubmit&
   auto refuse = [&](const std::string& why) { sendError(route, v1::ErrorReply::REFUSED, why, request); };
   Result<PreparedJob> prepared = prepareJob(s);
   if (!prepared.ok()) return refuse(prepared.status().message());
-  PreparedJob& p = prepared.value();
+  if (prepared.value().planByCost) return startPlanning(route, s, request, std::move(prepared).value());
+  book(route, s, request, std::move(prepared).value(), "");
+}
+
+void MasterServer::Impl::book(const std::string& route, const v1::JobSubmit& s, uint64_t request, PreparedJob&& p,
+                              const std::string& how) {
+  auto refuse = [&](const std::string& why) { sendError(route, v1::ErrorReply::REFUSED, why, request); };
   Result<std::string> id = scheduler.submit(p.spec);
   if (!id.ok()) return refuse(id.status().message());
   // Journaled before the client hears the id: a job a client was told of survives a crash.
@@ -94,7 +108,7 @@ void MasterServer::Impl::onSubmit(const std::string& route, const v1::JobSubmit&
   }
   jobs[id.value()] = std::move(p.record);
   log("job " + id.value() + " submitted: " + std::to_string(p.spec.frames.size()) + " frames of " +
-      std::to_string(p.spec.frames.empty() ? 0 : p.spec.frames[0].slabs.size()) + " slabs");
+      std::to_string(p.spec.frames.empty() ? 0 : p.spec.frames[0].slabs.size()) + " slabs" + how);
   proto::WireMessage m;
   m.envelope.set_request_id(request);
   m.envelope.mutable_submitted()->set_job_id(id.value());
@@ -155,6 +169,11 @@ void MasterServer::Impl::processEvents() {
 void MasterServer::Impl::writeFrame(const FrameComplete& f) {
   JobRecord& job = jobs.at(f.job);
   ++job.writes;
+  // How close together its slabs ended (the `tail` bench/farm reads; docs/slab-planning.md).
+  if (auto tail = job.tails.find(f.frame); tail != job.tails.end()) {
+    if (tail->second.wallSeconds() > 0) log("job " + f.job + ": " + tail->second.line(f.frame));
+    job.tails.erase(tail);
+  }
   FrameWrite w;
   w.job = f.job;
   w.frame = f.frame;

@@ -33,11 +33,13 @@
 
 #include "bundle_store.h"
 #include "clock.h"
+#include "frame_tail.h"
 #include "frame_writer_queue.h"
 #include "job_assembler.h"
 #include "job_journal.h"
 #include "master_server.h"
 #include "scheduler.h"
+#include "slab_plan_task.h"
 #include "slabfarm/proto/wire_codec.h"
 #include "slabfarm/text.h"
 #include "wire_traffic.h"
@@ -58,12 +60,24 @@ struct JobRecord {
   bool ending = false;             // the job ended: finishJob once `writes` is 0
   // Set when the job is cancelled: queued writes are skipped, the Proc phase sees it.
   std::shared_ptr<std::atomic<bool>> cancelled = std::make_shared<std::atomic<bool>>(false);
+  std::map<int32_t, FrameTail> tails;  // frames being rendered: their slabs' end times
 };
 
 // A submit checked: the job's record and what the scheduler gets (MasterServer::Impl::prepareJob).
 struct PreparedJob {
   JobRecord record;
   JobSpec spec;
+  bool planByCost = false;  // spec's slabs are equal stand-ins until the cut by cost replaces them
+};
+
+// A submit whose cut by cost runs on the thread pool (master_planning.cpp): booked, and its
+// client told the job's id, once the task is done.
+struct PlanningJob {
+  std::string route;
+  uint64_t request = 0;
+  v1::JobSubmit submit;
+  PreparedJob prepared;
+  std::unique_ptr<SlabPlanTask> task;
 };
 
 struct MasterServer::Impl {
@@ -76,6 +90,8 @@ struct MasterServer::Impl {
   std::optional<BundleStore> bundles;
   std::unique_ptr<JobJournal> journal;  // <spool>/journal.sqlite (job_journal.h)
   std::map<std::string, JobRecord> jobs;
+  std::vector<PlanningJob> planning;  // submits waiting for their cut by cost, in arrival order
+  uint64_t plansStarted = 0;          // names each plan's scratch folder
   std::map<std::string, std::string> routeOfWorker;  // worker id -> routing id
   std::map<std::string, std::string> workerOfRoute;
   std::map<std::string, v1::WorkerHello> helloOf;  // worker id -> its latest hello
@@ -125,6 +141,9 @@ struct MasterServer::Impl {
   // Jobs (master_jobs.cpp).
   Result<PreparedJob> prepareJob(const v1::JobSubmit& s) const;
   void onSubmit(const std::string& route, const v1::JobSubmit& s, uint64_t request);
+  // Schedules and journals a prepared job, then tells the client its id.
+  void book(const std::string& route, const v1::JobSubmit& s, uint64_t request, PreparedJob&& p,
+            const std::string& how);
   void onJobCancel(const std::string& route, const std::string& job, uint64_t request);
   void onWatch(const std::string& route, const std::string& job, uint64_t request);
   void processEvents();
@@ -139,6 +158,12 @@ struct MasterServer::Impl {
   // end journaled (failures logged: the job goes on, but would not survive a crash).
   Status resumeFromJournal();
   void journalJobEnd(const std::string& job, JournalJobState state, const std::string& error);
+
+  // Cuts by cost (master_planning.cpp): the probe started on the thread pool, the jobs whose
+  // plans are done booked (never blocks; a failed plan keeps the equal stand-in slabs).
+  void startPlanning(const std::string& route, const v1::JobSubmit& s, uint64_t request, PreparedJob&& p);
+  void drainPlans();
+  std::filesystem::path planningFolder() const;  // <spool>/planning: the probes' scratch
 
   // Queries (master_queries.cpp).
   void replyStatus(const std::string& route, const std::string& job, uint64_t request);

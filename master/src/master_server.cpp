@@ -22,6 +22,8 @@ Result<std::unique_ptr<MasterServer>> MasterServer::bind(MasterOptions options) 
   Result<BundleStore> store = BundleStore::open(impl->options.spool, kMaxBundleBytes);
   if (!store.ok()) return store.status();
   impl->bundles = std::move(store).value();
+  std::error_code ignored;
+  std::filesystem::remove_all(impl->planningFolder(), ignored);  // a crashed master's probe files
   Result<std::unique_ptr<JobJournal>> journal = JobJournal::open(impl->options.spool);
   if (!journal.ok()) return journal.status().withContext("master");
   impl->journal = std::move(journal).value();
@@ -48,7 +50,8 @@ Status MasterServer::run(const std::atomic<bool>& stop) {
     zmq::pollitem_t items[] = {{m.socket.handle(), 0, ZMQ_POLLIN, 0}};
     // While frames are at the writer, a short poll picks up their ends within 5 ms (the writer
     // cannot wake a poll on a socket it may not touch).
-    const auto timeout = std::chrono::milliseconds(m.writer.pending() > 0 ? 5 : 100);
+    // Likewise for cuts by cost being planned on the thread pool.
+    const auto timeout = std::chrono::milliseconds(m.writer.pending() > 0 || !m.planning.empty() ? 5 : 100);
     try {
       zmq::poll(items, 1, timeout);
     } catch (const zmq::error_t& e) {
@@ -60,6 +63,7 @@ Status MasterServer::run(const std::atomic<bool>& stop) {
       m.stopWrites();
       return st;
     }
+    m.drainPlans();  // jobs whose cut by cost is done: booked, their clients told the id
     m.scheduler.tick();
     m.drainWrites();  // frames written: frameWritten / frameFailed, perhaps the job's end
     // Events may lead to more events (a cancel's slab cancels, a job's end): until none are left.

@@ -31,7 +31,14 @@ struct MasterOptions {
   std::vector<std::string> shaderPath;        // the master's own shaders (it runs Proc)
   std::chrono::milliseconds heartbeat{1000};
   std::chrono::milliseconds deadAfter{3000};
-  uint32_t defaultSlabRows = 16;              // when the job's slab_rows is 0
+  // When the job's slab_rows is 0: slabs of this height, or when 0 cut by measured cost
+  // (docs/slab-planning.md): a low-resolution probe of the first frame on the thread pool,
+  // about equal-cost slabs, as many as the farm alive at submit time takes at once.
+  uint32_t defaultSlabRows = 0;
+  uint32_t probeScale = 8;                      // the probe renders 1/8 of the width and height
+  uint32_t minSlabRows = 8;                     // a cost cut's thinnest slab (the frame allowing)
+  uint64_t maxSlabBytes = uint64_t(512) << 20;  // a cost cut's slab holds at most this in
+                                                // stored sub-pixels on its worker
   // Tests only: called on the frame writer thread before each frame's write (a test holds it
   // there to check the loop keeps serving while a frame is written).
   std::function<void(const std::string& job, int32_t frame)> beforeFrameWrite;

@@ -92,6 +92,7 @@ void MasterServer::Impl::onResult(const std::string& worker, proto::WireMessage&
     if (Status st = journal->slabDone(key, spec->y0, spec->y1, h, m.payload); !st.isOk())
       log("journal: " + st.message() + " (the result is kept in memory only)");
     job->second.assembler->keep(std::move(slab).value());
+    job->second.tails[h.frame()].slabEnded(clock.now());
     notifyWatchers(h.job_id(), "");
   }
 }
@@ -101,6 +102,7 @@ void MasterServer::Impl::sendAssignments() {
     auto route = routeOfWorker.find(a.worker);
     auto job = jobs.find(a.slab.job);
     if (route == routeOfWorker.end() || job == jobs.end()) continue;
+    job->second.tails[a.slab.frame].assigned(clock.now());
     proto::WireMessage m;
     v1::SlabAssignment* s = m.envelope.mutable_assignment();
     s->set_job_id(a.slab.job);

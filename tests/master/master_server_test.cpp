@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <condition_variable>
@@ -20,6 +21,8 @@
 #include "slabfarm/job_settings_wire.h"
 #include "slabfarm/proto/wire_codec.h"
 #include "slabfarm/render_job.h"
+#include "slabfarm/scene.h"
+#include "slabfarm/scene_bundle.h"
 #include "slabfarm/sha256.h"
 
 namespace slabfarm::master {
@@ -101,10 +104,11 @@ const char* kJob =
 RenderSettings jobSettings() { return parseRenderJob(kJob, "job").value().settings; }
 
 // Uploads a bundle and submits kJob; `oldClient` sends it as a client before
-// JobSubmit.settings did (job_toml only).
+// JobSubmit.settings did (job_toml only). The default bundle is bytes the master only stores
+// and serves; a job cut by cost needs a real one (the master probes its scene).
 std::string uploadAndSubmit(Peer& client, const fs::path& out, bool oldClient = false,
-                            const RenderSettings& settings = jobSettings()) {
-  const std::string bundle = "a scene bundle the master only stores and serves";
+                            const RenderSettings& settings = jobSettings(),
+                            const std::string& bundle = "a scene bundle the master only stores and serves") {
   const Sha256 hash = sha256Of(std::span(reinterpret_cast<const uint8_t*>(bundle.data()), bundle.size()));
   const std::string hashBytes(hash.begin(), hash.end());
   WireMessage chunk;
@@ -143,9 +147,11 @@ struct FakeFile {
   std::string name, bytes;
 };
 
-// Serves assignments until `slabs` results were sent: renders each with core, as a worker would,
-// attaching `files` to the first result.
-void fakeWorker(Peer& worker, int slabs, const std::vector<FakeFile>& files = {}) {
+// Serves assignments until `slabs` results were sent: renders each with core (the demo, or
+// `scene`), as a worker would, attaching `files` to the first result; `assigned` gets each
+// assignment.
+void fakeWorker(Peer& worker, int slabs, const std::vector<FakeFile>& files = {}, const Scene& scene = makeDemoScene(),
+                std::vector<v1::SlabAssignment>* assigned = nullptr) {
   WireMessage hello;
   hello.envelope.mutable_hello()->set_worker_id("fake");
   hello.envelope.mutable_hello()->set_threads(1);
@@ -160,11 +166,12 @@ void fakeWorker(Peer& worker, int slabs, const std::vector<FakeFile>& files = {}
     std::optional<WireMessage> a = worker.next(v1::Envelope::kAssignment);
     ASSERT_TRUE(a) << "no assignment " << k;
     const v1::SlabAssignment& as = a->envelope.assignment();
+    if (assigned) assigned->push_back(as);
     if (!renderer) {
       Result<RenderSettings> read = jobSettingsFromWire(as.settings());
       ASSERT_TRUE(read.ok()) << read.status().message();
       settings = read.value();
-      renderer = FrameRenderer::create(makeDemoScene(), settings).value();
+      renderer = FrameRenderer::create(scene, settings).value();
     }
     if (renderer->frame() != as.frame()) {
       ASSERT_TRUE(renderer->setFrame(as.frame()).isOk());
@@ -552,6 +559,82 @@ TEST(MasterServer, ACancelledJobEndsAfterItsFrameWriteInFlight) {
   const int wrote = std::max(held.logged("job j1: wrote"), held.logged("job j1: frame "));
   EXPECT_GE(wrote, 0);
   EXPECT_LT(wrote, traffic);
+}
+
+// A glTF scene whose bottom 40 % is a wall facing the camera, lit by six point lights (each
+// a shadow ray per sub-pixel on the wall), and the rest empty sky: its rows cost very
+// different amounts to render.
+const char* kSkyAndWallGltf = R"({"asset":{"version":"2.0"},"extensionsUsed":["KHR_lights_punctual"],"extensions":{"KHR_lights_punctual":{"lights":[{"type":"point",
+"intensity":2.0},{"type":"point","intensity":2.0},{"type":"point","intensity":2.0},{"type":"point",
+"intensity":2.0},{"type":"point","intensity":2.0},{"type":"point","intensity":2.0}]}},
+"scene":0,"scenes":[{"nodes":[0,1,2,3,4,5,6,7]}],"nodes":[{"mesh":0},{"camera":0},{"translation":[-3,
+-1.0,-2.0],"extensions":{"KHR_lights_punctual":{"light":0}}},{"translation":[-2,-1.0,-2.0],
+"extensions":{"KHR_lights_punctual":{"light":1}}},{"translation":[-1,-1.0,-2.0],"extensions":{"KHR_lights_punctual":{"light":2}}},
+{"translation":[1,-1.0,-2.0],"extensions":{"KHR_lights_punctual":{"light":3}}},{"translation":[2,
+-1.0,-2.0],"extensions":{"KHR_lights_punctual":{"light":4}}},{"translation":[3,-1.0,-2.0],
+"extensions":{"KHR_lights_punctual":{"light":5}}}],"cameras":[{"type":"perspective","perspective":{"yfov":0.8,
+"znear":0.1}}],"meshes":[{"primitives":[{"attributes":{"POSITION":0},"indices":1}]}],"buffers":[{"byteLength":60,
+"uri":"data:application/octet-stream;base64,AACgwQAAoMEAAKDAAACgQQAAoMEAAKDAAACgQc3MzL4AAKDAAACgwc3MzL4AAKDAAAABAAIAAAACAAMA"}],
+"bufferViews":[{"buffer":0,"byteOffset":0,"byteLength":48},{"buffer":0,"byteOffset":48,
+"byteLength":12}],"accessors":[{"bufferView":0,"componentType":5126,"count":4,"type":"VEC3",
+"min":[-20,-20,-5],"max":[20,-0.4,-5]},{"bufferView":1,"componentType":5123,"count":6,
+"type":"SCALAR"}]})";
+
+// Slabs cut by cost (docs/slab-planning.md): a job without slab_rows, submitted to a master
+// without --slab-rows while two one-thread workers are alive, is probed and cut into two
+// slabs of about equal cost — the expensive wall rows at the bottom make the lower slab the
+// thinner one — and the PSD is still the in-process render's, byte for byte.
+TEST(MasterServer, ASubmittedJobIsCutByCost) {
+  const fs::path dir = scratch("by_cost");
+  std::ofstream(dir / "sky.gltf") << kSkyAndWallGltf;
+  Result<SceneBundle> bundle = makeSceneBundle(dir / "sky.gltf");
+  ASSERT_TRUE(bundle.ok()) << bundle.status().message();
+  Result<Scene> scene = loadScene(dir / "sky.gltf");
+  ASSERT_TRUE(scene.ok()) << scene.status().message();
+  HeldWrites log;  // for its log lines: no write is held
+  log.release();
+  RunningMaster master(dir / "spool", [&](MasterOptions& o) {
+    log.hook(o);
+    o.defaultSlabRows = 0;
+    o.probeScale = 2;
+  });
+  Peer client(master.endpoint(), "client");
+  Peer worker(master.endpoint(), "worker");
+  Peer idle(master.endpoint(), "idle");
+  for (auto [peer, id] : {std::pair{&worker, "fake"}, std::pair{&idle, "idle"}}) {
+    WireMessage hello;
+    hello.envelope.mutable_hello()->set_worker_id(id);
+    hello.envelope.mutable_hello()->set_threads(1);
+    hello.envelope.mutable_hello()->set_max_slabs_in_flight(1);
+    peer->send(std::move(hello));
+  }
+  int listed = 0;  // until both hellos arrived (peers' messages come in any order)
+  for (int i = 0; i < 100 && listed < 2; ++i, std::this_thread::sleep_for(10ms)) {
+    WireMessage ask;
+    ask.envelope.mutable_list_workers();
+    client.send(std::move(ask));
+    std::optional<WireMessage> reply = client.next(v1::Envelope::kWorkers);
+    listed = reply ? reply->envelope.workers().workers_size() : 0;
+  }
+  ASSERT_EQ(listed, 2);
+  RenderSettings settings = jobSettings();
+  settings.width = settings.height = 64;
+  const std::string bytes(bundle.value().bytes.begin(), bundle.value().bytes.end());
+  ASSERT_EQ(uploadAndSubmit(client, dir / "farm.psd", false, settings, bytes), "j1");
+  std::vector<v1::SlabAssignment> assigned;
+  fakeWorker(worker, 2, {}, scene.value(), &assigned);
+  ASSERT_EQ(assigned.size(), 2u);
+  std::sort(assigned.begin(), assigned.end(), [](const auto& a, const auto& b) { return a.y0() < b.y0(); });
+  EXPECT_EQ(assigned[0].y0(), 0u);
+  EXPECT_EQ(assigned[0].y1(), assigned[1].y0());
+  EXPECT_EQ(assigned[1].y1(), 64u);
+  EXPECT_GT(assigned[0].y1(), 38u) << "the wall's rows cost more than the sky's: the lower slab is the thinner";
+  EXPECT_GE(log.logged("2 slabs, cut by cost (probe "), 0);
+  EXPECT_EQ(finalStatus(client, "j1").state(), v1::JobStatus::DONE);
+  EXPECT_GE(log.logged("frame 0: 2 slabs, wall "), 0);
+  ASSERT_TRUE(renderFramesInProcess(scene.value(), settings, (dir / "local.psd").string()).ok());
+  EXPECT_EQ(readFile(dir / "farm.psd"), readFile(dir / "local.psd"));
+  EXPECT_FALSE(fs::exists(dir / "spool" / "planning" / "1"));  // the probe's scratch is gone
 }
 
 TEST(MasterServer, HostileInputLeavesItServing) {

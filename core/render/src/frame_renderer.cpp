@@ -218,6 +218,9 @@ int32_t FrameRenderer::frame() const { return impl_->frame; }
 const RenderSettings& FrameRenderer::settings() const { return impl_->settings; }
 const LayerRegistry& FrameRenderer::layers() const { return impl_->registry(); }
 uint32_t FrameRenderer::slabRows() const { return impl_->slabRows; }
+uint64_t FrameRenderer::storedBytesPerRow() const {
+  return storedBytesPerPixelRow(impl_->settings, impl_->plan, impl_->registry());
+}
 std::string FrameRenderer::isa() const { return impl_->device->isa(); }
 bool FrameRenderer::perspective() const { return !impl_->context.orthographic; }
 const std::vector<std::string>& FrameRenderer::warnings() const { return impl_->warnings; }

@@ -57,16 +57,20 @@ LayerPlan planLayers(const LayerRegistry& registry, const std::vector<std::uniqu
   return m;
 }
 
-uint32_t chooseSlabRows(const RenderSettings& settings, const LayerPlan& plan, const LayerRegistry& registry) {
-  if (settings.slabRows > 0) return std::min(settings.slabRows, settings.height);
-  // Stored sub-pixels of a slab within the budget (so they stay in the CPU's last-level
-  // cache), and at most kMaxAutoSlabRows rows so that progress moves.
+size_t storedBytesPerPixelRow(const RenderSettings& settings, const LayerPlan& plan, const LayerRegistry& registry) {
   const size_t subW = size_t(settings.width) * uint32_t(settings.subpixels);
   size_t perSubpixelRow = plan.directComposite ? 0 : subW * 16;
   if (plan.shaderMode) perSubpixelRow += subW * 2 * sizeof(PassShade);  // the slab's passes
   for (size_t li = 0; li < plan.stored.size(); ++li)
     if (plan.stored[li]) perSubpixelRow += subW * registry.layers()[li].elementBytes;
-  const size_t perPixelRow = std::max<size_t>(perSubpixelRow * uint32_t(settings.subpixels), 1);
+  return perSubpixelRow * uint32_t(settings.subpixels);
+}
+
+uint32_t chooseSlabRows(const RenderSettings& settings, const LayerPlan& plan, const LayerRegistry& registry) {
+  if (settings.slabRows > 0) return std::min(settings.slabRows, settings.height);
+  // Stored sub-pixels of a slab within the budget (so they stay in the CPU's last-level
+  // cache), and at most kMaxAutoSlabRows rows so that progress moves.
+  const size_t perPixelRow = std::max<size_t>(storedBytesPerPixelRow(settings, plan, registry), 1);
   return uint32_t(std::clamp<size_t>(kSlabMemoryBudget / perPixelRow, 1,
                                      std::min<size_t>(kMaxAutoSlabRows, settings.height)));
 }

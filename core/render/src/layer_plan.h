@@ -42,6 +42,9 @@ struct LayerPlan {
 LayerPlan planLayers(const LayerRegistry& registry, const std::vector<std::unique_ptr<LayerShader>>& shaders,
                      const PixelFilter& filter);
 
+// The bytes of stored sub-pixels (and shader-mode passes) a slab holds per pixel row.
+size_t storedBytesPerPixelRow(const RenderSettings& settings, const LayerPlan& plan, const LayerRegistry& registry);
+
 // settings.slabRows (at most the height), or when 0 as many rows as keep a slab's stored
 // sub-pixels within the cache budget, at most kMaxAutoSlabRows.
 uint32_t chooseSlabRows(const RenderSettings& settings, const LayerPlan& plan, const LayerRegistry& registry);

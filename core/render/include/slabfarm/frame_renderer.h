@@ -65,6 +65,9 @@ class FrameRenderer {
   const LayerRegistry& layers() const;
   // The pixel rows per slab: settings.slabRows, or chosen from the memory budget when 0.
   uint32_t slabRows() const;
+  // The bytes a slab keeps per pixel row (stored sub-pixels, shader passes): a slab of H rows
+  // holds about H times this while it renders (the farm's slab planner bounds H with it).
+  uint64_t storedBytesPerRow() const;
   // Whether the camera the frames render through is a perspective one (shadePerspectiveFlag).
   bool perspective() const;
   // The ISA Embree runs (recorded in the render log for reproducibility).

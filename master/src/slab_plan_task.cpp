@@ -1,0 +1,64 @@
+// SlabPlanTask (slab_plan_task.h): bundle -> scene files -> row-cost probe -> cut.
+#include "slab_plan_task.h"
+
+#include <algorithm>
+#include <exception>
+#include <fstream>
+#include <iterator>
+#include <limits>
+
+#include "slabfarm/row_cost_probe.h"
+#include "slabfarm/scene_bundle.h"
+
+namespace slabfarm::master {
+
+namespace fs = std::filesystem;
+
+Result<PlannedSlabs> planSlabsByCost(const SlabPlanRequest& request) {
+  struct RemoveScratch {
+    const fs::path& dir;
+    ~RemoveScratch() {
+      std::error_code ignored;
+      fs::remove_all(dir, ignored);
+    }
+  } removeScratch{request.scratch};
+  std::ifstream in(request.bundleFile, std::ios::binary);
+  if (!in) return Status::ioError(request.bundleFile.string() + ": cannot read the scene bundle");
+  const std::vector<uint8_t> bytes{std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+  Result<fs::path> scene = unpackSceneBundle(bytes, request.bundleHash, request.scratch / "scene");
+  if (!scene.ok()) return scene.status();
+  RowCostProbeOptions probe;
+  probe.scale = request.probeScale;
+  probe.scratch = request.scratch / "probe";
+  Result<RowCosts> costs = probeRowCosts(scene.value(), request.settings, probe);
+  if (!costs.ok()) return costs.status();
+  SlabPlanLimits limits = request.limits;
+  if (request.maxSlabBytes > 0 && costs.value().storedBytesPerRow > 0)
+    limits.maxRows = uint32_t(std::clamp<uint64_t>(request.maxSlabBytes / costs.value().storedBytesPerRow, 1,
+                                                   std::numeric_limits<uint32_t>::max()));
+  limits.minRows = std::min(limits.minRows, limits.maxRows);
+  Result<std::vector<SlabSpec>> slabs = planSlabs(costs.value().perRow, limits);
+  if (!slabs.ok()) return slabs.status();
+  return PlannedSlabs{std::move(slabs).value(), costs.value().seconds};
+}
+
+std::unique_ptr<SlabPlanTask> SlabPlanTask::start(SlabPlanRequest request) {
+  std::unique_ptr<SlabPlanTask> task(new SlabPlanTask());
+  task->task_ = ThreadPool::shared().run([state = task->state_, request = std::move(request)] {
+    try {
+      state->result = planSlabsByCost(request);
+    } catch (const std::exception& e) {  // a bad_alloc must not leave the job planning forever
+      state->result = Status::ioError(std::string("slab plan: ") + e.what());
+    }
+    state->done.store(true, std::memory_order_release);
+  });
+  return task;
+}
+
+SlabPlanTask::~SlabPlanTask() = default;  // task_'s handle waits for the work
+
+bool SlabPlanTask::done() const { return state_->done.load(std::memory_order_acquire); }
+
+Result<PlannedSlabs> SlabPlanTask::take() { return std::move(state_->result); }
+
+}  // namespace slabfarm::master

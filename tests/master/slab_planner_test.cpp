@@ -1,0 +1,117 @@
+// planSlabs and slabsForFarm (slab_planner.h): equal-cost cuts within the row limits.
+#include "slab_planner.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numeric>
+
+namespace slabfarm::master {
+namespace {
+
+std::vector<uint32_t> heights(const std::vector<SlabSpec>& slabs) {
+  std::vector<uint32_t> h;
+  for (const SlabSpec& s : slabs) h.push_back(s.y1 - s.y0);
+  return h;
+}
+
+// Slabs tile [0, rows) in order, each with the cost of its rows.
+void expectTiles(const std::vector<SlabSpec>& slabs, const std::vector<double>& costs) {
+  uint32_t next = 0;
+  for (const SlabSpec& s : slabs) {
+    EXPECT_EQ(s.y0, next);
+    EXPECT_LT(s.y0, s.y1);
+    EXPECT_DOUBLE_EQ(s.cost, std::accumulate(costs.begin() + s.y0, costs.begin() + s.y1, 0.0));
+    next = s.y1;
+  }
+  EXPECT_EQ(next, costs.size());
+}
+
+TEST(SlabPlanner, AFlatCostGivesEqualSlabs) {
+  const std::vector<double> flat(1080, 2.5);
+  Result<std::vector<SlabSpec>> two = planSlabs(flat, {.targetSlabs = 2});
+  ASSERT_TRUE(two.ok()) << two.status().message();
+  EXPECT_EQ(heights(two.value()), (std::vector<uint32_t>{540, 540}));
+  expectTiles(two.value(), flat);
+  Result<std::vector<SlabSpec>> three = planSlabs(std::vector<double>(100, 1.0), {.targetSlabs = 3});
+  ASSERT_TRUE(three.ok());
+  EXPECT_EQ(heights(three.value()), (std::vector<uint32_t>{33, 34, 33}));
+}
+
+TEST(SlabPlanner, AllZeroCostsCountAsFlat) {
+  Result<std::vector<SlabSpec>> p = planSlabs(std::vector<double>(64, 0.0), {.targetSlabs = 4});
+  ASSERT_TRUE(p.ok());
+  EXPECT_EQ(heights(p.value()), (std::vector<uint32_t>{16, 16, 16, 16}));
+}
+
+TEST(SlabPlanner, AStepCostGivesThinExpensiveSlabs) {
+  // Cheap sky above, rows nine times costlier below.
+  std::vector<double> step(100, 1.0);
+  std::fill(step.begin() + 50, step.end(), 9.0);
+  Result<std::vector<SlabSpec>> p = planSlabs(step, {.targetSlabs = 4});
+  ASSERT_TRUE(p.ok());
+  EXPECT_EQ(heights(p.value()), (std::vector<uint32_t>{58, 14, 14, 14}));
+  expectTiles(p.value(), step);
+  for (const SlabSpec& s : p.value()) EXPECT_NEAR(s.cost, 125.0, 9.0);  // a row's cost off at most
+}
+
+TEST(SlabPlanner, ASkyOfNoCostGoesWithTheFirstSlab) {
+  std::vector<double> costs(200, 0.0);
+  std::fill(costs.begin() + 100, costs.end(), 1.0);
+  Result<std::vector<SlabSpec>> p = planSlabs(costs, {.targetSlabs = 2});
+  ASSERT_TRUE(p.ok());
+  EXPECT_EQ(heights(p.value()), (std::vector<uint32_t>{150, 50}));
+}
+
+TEST(SlabPlanner, MaxRowsRaisesTheCountAndIsAlwaysKept) {
+  std::vector<double> costs(100, 1.0);
+  std::fill(costs.begin(), costs.begin() + 10, 1000.0);  // the cost sits in the top rows
+  Result<std::vector<SlabSpec>> p = planSlabs(costs, {.targetSlabs = 2, .maxRows = 30});
+  ASSERT_TRUE(p.ok());
+  EXPECT_EQ(p.value().size(), 4u);  // 100 rows need 4 slabs of at most 30
+  for (uint32_t h : heights(p.value())) EXPECT_LE(h, 30u);
+  expectTiles(p.value(), costs);
+}
+
+TEST(SlabPlanner, MinRowsLowersTheCountAndKeepsSlabsTall) {
+  std::vector<double> costs(100, 1.0);
+  std::fill(costs.begin() + 95, costs.end(), 1000.0);  // all the cost in the bottom 5 rows
+  Result<std::vector<SlabSpec>> p = planSlabs(costs, {.targetSlabs = 8, .minRows = 20});
+  ASSERT_TRUE(p.ok());
+  EXPECT_EQ(p.value().size(), 5u);  // 100 / 20
+  for (uint32_t h : heights(p.value())) EXPECT_GE(h, 20u);
+  expectTiles(p.value(), costs);
+  // A frame shorter than minRows is one slab.
+  Result<std::vector<SlabSpec>> small = planSlabs(std::vector<double>(7, 1.0), {.targetSlabs = 4, .minRows = 16});
+  ASSERT_TRUE(small.ok());
+  EXPECT_EQ(heights(small.value()), (std::vector<uint32_t>{7}));
+}
+
+TEST(SlabPlanner, MoreSlabsWantedThanRowsGivesOneRowEach) {
+  Result<std::vector<SlabSpec>> p = planSlabs(std::vector<double>{1, 2, 3}, {.targetSlabs = 10});
+  ASSERT_TRUE(p.ok());
+  EXPECT_EQ(heights(p.value()), (std::vector<uint32_t>{1, 1, 1}));
+}
+
+TEST(SlabPlanner, BadInputIsRefusedWithOneLine) {
+  EXPECT_EQ(planSlabs({}, {}).status().message(), "slab plan: no rows");
+  EXPECT_EQ(planSlabs(std::vector<double>{1, -1}, {}).status().message(),
+            "slab plan: row 1: cost -1.000000 is not finite and >= 0");
+  EXPECT_FALSE(planSlabs(std::vector<double>{1, std::nan("")}, {}).ok());
+  EXPECT_FALSE(planSlabs(std::vector<double>{1}, {.targetSlabs = 0}).ok());
+  EXPECT_EQ(planSlabs(std::vector<double>{1}, {.minRows = 5, .maxRows = 4}).status().message(),
+            "slab plan: minRows 5 > maxRows 4");
+}
+
+TEST(SlabPlanner, SlabsForFarmFollowsThreadsNotWorkers) {
+  EXPECT_EQ(slabsForFarm({}), 1u);
+  const std::vector<FarmWorker> two{{1, 1}, {1, 1}};
+  EXPECT_EQ(slabsForFarm(two), 2u);
+  const std::vector<FarmWorker> mixed{{8, 1}, {2, 1}};  // the 8-thread worker takes four
+  EXPECT_EQ(slabsForFarm(mixed), 5u);
+  const std::vector<FarmWorker> inFlight{{4, 2}, {4, 0}};  // 0 slabs in flight counts as 1
+  EXPECT_EQ(slabsForFarm(inFlight), 3u);
+}
+
+}  // namespace
+}  // namespace slabfarm::master
