@@ -76,6 +76,7 @@ struct MasterCommand {
   std::string spool;
   std::vector<std::string> shaderPath;
   uint32_t slabRows = 0;  // 0: cut by cost (docs/slab-planning.md)
+  uint32_t probeScale = 8;
 };
 
 int runMaster(const MasterCommand& o) {
@@ -84,6 +85,7 @@ int runMaster(const MasterCommand& o) {
   mo.spool = o.spool;
   mo.shaderPath = o.shaderPath;
   mo.defaultSlabRows = o.slabRows;
+  mo.probeScale = o.probeScale;
   mo.log = logLine;
   std::error_code ec;
   fs::create_directories(mo.spool, ec);
@@ -356,6 +358,11 @@ void addFarmCommands(CLI::App& app, CommandRun& run) {
                     "pixel rows per slab for jobs with slab_rows = 0 (0: slabs cut by measured cost)")
         ->check(CLI::Range(0u, kMaxSlabRows))
         ->type_name("H")
+        ->capture_default_str();
+    cmd->add_option("--probe-scale", o->probeScale,
+                    "the cost probe of a job cut by cost renders 1/N of the width and height")
+        ->check(CLI::Range(1u, 64u))
+        ->type_name("N")
         ->capture_default_str();
     cmd->footer("Stops on SIGINT or SIGTERM. Exit codes: 0 stopped, 1 could not bind or serve, 2 bad usage.");
     cmd->callback([o, &run] { run = [o] { return runMaster(*o); }; });

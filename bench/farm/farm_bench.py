@@ -38,7 +38,7 @@ from pathlib import Path
 
 MODEL = "/usr/share/assimp/models/glTF2/2CylinderEngine-glTF-Binary/2CylinderEngine.glb"
 MASTER_TAIL = re.compile(r"frame (-?\d+): (\d+) slabs, wall ([\d.]+) s, median slab end ([\d.]+) s, tail ([\d.]+) %")
-WORKER_SLAB = re.compile(r"job (\S+) frame (-?\d+) slab (\d+) \(rows (\d+)-(\d+)\): (assigned|rendered in)")
+WORKER_SLAB = re.compile(r"job (\S+) frame (-?\d+) slab (\d+) \(rows (\d+)-(\d+)\): (assigned|rendered in)( [\d.]+)?")
 TRAFFIC = re.compile(r"traffic: wire (\d+) bytes, slab payload (\d+) bytes \(x([\d.]+)\), "
                      r"results alone x([\d.]+); assembly ([\d.]+) s of ([\d.]+) s")
 
@@ -153,14 +153,14 @@ def farm_tail(slabfarm: str, tmp: Path, job: str) -> dict:
             if m:
                 key = (m.group(2), m.group(3))
                 book = assigned if m.group(6) == "assigned" else ended
-                book.setdefault(key, (t, int(m.group(4)), int(m.group(5))))
-        start = min(t for t, _, _ in assigned.values())
-        ends = sorted(t for t, _, _ in ended.values())
+                book.setdefault(key, (t, int(m.group(4)), int(m.group(5)), float(m.group(7) or 0)))
+        start = min(v[0] for v in assigned.values())
+        ends = sorted(v[0] for v in ended.values())
         wall = ends[-1] - start
         mine = [MASTER_TAIL.search(l) for _, s, l in farm.lines if s == "master"]
         mine = [m for m in mine if m]
         return {"tail": (ends[-1] - ends[(len(ends) - 1) // 2]) / wall, "wall": wall, "slabs": len(ends),
-                "rows": sorted((y0, y1) for _, y0, y1 in ended.values()),
+                "slab_seconds": sorted((y0, y1, s) for _, y0, y1, s in ended.values()),
                 "master": float(mine[0].group(5)) / 100 if mine else None,
                 "plan": next((l.split("submitted: ", 1)[1] for _, s, l in farm.lines if s == "master" and "submitted: " in l), "")}
     finally:
@@ -181,8 +181,10 @@ def tail_part(a: argparse.Namespace, tmp: Path) -> None:
                 r = farm_tail(binary, tmp / f"tail-{run}-{scene}-{side}", job)
                 tails.setdefault((scene, side), []).append(r["tail"])
                 own = f", master's line {100 * r['master']:.1f} %" if r["master"] is not None else ""
+                few = ("; rows/render s " + ", ".join(f"{y0}-{y1} {s:.2f}" for y0, y1, s in r["slab_seconds"])
+                       if r["slabs"] <= 8 else "")
                 print(f"tail run {run + 1} {scene} {side}: {100 * r['tail']:.1f} % of {r['wall']:.3f} s, "
-                      f"{r['slabs']} slabs{own}; {r['plan']}", flush=True)
+                      f"{r['slabs']} slabs{own}; {r['plan']}{few}", flush=True)
     med = statistics.median
     for scene in scenes:
         row = "  ".join(f"{side} {100 * med(tails[(scene, side)]):.1f} % "

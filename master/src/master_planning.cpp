@@ -52,10 +52,15 @@ void MasterServer::Impl::drainPlans() {
     Result<PlannedSlabs> planned = job.task->take();
     std::string how;
     if (planned.ok()) {
-      for (FrameSpec& f : job.prepared.spec.frames) f.slabs = planned.value().slabs;
+      const std::vector<SlabSpec>& slabs = planned.value().slabs;
+      for (FrameSpec& f : job.prepared.spec.frames) f.slabs = slabs;
       char probe[64];
       std::snprintf(probe, sizeof probe, "%.3f", planned.value().probeSeconds);
       how = ", cut by cost (probe " + std::string(probe) + " s)";
+      if (slabs.size() > 1 && slabs.size() <= 16) {  // where, for the operator (and bench/farm)
+        how += " at rows";
+        for (size_t i = 1; i < slabs.size(); ++i) how += (i > 1 ? "," : " ") + std::to_string(slabs[i].y0);
+      }
     } else {
       how = ", equal: not cut by cost: " + planned.status().message();
     }

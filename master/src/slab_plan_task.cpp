@@ -15,13 +15,6 @@ namespace slabfarm::master {
 namespace fs = std::filesystem;
 
 Result<PlannedSlabs> planSlabsByCost(const SlabPlanRequest& request) {
-  struct RemoveScratch {
-    const fs::path& dir;
-    ~RemoveScratch() {
-      std::error_code ignored;
-      fs::remove_all(dir, ignored);
-    }
-  } removeScratch{request.scratch};
   std::ifstream in(request.bundleFile, std::ios::binary);
   if (!in) return Status::ioError(request.bundleFile.string() + ": cannot read the scene bundle");
   const std::vector<uint8_t> bytes{std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
@@ -50,6 +43,8 @@ std::unique_ptr<SlabPlanTask> SlabPlanTask::start(SlabPlanRequest request) {
     } catch (const std::exception& e) {  // a bad_alloc must not leave the job planning forever
       state->result = Status::ioError(std::string("slab plan: ") + e.what());
     }
+    std::error_code ignored;
+    fs::remove_all(request.scratch, ignored);
     state->done.store(true, std::memory_order_release);
   });
   return task;

@@ -62,7 +62,7 @@ class SlabPlanTask {
   ThreadPool::Task task_;
 };
 
-// The work itself, on the calling thread (the task runs this; tests may call it directly).
+// The work itself, on the calling thread (the task runs this, then removes request.scratch).
 Result<PlannedSlabs> planSlabsByCost(const SlabPlanRequest& request);
 
 }  // namespace slabfarm::master
