@@ -99,6 +99,11 @@ void MasterServer::Impl::book(const std::string& route, const v1::JobSubmit& s, 
   auto refuse = [&](const std::string& why) { sendError(route, v1::ErrorReply::REFUSED, why, request); };
   Result<std::string> id = scheduler.submit(p.spec);
   if (!id.ok()) return refuse(id.status().message());
+  // Before the journal's row: a restart finds the cut of every job it resumes (a failure costs
+  // only the re-render of unfinished frames' kept slabs after a restart).
+  if (p.cutByCost)
+    if (Status st = writeSlabCut(journal->resultsFolder() / id.value() / "cut", p.spec.frames[0].slabs); !st.isOk())
+      log("job " + id.value() + ": the cut by cost is not kept for a restart: " + st.message());
   // Journaled before the client hears the id: a job a client was told of survives a crash.
   if (Status st = journal->addJob(id.value(), s); !st.isOk()) {
     (void)scheduler.cancelJob(id.value());

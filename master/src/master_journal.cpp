@@ -51,6 +51,17 @@ Status MasterServer::Impl::resumeFromJournal() {
       continue;
     }
     PreparedJob& p = prepared.value();
+    // A job cut by cost is cut again where the first run did (slab_cut_file.h), so that its
+    // kept slabs still match; without the file it gets the equal stand-ins.
+    if (p.planByCost) {
+      const fs::path cutFile = journal->resultsFolder() / r.id / "cut";
+      Result<std::vector<SlabSpec>> cut = readSlabCut(cutFile, p.spec.frames[0].slabs.back().y1);
+      if (cut.ok()) {
+        for (FrameSpec& f : p.spec.frames) f.slabs = cut.value();
+      } else if (fs::exists(cutFile)) {
+        log("journal: job " + r.id + ": " + cut.status().message() + ": equal slabs");
+      }
+    }
     // A crash during a frame write leaves the write's temporary beside the outputs.
     removeAll(strayTemporaries(fs::path(r.submit.output_pattern()).parent_path()), say);
     std::vector<SlabKey> done;

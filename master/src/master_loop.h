@@ -39,6 +39,7 @@
 #include "job_journal.h"
 #include "master_server.h"
 #include "scheduler.h"
+#include "slab_cut_file.h"
 #include "slab_plan_task.h"
 #include "slabfarm/proto/wire_codec.h"
 #include "slabfarm/text.h"
@@ -68,6 +69,7 @@ struct PreparedJob {
   JobRecord record;
   JobSpec spec;
   bool planByCost = false;  // spec's slabs are equal stand-ins until the cut by cost replaces them
+  bool cutByCost = false;   // ... and they were replaced (kept in the spool: slab_cut_file.h)
 };
 
 // A submit whose cut by cost runs on the thread pool (master_planning.cpp): booked, and its

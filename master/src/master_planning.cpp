@@ -54,6 +54,7 @@ void MasterServer::Impl::drainPlans() {
     if (planned.ok()) {
       const std::vector<SlabSpec>& slabs = planned.value().slabs;
       for (FrameSpec& f : job.prepared.spec.frames) f.slabs = slabs;
+      job.prepared.cutByCost = true;
       char probe[64];
       std::snprintf(probe, sizeof probe, "%.3f", planned.value().probeSeconds);
       how = ", cut by cost (probe " + std::string(probe) + " s)";

@@ -580,6 +580,27 @@ const char* kSkyAndWallGltf = R"({"asset":{"version":"2.0"},"extensionsUsed":["K
 "min":[-20,-20,-5],"max":[20,-0.4,-5]},{"bufferView":1,"componentType":5123,"count":6,
 "type":"SCALAR"}]})";
 
+// Hellos of two one-thread workers ("fake", which fakeWorker says it is, and "idle"), and true
+// once the master lists both (peers' messages arrive in any order): a cut by cost then makes
+// two slabs.
+bool twoWorkersAlive(Peer& client, Peer& worker, Peer& idle) {
+  for (auto [peer, id] : {std::pair{&worker, "fake"}, std::pair{&idle, "idle"}}) {
+    WireMessage hello;
+    hello.envelope.mutable_hello()->set_worker_id(id);
+    hello.envelope.mutable_hello()->set_threads(1);
+    hello.envelope.mutable_hello()->set_max_slabs_in_flight(1);
+    peer->send(std::move(hello));
+  }
+  for (int i = 0; i < 100; ++i, std::this_thread::sleep_for(10ms)) {
+    WireMessage ask;
+    ask.envelope.mutable_list_workers();
+    client.send(std::move(ask));
+    std::optional<WireMessage> reply = client.next(v1::Envelope::kWorkers);
+    if (reply && reply->envelope.workers().workers_size() == 2) return true;
+  }
+  return false;
+}
+
 // Slabs cut by cost (docs/slab-planning.md): a job without slab_rows, submitted to a master
 // without --slab-rows while two one-thread workers are alive, is probed and cut into two
 // slabs of about equal cost — the expensive wall rows at the bottom make the lower slab the
@@ -601,22 +622,7 @@ TEST(MasterServer, ASubmittedJobIsCutByCost) {
   Peer client(master.endpoint(), "client");
   Peer worker(master.endpoint(), "worker");
   Peer idle(master.endpoint(), "idle");
-  for (auto [peer, id] : {std::pair{&worker, "fake"}, std::pair{&idle, "idle"}}) {
-    WireMessage hello;
-    hello.envelope.mutable_hello()->set_worker_id(id);
-    hello.envelope.mutable_hello()->set_threads(1);
-    hello.envelope.mutable_hello()->set_max_slabs_in_flight(1);
-    peer->send(std::move(hello));
-  }
-  int listed = 0;  // until both hellos arrived (peers' messages come in any order)
-  for (int i = 0; i < 100 && listed < 2; ++i, std::this_thread::sleep_for(10ms)) {
-    WireMessage ask;
-    ask.envelope.mutable_list_workers();
-    client.send(std::move(ask));
-    std::optional<WireMessage> reply = client.next(v1::Envelope::kWorkers);
-    listed = reply ? reply->envelope.workers().workers_size() : 0;
-  }
-  ASSERT_EQ(listed, 2);
+  ASSERT_TRUE(twoWorkersAlive(client, worker, idle));
   RenderSettings settings = jobSettings();
   settings.width = settings.height = 64;
   const std::string bytes(bundle.value().bytes.begin(), bundle.value().bytes.end());
@@ -635,6 +641,58 @@ TEST(MasterServer, ASubmittedJobIsCutByCost) {
   ASSERT_TRUE(renderFramesInProcess(scene.value(), settings, (dir / "local.psd").string()).ok());
   EXPECT_EQ(readFile(dir / "farm.psd"), readFile(dir / "local.psd"));
   EXPECT_FALSE(fs::exists(dir / "spool" / "planning" / "1"));  // the probe's scratch is gone
+}
+
+// A job cut by cost survives a restart with its cut (slab_cut_file.h): stopped with frame 1
+// written and one slab of frame 2 accepted, the master started again on its spool (no worker
+// alive, so a new probe could not cut the same way) asks for the one missing slab only, with
+// the rows of the first run's cut, and the frames are the in-process render's.
+TEST(MasterServer, AJobCutByCostIsResumedWithItsCut) {
+  const fs::path dir = scratch("by_cost_resume");
+  std::ofstream(dir / "sky.gltf") << kSkyAndWallGltf;
+  Result<SceneBundle> bundle = makeSceneBundle(dir / "sky.gltf");
+  ASSERT_TRUE(bundle.ok()) << bundle.status().message();
+  Result<Scene> scene = loadScene(dir / "sky.gltf");
+  ASSERT_TRUE(scene.ok()) << scene.status().message();
+  RenderSettings settings = jobSettings();
+  settings.width = settings.height = 64;
+  settings.frameFirst = 1;
+  settings.frameLast = 2;
+  auto byCost = [](MasterOptions& o) {
+    o.defaultSlabRows = 0;
+    o.probeScale = 2;
+  };
+  std::vector<v1::SlabAssignment> first, second;
+  {
+    RunningMaster master(dir / "spool", byCost);
+    Peer client(master.endpoint(), "client");
+    Peer worker(master.endpoint(), "worker");
+    Peer idle(master.endpoint(), "idle");
+    ASSERT_TRUE(twoWorkersAlive(client, worker, idle));
+    const std::string bytes(bundle.value().bytes.begin(), bundle.value().bytes.end());
+    ASSERT_EQ(uploadAndSubmit(client, dir / "farm.psd", false, settings, bytes), "j1");
+    fakeWorker(worker, 3, {}, scene.value(), &first);  // frame 1's two slabs, one of frame 2
+    ASSERT_TRUE(waitFor(client, "j1", [](const v1::JobStatus& s) { return s.frames_done() == 1 && s.slabs_done() == 3; }));
+  }
+  ASSERT_EQ(first.size(), 3u);
+  RunningMaster master(dir / "spool", byCost);
+  Peer client(master.endpoint(), "client2");
+  Peer worker(master.endpoint(), "worker2");
+  EXPECT_EQ(statusNow(client, "j1").slabs_done(), 3u);  // the kept slab still fits the cut
+  fakeWorker(worker, 1, {}, scene.value(), &second);
+  ASSERT_EQ(second.size(), 1u);
+  EXPECT_EQ(second[0].frame(), 2);
+  // Frame 2's two slabs, between them, are frame 1's two: the same cut.
+  std::vector<std::pair<uint32_t, uint32_t>> frame1, frame2{{first[2].y0(), first[2].y1()}, {second[0].y0(), second[0].y1()}};
+  for (int i = 0; i < 2; ++i) frame1.push_back({first[size_t(i)].y0(), first[size_t(i)].y1()});
+  std::sort(frame1.begin(), frame1.end());
+  std::sort(frame2.begin(), frame2.end());
+  EXPECT_EQ(frame1, frame2);
+  EXPECT_EQ(finalStatus(client, "j1").state(), v1::JobStatus::DONE);
+  ASSERT_TRUE(renderFramesInProcess(scene.value(), settings, (dir / "local.psd").string()).ok());
+  EXPECT_EQ(readFile(dir / "farm_0001.psd"), readFile(dir / "local_0001.psd"));
+  EXPECT_EQ(readFile(dir / "farm_0002.psd"), readFile(dir / "local_0002.psd"));
+  EXPECT_FALSE(fs::exists(dir / "spool" / "results" / "j1"));  // the cut went with the job's results
 }
 
 TEST(MasterServer, HostileInputLeavesItServing) {
