@@ -35,6 +35,7 @@ void MasterServer::Impl::startPlanning(const std::string& route, const v1::JobSu
   r.settings.shaderPath = options.shaderPath;  // the master's own shaders, as its assembler loads them
   r.scratch = planningFolder() / std::to_string(++plansStarted);
   r.probeScale = options.probeScale;
+  r.probeSeconds = options.probeSeconds;
   r.limits.targetSlabs = slabsForFarm(farm);
   r.limits.minRows = std::max<uint32_t>(options.minSlabRows, 1);
   r.maxSlabBytes = options.maxSlabBytes;

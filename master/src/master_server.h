@@ -36,6 +36,9 @@ struct MasterOptions {
   // about equal-cost slabs, as many as the farm alive at submit time takes at once.
   uint32_t defaultSlabRows = 0;
   uint32_t probeScale = 8;                      // the probe renders 1/8 of the width and height
+  // The probe's time at most, set-up included: the client waits for the job's id meanwhile
+  // (`submit` allows 10 s); a probe over it leaves the job in equal slabs.
+  double probeSeconds = 5;
   uint32_t minSlabRows = 8;                     // a cost cut's thinnest slab (the frame allowing)
   uint64_t maxSlabBytes = uint64_t(512) << 20;  // a cost cut's slab holds at most this in
                                                 // stored sub-pixels on its worker

@@ -22,6 +22,7 @@ Result<PlannedSlabs> planSlabsByCost(const SlabPlanRequest& request) {
   if (!scene.ok()) return scene.status();
   RowCostProbeOptions probe;
   probe.scale = request.probeScale;
+  probe.maxSeconds = request.probeSeconds;
   probe.scratch = request.scratch / "probe";
   Result<RowCosts> costs = probeRowCosts(scene.value(), request.settings, probe);
   if (!costs.ok()) return costs.status();

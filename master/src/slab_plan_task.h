@@ -32,6 +32,7 @@ struct SlabPlanRequest {
   RenderSettings settings;           // the job's, with the master's shader path
   std::filesystem::path scratch;     // removed when the task ends
   uint32_t probeScale = 8;           // RowCostProbeOptions::scale
+  double probeSeconds = 0;           // RowCostProbeOptions::maxSeconds
   SlabPlanLimits limits;             // targetSlabs and minRows; maxRows from maxSlabBytes
   uint64_t maxSlabBytes = 0;         // a slab's stored sub-pixels at most (0: no bound)
 };

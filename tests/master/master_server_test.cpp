@@ -643,6 +643,33 @@ TEST(MasterServer, ASubmittedJobIsCutByCost) {
   EXPECT_FALSE(fs::exists(dir / "spool" / "planning" / "1"));  // the probe's scratch is gone
 }
 
+// A probe over its time (MasterOptions::probeSeconds: the client waits for the id meanwhile)
+// stops, and the job goes on in equal 16-row stand-in slabs, said in the submit's log line.
+TEST(MasterServer, AProbeOverItsTimeLeavesEqualSlabs) {
+  const fs::path dir = scratch("probe_budget");
+  std::ofstream(dir / "sky.gltf") << kSkyAndWallGltf;
+  Result<SceneBundle> bundle = makeSceneBundle(dir / "sky.gltf");
+  ASSERT_TRUE(bundle.ok()) << bundle.status().message();
+  HeldWrites log;  // for its log lines: no write is held
+  log.release();
+  RunningMaster master(dir / "spool", [&](MasterOptions& o) {
+    log.hook(o);
+    o.defaultSlabRows = 0;
+    o.probeScale = 2;
+    o.probeSeconds = 1e-9;
+  });
+  Peer client(master.endpoint(), "client");
+  Peer worker(master.endpoint(), "worker");
+  Peer idle(master.endpoint(), "idle");
+  ASSERT_TRUE(twoWorkersAlive(client, worker, idle));
+  RenderSettings settings = jobSettings();
+  settings.width = settings.height = 64;
+  const std::string bytes(bundle.value().bytes.begin(), bundle.value().bytes.end());
+  ASSERT_EQ(uploadAndSubmit(client, dir / "farm.psd", false, settings, bytes), "j1");
+  EXPECT_GE(log.logged("1 frames of 4 slabs, equal: not cut by cost: row cost probe: over its 1e-09 s after 1 of 32 rows"), 0);
+  EXPECT_EQ(statusNow(client, "j1").slabs_total(), 4u);
+}
+
 // A job cut by cost survives a restart with its cut (slab_cut_file.h): stopped with frame 1
 // written and one slab of frame 2 accepted, the master started again on its spool (no worker
 // alive, so a new probe could not cut the same way) asks for the one missing slab only, with

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstdio>
 
 #include "slabfarm/frame_renderer.h"
 #include "slabfarm/scene.h"
@@ -72,6 +73,13 @@ Result<RowCosts> probeRowCosts(const fs::path& sceneFile, const RenderSettings& 
     Result<double> t = timed(r, r + 1);
     if (!t.ok()) return fail(t.status());
     row[r] = t.value();
+    const double spent = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    if (options.maxSeconds > 0 && spent > options.maxSeconds) {
+      char why[128];
+      std::snprintf(why, sizeof why, "row cost probe: over its %g s after %u of %u rows", options.maxSeconds, r + 1,
+                    probe.height);
+      return fail(Status::cancelled(why));
+    }
   }
   // Every call also costs a fixed amount (the slab's plan, buffers, guard band), which a
   // frame's slab pays once, not per row: measured as the middle quarter of the rows in one call

@@ -23,6 +23,7 @@ namespace slabfarm {
 struct RowCostProbeOptions {
   uint32_t scale = 8;                // the probe renders about 1/scale² of the frame's pixels
   std::filesystem::path scratch;     // a folder of its own for the shaders' files (removed)
+  double maxSeconds = 0;             // wall time allowed, set-up included (0: no limit)
 };
 
 struct RowCosts {
@@ -32,7 +33,8 @@ struct RowCosts {
 };
 
 // Probes frame settings.frameFirst of the scene file. Errors: the scene's load error, the
-// renderer's (settings, shaders), an unusable scratch folder, scale 0.
+// renderer's (settings, shaders), an unusable scratch folder, scale 0, the time allowed spent
+// ("row cost probe: over its 5 s after 40 of 135 rows").
 Result<RowCosts> probeRowCosts(const std::filesystem::path& sceneFile, const RenderSettings& settings,
                                const RowCostProbeOptions& options);
 
