@@ -601,44 +601,68 @@ bool twoWorkersAlive(Peer& client, Peer& worker, Peer& idle) {
   return false;
 }
 
+// The sky-and-wall scene written to `dir`, bundled and loaded, and a 64x64 job of it.
+struct SkyAndWallJob {
+  std::string bundle;  // the archive, as uploadAndSubmit sends it
+  Scene scene;
+  RenderSettings settings;
+};
+
+SkyAndWallJob skyAndWallJob(const fs::path& dir) {
+  std::ofstream(dir / "sky.gltf") << kSkyAndWallGltf;
+  Result<SceneBundle> bundle = makeSceneBundle(dir / "sky.gltf");
+  Result<Scene> scene = loadScene(dir / "sky.gltf");
+  EXPECT_TRUE(bundle.ok() && scene.ok()) << (bundle.ok() ? scene.status() : bundle.status()).message();
+  SkyAndWallJob job;
+  if (bundle.ok()) job.bundle.assign(bundle.value().bytes.begin(), bundle.value().bytes.end());
+  if (scene.ok()) job.scene = std::move(scene).value();
+  job.settings = jobSettings();
+  job.settings.width = job.settings.height = 64;
+  return job;
+}
+
+// A master that cuts by cost (probe at 1/2 of each side), its log lines kept, a client, and two
+// one-thread workers alive (the fake worker "fake" and an idle one), so a cut makes two slabs.
+struct CostCutFarm {
+  HeldWrites log;  // for its log lines: no write is held
+  RunningMaster master;
+  Peer client, worker, idle;
+  bool alive = false;
+  explicit CostCutFarm(const fs::path& spool, const std::function<void(MasterOptions&)>& adjust = {})
+      : master(spool, [&](MasterOptions& o) {
+          log.release();
+          log.hook(o);
+          o.defaultSlabRows = 0;
+          o.probeScale = 2;
+          if (adjust) adjust(o);
+        }),
+        client(master.endpoint(), "client"), worker(master.endpoint(), "worker"), idle(master.endpoint(), "idle") {
+    alive = twoWorkersAlive(client, worker, idle);
+  }
+};
+
 // Slabs cut by cost (docs/slab-planning.md): a job without slab_rows, submitted to a master
 // without --slab-rows while two one-thread workers are alive, is probed and cut into two
 // slabs of about equal cost — the expensive wall rows at the bottom make the lower slab the
 // thinner one — and the PSD is still the in-process render's, byte for byte.
 TEST(MasterServer, ASubmittedJobIsCutByCost) {
   const fs::path dir = scratch("by_cost");
-  std::ofstream(dir / "sky.gltf") << kSkyAndWallGltf;
-  Result<SceneBundle> bundle = makeSceneBundle(dir / "sky.gltf");
-  ASSERT_TRUE(bundle.ok()) << bundle.status().message();
-  Result<Scene> scene = loadScene(dir / "sky.gltf");
-  ASSERT_TRUE(scene.ok()) << scene.status().message();
-  HeldWrites log;  // for its log lines: no write is held
-  log.release();
-  RunningMaster master(dir / "spool", [&](MasterOptions& o) {
-    log.hook(o);
-    o.defaultSlabRows = 0;
-    o.probeScale = 2;
-  });
-  Peer client(master.endpoint(), "client");
-  Peer worker(master.endpoint(), "worker");
-  Peer idle(master.endpoint(), "idle");
-  ASSERT_TRUE(twoWorkersAlive(client, worker, idle));
-  RenderSettings settings = jobSettings();
-  settings.width = settings.height = 64;
-  const std::string bytes(bundle.value().bytes.begin(), bundle.value().bytes.end());
-  ASSERT_EQ(uploadAndSubmit(client, dir / "farm.psd", false, settings, bytes), "j1");
+  const SkyAndWallJob job = skyAndWallJob(dir);
+  CostCutFarm farm(dir / "spool");
+  ASSERT_TRUE(farm.alive);
+  ASSERT_EQ(uploadAndSubmit(farm.client, dir / "farm.psd", false, job.settings, job.bundle), "j1");
   std::vector<v1::SlabAssignment> assigned;
-  fakeWorker(worker, 2, {}, scene.value(), &assigned);
+  fakeWorker(farm.worker, 2, {}, job.scene, &assigned);
   ASSERT_EQ(assigned.size(), 2u);
   std::sort(assigned.begin(), assigned.end(), [](const auto& a, const auto& b) { return a.y0() < b.y0(); });
   EXPECT_EQ(assigned[0].y0(), 0u);
   EXPECT_EQ(assigned[0].y1(), assigned[1].y0());
   EXPECT_EQ(assigned[1].y1(), 64u);
   EXPECT_GT(assigned[0].y1(), 38u) << "the wall's rows cost more than the sky's: the lower slab is the thinner";
-  EXPECT_GE(log.logged("2 slabs, cut by cost (probe "), 0);
-  EXPECT_EQ(finalStatus(client, "j1").state(), v1::JobStatus::DONE);
-  EXPECT_GE(log.logged("frame 0: 2 slabs, wall "), 0);
-  ASSERT_TRUE(renderFramesInProcess(scene.value(), settings, (dir / "local.psd").string()).ok());
+  EXPECT_GE(farm.log.logged("2 slabs, cut by cost (probe "), 0);
+  EXPECT_EQ(finalStatus(farm.client, "j1").state(), v1::JobStatus::DONE);
+  EXPECT_GE(farm.log.logged("frame 0: 2 slabs, wall "), 0);
+  ASSERT_TRUE(renderFramesInProcess(job.scene, job.settings, (dir / "local.psd").string()).ok());
   EXPECT_EQ(readFile(dir / "farm.psd"), readFile(dir / "local.psd"));
   EXPECT_FALSE(fs::exists(dir / "spool" / "planning" / "1"));  // the probe's scratch is gone
 }
@@ -647,27 +671,12 @@ TEST(MasterServer, ASubmittedJobIsCutByCost) {
 // stops, and the job goes on in equal 16-row stand-in slabs, said in the submit's log line.
 TEST(MasterServer, AProbeOverItsTimeLeavesEqualSlabs) {
   const fs::path dir = scratch("probe_budget");
-  std::ofstream(dir / "sky.gltf") << kSkyAndWallGltf;
-  Result<SceneBundle> bundle = makeSceneBundle(dir / "sky.gltf");
-  ASSERT_TRUE(bundle.ok()) << bundle.status().message();
-  HeldWrites log;  // for its log lines: no write is held
-  log.release();
-  RunningMaster master(dir / "spool", [&](MasterOptions& o) {
-    log.hook(o);
-    o.defaultSlabRows = 0;
-    o.probeScale = 2;
-    o.probeSeconds = 1e-9;
-  });
-  Peer client(master.endpoint(), "client");
-  Peer worker(master.endpoint(), "worker");
-  Peer idle(master.endpoint(), "idle");
-  ASSERT_TRUE(twoWorkersAlive(client, worker, idle));
-  RenderSettings settings = jobSettings();
-  settings.width = settings.height = 64;
-  const std::string bytes(bundle.value().bytes.begin(), bundle.value().bytes.end());
-  ASSERT_EQ(uploadAndSubmit(client, dir / "farm.psd", false, settings, bytes), "j1");
-  EXPECT_GE(log.logged("1 frames of 4 slabs, equal: not cut by cost: row cost probe: over its 1e-09 s after 1 of 32 rows"), 0);
-  EXPECT_EQ(statusNow(client, "j1").slabs_total(), 4u);
+  const SkyAndWallJob job = skyAndWallJob(dir);
+  CostCutFarm farm(dir / "spool", [](MasterOptions& o) { o.probeSeconds = 1e-9; });
+  ASSERT_TRUE(farm.alive);
+  ASSERT_EQ(uploadAndSubmit(farm.client, dir / "farm.psd", false, job.settings, job.bundle), "j1");
+  EXPECT_GE(farm.log.logged("1 frames of 4 slabs, equal: not cut by cost: row cost probe: over its 1e-09 s after 1 of 32 rows"), 0);
+  EXPECT_EQ(statusNow(farm.client, "j1").slabs_total(), 4u);
 }
 
 // A job cut by cost survives a restart with its cut (slab_cut_file.h): stopped with frame 1
@@ -676,37 +685,23 @@ TEST(MasterServer, AProbeOverItsTimeLeavesEqualSlabs) {
 // the rows of the first run's cut, and the frames are the in-process render's.
 TEST(MasterServer, AJobCutByCostIsResumedWithItsCut) {
   const fs::path dir = scratch("by_cost_resume");
-  std::ofstream(dir / "sky.gltf") << kSkyAndWallGltf;
-  Result<SceneBundle> bundle = makeSceneBundle(dir / "sky.gltf");
-  ASSERT_TRUE(bundle.ok()) << bundle.status().message();
-  Result<Scene> scene = loadScene(dir / "sky.gltf");
-  ASSERT_TRUE(scene.ok()) << scene.status().message();
-  RenderSettings settings = jobSettings();
-  settings.width = settings.height = 64;
-  settings.frameFirst = 1;
-  settings.frameLast = 2;
-  auto byCost = [](MasterOptions& o) {
-    o.defaultSlabRows = 0;
-    o.probeScale = 2;
-  };
+  SkyAndWallJob job = skyAndWallJob(dir);
+  job.settings.frameFirst = 1;
+  job.settings.frameLast = 2;
   std::vector<v1::SlabAssignment> first, second;
   {
-    RunningMaster master(dir / "spool", byCost);
-    Peer client(master.endpoint(), "client");
-    Peer worker(master.endpoint(), "worker");
-    Peer idle(master.endpoint(), "idle");
-    ASSERT_TRUE(twoWorkersAlive(client, worker, idle));
-    const std::string bytes(bundle.value().bytes.begin(), bundle.value().bytes.end());
-    ASSERT_EQ(uploadAndSubmit(client, dir / "farm.psd", false, settings, bytes), "j1");
-    fakeWorker(worker, 3, {}, scene.value(), &first);  // frame 1's two slabs, one of frame 2
-    ASSERT_TRUE(waitFor(client, "j1", [](const v1::JobStatus& s) { return s.frames_done() == 1 && s.slabs_done() == 3; }));
+    CostCutFarm farm(dir / "spool");
+    ASSERT_TRUE(farm.alive);
+    ASSERT_EQ(uploadAndSubmit(farm.client, dir / "farm.psd", false, job.settings, job.bundle), "j1");
+    fakeWorker(farm.worker, 3, {}, job.scene, &first);  // frame 1's two slabs, one of frame 2
+    ASSERT_TRUE(waitFor(farm.client, "j1", [](const v1::JobStatus& s) { return s.frames_done() == 1 && s.slabs_done() == 3; }));
   }
   ASSERT_EQ(first.size(), 3u);
-  RunningMaster master(dir / "spool", byCost);
+  RunningMaster master(dir / "spool", [](MasterOptions& o) { o.defaultSlabRows = 0; });
   Peer client(master.endpoint(), "client2");
   Peer worker(master.endpoint(), "worker2");
   EXPECT_EQ(statusNow(client, "j1").slabs_done(), 3u);  // the kept slab still fits the cut
-  fakeWorker(worker, 1, {}, scene.value(), &second);
+  fakeWorker(worker, 1, {}, job.scene, &second);
   ASSERT_EQ(second.size(), 1u);
   EXPECT_EQ(second[0].frame(), 2);
   // Frame 2's two slabs, between them, are frame 1's two: the same cut.
@@ -716,7 +711,7 @@ TEST(MasterServer, AJobCutByCostIsResumedWithItsCut) {
   std::sort(frame2.begin(), frame2.end());
   EXPECT_EQ(frame1, frame2);
   EXPECT_EQ(finalStatus(client, "j1").state(), v1::JobStatus::DONE);
-  ASSERT_TRUE(renderFramesInProcess(scene.value(), settings, (dir / "local.psd").string()).ok());
+  ASSERT_TRUE(renderFramesInProcess(job.scene, job.settings, (dir / "local.psd").string()).ok());
   EXPECT_EQ(readFile(dir / "farm_0001.psd"), readFile(dir / "local_0001.psd"));
   EXPECT_EQ(readFile(dir / "farm_0002.psd"), readFile(dir / "local_0002.psd"));
   EXPECT_FALSE(fs::exists(dir / "spool" / "results" / "j1"));  // the cut went with the job's results
