@@ -2,7 +2,8 @@
 // message, by file: the loop and the dispatch of each message (master_server.cpp); workers:
 // hello, work requests, heartbeats, results, assignments (master_workers.cpp); scene bundles
 // served and uploaded (master_bundles.cpp); jobs: submit, cancel, watch, the scheduler's
-// events, writing frames, the end of a job (master_jobs.cpp); the journal's resume at start
+// events, writing frames, the end of a job (master_jobs.cpp); cuts by cost, probed on the
+// thread pool before a job is booked (master_planning.cpp); the journal's resume at start
 // (master_journal.cpp); status and workers replies (master_queries.cpp). Private to master/src.
 //
 // Ownership: Impl owns the ZeroMQ context and socket, the scheduler, the bundle store, the
@@ -17,6 +18,7 @@
 // (polling every 5 ms while any are pending); a job that ends with writes pending ends (its
 // shaders' cleanup, its watchers' final status) when the last of them comes back; run()
 // returns only after the write in flight finished (the queued ones are dropped, logged).
+// A cut by cost's SlabPlanTask works on copies of its own on a pool helper; the loop polls it.
 #pragma once
 
 #include <atomic>
