@@ -2,7 +2,8 @@
 // message, by file: the loop and the dispatch of each message (master_server.cpp); workers:
 // hello, work requests, heartbeats, results, assignments (master_workers.cpp); scene bundles
 // served and uploaded, as archives or manifests and blobs (master_bundles.cpp); jobs: submit, cancel, watch, the scheduler's
-// events, writing frames, the end of a job (master_jobs.cpp); the journal's resume at start
+// events, writing frames, the end of a job (master_jobs.cpp); cuts by cost, probed on the
+// thread pool before a job is booked (master_planning.cpp); the journal's resume at start
 // (master_journal.cpp); status and workers replies (master_queries.cpp). Private to master/src.
 //
 // Ownership: Impl owns the ZeroMQ context and socket, the scheduler, the bundle store, the
@@ -17,6 +18,7 @@
 // (polling every 5 ms while any are pending); a job that ends with writes pending ends (its
 // shaders' cleanup, its watchers' final status) when the last of them comes back; run()
 // returns only after the write in flight finished (the queued ones are dropped, logged).
+// A cut by cost's SlabPlanTask works on copies of its own on a pool helper; the loop polls it.
 #pragma once
 
 #include <atomic>
@@ -33,11 +35,14 @@
 
 #include "clock.h"
 #include "content_store.h"
+#include "frame_tail.h"
 #include "frame_writer_queue.h"
 #include "job_assembler.h"
 #include "job_journal.h"
 #include "master_server.h"
 #include "scheduler.h"
+#include "slab_cut_file.h"
+#include "slab_plan_task.h"
 #include "slabfarm/proto/wire_codec.h"
 #include "slabfarm/text.h"
 #include "wire_traffic.h"
@@ -58,12 +63,25 @@ struct JobRecord {
   bool ending = false;             // the job ended: finishJob once `writes` is 0
   // Set when the job is cancelled: queued writes are skipped, the Proc phase sees it.
   std::shared_ptr<std::atomic<bool>> cancelled = std::make_shared<std::atomic<bool>>(false);
+  std::map<int32_t, FrameTail> tails;  // frames being rendered: their slabs' end times
 };
 
 // A submit checked: the job's record and what the scheduler gets (MasterServer::Impl::prepareJob).
 struct PreparedJob {
   JobRecord record;
   JobSpec spec;
+  bool planByCost = false;  // spec's slabs are equal stand-ins until the cut by cost replaces them
+  bool cutByCost = false;   // ... and they were replaced (kept in the spool: slab_cut_file.h)
+};
+
+// A submit whose cut by cost runs on the thread pool (master_planning.cpp): booked, and its
+// client told the job's id, once the task is done.
+struct PlanningJob {
+  std::string route;
+  uint64_t request = 0;
+  v1::JobSubmit submit;
+  PreparedJob prepared;
+  std::unique_ptr<SlabPlanTask> task;
 };
 
 struct MasterServer::Impl {
@@ -84,6 +102,8 @@ struct MasterServer::Impl {
   // answer for them (master_queries.cpp). Filled at bind(), read-only after.
   std::map<std::string, v1::JobStatus> endedBefore;
   const uint64_t runId = drawRunId();  // JobStatus.master_run: tells clients of a restart
+  std::vector<PlanningJob> planning;  // submits waiting for their cut by cost, in arrival order
+  uint64_t plansStarted = 0;          // names each plan's scratch folder
   std::map<std::string, std::string> routeOfWorker;  // worker id -> routing id
   std::map<std::string, std::string> workerOfRoute;
   std::map<std::string, v1::WorkerHello> helloOf;  // worker id -> its latest hello
@@ -140,6 +160,9 @@ struct MasterServer::Impl {
   // Jobs (master_jobs.cpp).
   Result<PreparedJob> prepareJob(const v1::JobSubmit& s) const;
   void onSubmit(const std::string& route, const v1::JobSubmit& s, uint64_t request);
+  // Schedules and journals a prepared job, then tells the client its id.
+  void book(const std::string& route, const v1::JobSubmit& s, uint64_t request, PreparedJob&& p,
+            const std::string& how);
   void onJobCancel(const std::string& route, const std::string& job, uint64_t request);
   void onWatch(const std::string& route, const std::string& job, uint64_t request);
   void processEvents();
@@ -155,6 +178,12 @@ struct MasterServer::Impl {
   Status resumeFromJournal();
   void journalJobEnd(const std::string& job, JournalJobState state, const std::string& error);
   void journalEndedStatus(const std::string& job);  // its last status, for status after a restart
+
+  // Cuts by cost (master_planning.cpp): the probe started on the thread pool, the jobs whose
+  // plans are done booked (never blocks; a failed plan keeps the equal stand-in slabs).
+  void startPlanning(const std::string& route, const v1::JobSubmit& s, uint64_t request, PreparedJob&& p);
+  void drainPlans();
+  std::filesystem::path planningFolder() const;  // <spool>/planning: the probes' scratch
 
   // Queries (master_queries.cpp).
   void replyStatus(const std::string& route, const std::string& job, uint64_t request);

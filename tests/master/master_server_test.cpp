@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <condition_variable>
@@ -20,6 +21,8 @@
 #include "slabfarm/job_settings_wire.h"
 #include "slabfarm/proto/wire_codec.h"
 #include "slabfarm/render_job.h"
+#include "slabfarm/scene.h"
+#include "slabfarm/scene_bundle.h"
 #include "slabfarm/sha256.h"
 #include "running_master.h"
 
@@ -36,10 +39,11 @@ const char* kJob =
 RenderSettings jobSettings() { return parseRenderJob(kJob, "job").value().settings; }
 
 // Uploads a bundle and submits kJob; `oldClient` sends it as a client before
-// JobSubmit.settings did (job_toml only).
+// JobSubmit.settings did (job_toml only). The default bundle is bytes the master only stores
+// and serves; a job cut by cost needs a real one (the master probes its scene).
 std::string uploadAndSubmit(Peer& client, const fs::path& out, bool oldClient = false,
-                            const RenderSettings& settings = jobSettings()) {
-  const std::string bundle = "a scene bundle the master only stores and serves";
+                            const RenderSettings& settings = jobSettings(),
+                            const std::string& bundle = "a scene bundle the master only stores and serves") {
   const Sha256 hash = sha256Of(std::span(reinterpret_cast<const uint8_t*>(bundle.data()), bundle.size()));
   const std::string hashBytes(hash.begin(), hash.end());
   WireMessage chunk;
@@ -78,9 +82,11 @@ struct FakeFile {
   std::string name, bytes;
 };
 
-// Serves assignments until `slabs` results were sent: renders each with core, as a worker would,
-// attaching `files` to the first result.
-void fakeWorker(Peer& worker, int slabs, const std::vector<FakeFile>& files = {}) {
+// Serves assignments until `slabs` results were sent: renders each with core (the demo, or
+// `scene`), as a worker would, attaching `files` to the first result; `assigned` gets each
+// assignment.
+void fakeWorker(Peer& worker, int slabs, const std::vector<FakeFile>& files = {}, const Scene& scene = makeDemoScene(),
+                std::vector<v1::SlabAssignment>* assigned = nullptr) {
   WireMessage hello;
   hello.envelope.mutable_hello()->set_worker_id("fake");
   hello.envelope.mutable_hello()->set_threads(1);
@@ -95,11 +101,12 @@ void fakeWorker(Peer& worker, int slabs, const std::vector<FakeFile>& files = {}
     std::optional<WireMessage> a = worker.next(v1::Envelope::kAssignment);
     ASSERT_TRUE(a) << "no assignment " << k;
     const v1::SlabAssignment& as = a->envelope.assignment();
+    if (assigned) assigned->push_back(as);
     if (!renderer) {
       Result<RenderSettings> read = jobSettingsFromWire(as.settings());
       ASSERT_TRUE(read.ok()) << read.status().message();
       settings = read.value();
-      renderer = FrameRenderer::create(makeDemoScene(), settings).value();
+      renderer = FrameRenderer::create(scene, settings).value();
     }
     if (renderer->frame() != as.frame()) {
       ASSERT_TRUE(renderer->setFrame(as.frame()).isOk());
@@ -539,6 +546,162 @@ TEST(MasterServer, ACancelledJobEndsAfterItsFrameWriteInFlight) {
   const int wrote = std::max(held.logged("job j1: wrote"), held.logged("job j1: frame "));
   EXPECT_GE(wrote, 0);
   EXPECT_LT(wrote, traffic);
+}
+
+// A glTF scene whose bottom 40 % is a wall facing the camera, lit by six point lights (each
+// a shadow ray per sub-pixel on the wall), and the rest empty sky: its rows cost very
+// different amounts to render.
+const char* kSkyAndWallGltf = R"({"asset":{"version":"2.0"},"extensionsUsed":["KHR_lights_punctual"],"extensions":{"KHR_lights_punctual":{"lights":[{"type":"point",
+"intensity":2.0},{"type":"point","intensity":2.0},{"type":"point","intensity":2.0},{"type":"point",
+"intensity":2.0},{"type":"point","intensity":2.0},{"type":"point","intensity":2.0}]}},
+"scene":0,"scenes":[{"nodes":[0,1,2,3,4,5,6,7]}],"nodes":[{"mesh":0},{"camera":0},{"translation":[-3,
+-1.0,-2.0],"extensions":{"KHR_lights_punctual":{"light":0}}},{"translation":[-2,-1.0,-2.0],
+"extensions":{"KHR_lights_punctual":{"light":1}}},{"translation":[-1,-1.0,-2.0],"extensions":{"KHR_lights_punctual":{"light":2}}},
+{"translation":[1,-1.0,-2.0],"extensions":{"KHR_lights_punctual":{"light":3}}},{"translation":[2,
+-1.0,-2.0],"extensions":{"KHR_lights_punctual":{"light":4}}},{"translation":[3,-1.0,-2.0],
+"extensions":{"KHR_lights_punctual":{"light":5}}}],"cameras":[{"type":"perspective","perspective":{"yfov":0.8,
+"znear":0.1}}],"meshes":[{"primitives":[{"attributes":{"POSITION":0},"indices":1}]}],"buffers":[{"byteLength":60,
+"uri":"data:application/octet-stream;base64,AACgwQAAoMEAAKDAAACgQQAAoMEAAKDAAACgQc3MzL4AAKDAAACgwc3MzL4AAKDAAAABAAIAAAACAAMA"}],
+"bufferViews":[{"buffer":0,"byteOffset":0,"byteLength":48},{"buffer":0,"byteOffset":48,
+"byteLength":12}],"accessors":[{"bufferView":0,"componentType":5126,"count":4,"type":"VEC3",
+"min":[-20,-20,-5],"max":[20,-0.4,-5]},{"bufferView":1,"componentType":5123,"count":6,
+"type":"SCALAR"}]})";
+
+// Hellos of two one-thread workers ("fake", which fakeWorker says it is, and "idle"), and true
+// once the master lists both (peers' messages arrive in any order): a cut by cost then makes
+// two slabs.
+bool twoWorkersAlive(Peer& client, Peer& worker, Peer& idle) {
+  for (auto [peer, id] : {std::pair{&worker, "fake"}, std::pair{&idle, "idle"}}) {
+    WireMessage hello;
+    hello.envelope.mutable_hello()->set_worker_id(id);
+    hello.envelope.mutable_hello()->set_threads(1);
+    hello.envelope.mutable_hello()->set_max_slabs_in_flight(1);
+    peer->send(std::move(hello));
+  }
+  for (int i = 0; i < 100; ++i, std::this_thread::sleep_for(10ms)) {
+    WireMessage ask;
+    ask.envelope.mutable_list_workers();
+    client.send(std::move(ask));
+    std::optional<WireMessage> reply = client.next(v1::Envelope::kWorkers);
+    if (reply && reply->envelope.workers().workers_size() == 2) return true;
+  }
+  return false;
+}
+
+// The sky-and-wall scene written to `dir`, bundled and loaded, and a 64x64 job of it.
+struct SkyAndWallJob {
+  std::string bundle;  // the archive, as uploadAndSubmit sends it
+  Scene scene;
+  RenderSettings settings;
+};
+
+SkyAndWallJob skyAndWallJob(const fs::path& dir) {
+  std::ofstream(dir / "sky.gltf") << kSkyAndWallGltf;
+  Result<SceneBundle> bundle = makeSceneBundle(dir / "sky.gltf");
+  Result<Scene> scene = loadScene(dir / "sky.gltf");
+  EXPECT_TRUE(bundle.ok() && scene.ok()) << (bundle.ok() ? scene.status() : bundle.status()).message();
+  SkyAndWallJob job;
+  if (bundle.ok()) job.bundle.assign(bundle.value().bytes.begin(), bundle.value().bytes.end());
+  if (scene.ok()) job.scene = std::move(scene).value();
+  job.settings = jobSettings();
+  job.settings.width = job.settings.height = 64;
+  return job;
+}
+
+// A master that cuts by cost (probe at 1/2 of each side), its log lines kept, a client, and two
+// one-thread workers alive (the fake worker "fake" and an idle one), so a cut makes two slabs.
+struct CostCutFarm {
+  HeldWrites log;  // for its log lines: no write is held
+  RunningMaster master;
+  Peer client, worker, idle;
+  bool alive = false;
+  explicit CostCutFarm(const fs::path& spool, const std::function<void(MasterOptions&)>& adjust = {})
+      : master(spool, [&](MasterOptions& o) {
+          log.release();
+          log.hook(o);
+          o.defaultSlabRows = 0;
+          o.probeScale = 2;
+          if (adjust) adjust(o);
+        }),
+        client(master.endpoint(), "client"), worker(master.endpoint(), "worker"), idle(master.endpoint(), "idle") {
+    alive = twoWorkersAlive(client, worker, idle);
+  }
+};
+
+// Slabs cut by cost (docs/slab-planning.md): a job without slab_rows, submitted to a master
+// without --slab-rows while two one-thread workers are alive, is probed and cut into two
+// slabs of about equal cost — the expensive wall rows at the bottom make the lower slab the
+// thinner one — and the PSD is still the in-process render's, byte for byte.
+TEST(MasterServer, ASubmittedJobIsCutByCost) {
+  const fs::path dir = scratch("by_cost");
+  const SkyAndWallJob job = skyAndWallJob(dir);
+  CostCutFarm farm(dir / "spool");
+  ASSERT_TRUE(farm.alive);
+  ASSERT_EQ(uploadAndSubmit(farm.client, dir / "farm.psd", false, job.settings, job.bundle), "j1");
+  std::vector<v1::SlabAssignment> assigned;
+  fakeWorker(farm.worker, 2, {}, job.scene, &assigned);
+  ASSERT_EQ(assigned.size(), 2u);
+  std::sort(assigned.begin(), assigned.end(), [](const auto& a, const auto& b) { return a.y0() < b.y0(); });
+  EXPECT_EQ(assigned[0].y0(), 0u);
+  EXPECT_EQ(assigned[0].y1(), assigned[1].y0());
+  EXPECT_EQ(assigned[1].y1(), 64u);
+  EXPECT_GT(assigned[0].y1(), 38u) << "the wall's rows cost more than the sky's: the lower slab is the thinner";
+  EXPECT_GE(farm.log.logged("2 slabs, cut by cost (probe "), 0);
+  EXPECT_EQ(finalStatus(farm.client, "j1").state(), v1::JobStatus::DONE);
+  EXPECT_GE(farm.log.logged("frame 0: 2 slabs, wall "), 0);
+  ASSERT_TRUE(renderFramesInProcess(job.scene, job.settings, (dir / "local.psd").string()).ok());
+  EXPECT_EQ(readFile(dir / "farm.psd"), readFile(dir / "local.psd"));
+  EXPECT_FALSE(fs::exists(dir / "spool" / "planning" / "1"));  // the probe's scratch is gone
+}
+
+// A probe over its time (MasterOptions::probeSeconds: the client waits for the id meanwhile)
+// stops, and the job goes on in equal 16-row stand-in slabs, said in the submit's log line.
+TEST(MasterServer, AProbeOverItsTimeLeavesEqualSlabs) {
+  const fs::path dir = scratch("probe_budget");
+  const SkyAndWallJob job = skyAndWallJob(dir);
+  CostCutFarm farm(dir / "spool", [](MasterOptions& o) { o.probeSeconds = 1e-9; });
+  ASSERT_TRUE(farm.alive);
+  ASSERT_EQ(uploadAndSubmit(farm.client, dir / "farm.psd", false, job.settings, job.bundle), "j1");
+  EXPECT_GE(farm.log.logged("1 frames of 4 slabs, equal: not cut by cost: row cost probe: over its 1e-09 s after 1 of 32 rows"), 0);
+  EXPECT_EQ(statusNow(farm.client, "j1").slabs_total(), 4u);
+}
+
+// A job cut by cost survives a restart with its cut (slab_cut_file.h): stopped with frame 1
+// written and one slab of frame 2 accepted, the master started again on its spool (no worker
+// alive, so a new probe could not cut the same way) asks for the one missing slab only, with
+// the rows of the first run's cut, and the frames are the in-process render's.
+TEST(MasterServer, AJobCutByCostIsResumedWithItsCut) {
+  const fs::path dir = scratch("by_cost_resume");
+  SkyAndWallJob job = skyAndWallJob(dir);
+  job.settings.frameFirst = 1;
+  job.settings.frameLast = 2;
+  std::vector<v1::SlabAssignment> first, second;
+  {
+    CostCutFarm farm(dir / "spool");
+    ASSERT_TRUE(farm.alive);
+    ASSERT_EQ(uploadAndSubmit(farm.client, dir / "farm.psd", false, job.settings, job.bundle), "j1");
+    fakeWorker(farm.worker, 3, {}, job.scene, &first);  // frame 1's two slabs, one of frame 2
+    ASSERT_TRUE(waitFor(farm.client, "j1", [](const v1::JobStatus& s) { return s.frames_done() == 1 && s.slabs_done() == 3; }));
+  }
+  ASSERT_EQ(first.size(), 3u);
+  RunningMaster master(dir / "spool", [](MasterOptions& o) { o.defaultSlabRows = 0; });
+  Peer client(master.endpoint(), "client2");
+  Peer worker(master.endpoint(), "worker2");
+  EXPECT_EQ(statusNow(client, "j1").slabs_done(), 3u);  // the kept slab still fits the cut
+  fakeWorker(worker, 1, {}, job.scene, &second);
+  ASSERT_EQ(second.size(), 1u);
+  EXPECT_EQ(second[0].frame(), 2);
+  // Frame 2's two slabs, between them, are frame 1's two: the same cut.
+  std::vector<std::pair<uint32_t, uint32_t>> frame1, frame2{{first[2].y0(), first[2].y1()}, {second[0].y0(), second[0].y1()}};
+  for (int i = 0; i < 2; ++i) frame1.push_back({first[size_t(i)].y0(), first[size_t(i)].y1()});
+  std::sort(frame1.begin(), frame1.end());
+  std::sort(frame2.begin(), frame2.end());
+  EXPECT_EQ(frame1, frame2);
+  EXPECT_EQ(finalStatus(client, "j1").state(), v1::JobStatus::DONE);
+  ASSERT_TRUE(renderFramesInProcess(job.scene, job.settings, (dir / "local.psd").string()).ok());
+  EXPECT_EQ(readFile(dir / "farm_0001.psd"), readFile(dir / "local_0001.psd"));
+  EXPECT_EQ(readFile(dir / "farm_0002.psd"), readFile(dir / "local_0002.psd"));
+  EXPECT_FALSE(fs::exists(dir / "spool" / "results" / "j1"));  // the cut went with the job's results
 }
 
 TEST(MasterServer, HostileInputLeavesItServing) {
