@@ -140,6 +140,11 @@ fs::path JobJournal::resultPath(const SlabKey& key, uint32_t y0) const {
   return resultsFolder() / key.job / (std::to_string(key.frame) + "_" + std::to_string(y0) + ".slab");
 }
 
+fs::path JobJournal::resultPath(const SlabKey& key, uint32_t y0, uint32_t attempt) const {
+  return resultsFolder() / key.job /
+         (std::to_string(key.frame) + "_" + std::to_string(y0) + ".a" + std::to_string(attempt) + ".slab");
+}
+
 Status JobJournal::addJob(const std::string& id, const v1::JobSubmit& submit) {
   const std::string step = "insert of job " + id;
   std::string bytes;
@@ -157,11 +162,16 @@ Status JobJournal::slabDone(const SlabKey& key, uint32_t y0, uint32_t y1, const 
   const fs::path file = resultPath(key, y0);
   Result<SlabResultFileInfo> info = writeSlabResultFile(file, header, payload);
   if (!info.ok()) return info.status().withContext("journal of " + describe(key));
+  return slabKept(key, y0, y1, file, info.value());
+}
+
+Status JobJournal::slabKept(const SlabKey& key, uint32_t y0, uint32_t y1, const fs::path& file,
+                            const SlabResultFileInfo& info) {
   const std::string step = "insert of " + describe(key);
   Statement s(db_, "INSERT OR REPLACE INTO slabs(job, frame, slab, y0, y1, file, size, sha256) VALUES(?, ?, ?, ?, ?, ?, ?, ?)");
   if (!s.ok()) return fail(step);
   s.text(1, key.job).integer(2, key.frame).integer(3, key.slab).integer(4, y0).integer(5, y1);
-  s.text(6, file.string()).integer(7, int64_t(info.value().size)).blob(8, info.value().sha256.data(), info.value().sha256.size());
+  s.text(6, file.string()).integer(7, int64_t(info.size)).blob(8, info.sha256.data(), info.sha256.size());
   if (s.step() != SQLITE_DONE) return fail(step);
   return Status::ok();
 }

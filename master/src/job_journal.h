@@ -80,6 +80,9 @@ class JobJournal {
   const std::filesystem::path& databasePath() const { return dbPath_; }
   std::filesystem::path resultsFolder() const { return spool_ / "results"; }
   std::filesystem::path resultPath(const SlabKey& key, uint32_t y0) const;
+  // The file of one attempt's result (the intake writes it before the scheduler says whether
+  // the attempt won, so two attempts of a slab never share a file).
+  std::filesystem::path resultPath(const SlabKey& key, uint32_t y0, uint32_t attempt) const;
 
   // A submitted job, before its id is given to the client. REQUIRES: id "jN", not journaled.
   Status addJob(const std::string& id, const v1::JobSubmit& submit);
@@ -87,6 +90,9 @@ class JobJournal {
   // to the worker, so what a worker saw acknowledged is on disk.
   Status slabDone(const SlabKey& key, uint32_t y0, uint32_t y1, const v1::SlabResultHeader& header,
                   const std::vector<zmq::message_t>& payload);
+  // The row of an accepted result whose file is already durable (writeSlabResultFile).
+  Status slabKept(const SlabKey& key, uint32_t y0, uint32_t y1, const std::filesystem::path& file,
+                  const SlabResultFileInfo& info);
   // The frame is on disk under `output`: its row, and its slabs' rows and files go.
   Status frameWritten(const std::string& job, int32_t frame, const std::string& output);
   Status frameFailed(const std::string& job, int32_t frame, std::string_view error);

@@ -8,11 +8,13 @@
 // Ownership: Impl owns the ZeroMQ context and socket, the scheduler, the bundle store, the
 // journal (job_journal.h; its jobs resumed at bind(), master_journal.cpp), the jobs (each with
 // its JobAssembler) and the frame writer (frame_writer_queue.h). The journal is written on the
-// loop's thread, synchronously (docs/master.md, "The journal").
+// loop's thread, synchronously (docs/master.md, "The journal"); a result's decode and spool
+// file are written by the result intake (result_intake.h) before the loop books it.
 // Thread contract: every member on the thread that runs the loop (MasterServer::run), except
 // what a frame write uses on the writer thread: the job's assembler (writeFrame, see
 // job_assembler.h), the job's `cancelled` flag (atomic), options.beforeFrameWrite and log()
-// (locked). The socket thread only routes messages: a complete frame's slabs are taken out of
+// (locked); and what a result's intake uses on the intake thread: the job's assembler
+// (decode, const), the journal's paths (computed on the loop), options.beforeResultIntake. The socket thread only routes messages: a complete frame's slabs are taken out of
 // the assembler and handed to the writer, whose finished writes the loop drains every turn
 // (polling every 5 ms while any are pending); a job that ends with writes pending ends (its
 // shaders' cleanup, its watchers' final status) when the last of them comes back; run()
@@ -37,7 +39,9 @@
 #include "job_assembler.h"
 #include "job_journal.h"
 #include "master_server.h"
+#include "result_intake.h"
 #include "scheduler.h"
+#include "slab_result_file.h"
 #include "slabfarm/proto/wire_codec.h"
 #include "slabfarm/text.h"
 #include "wire_traffic.h"
@@ -58,6 +62,20 @@ struct JobRecord {
   bool ending = false;             // the job ended: finishJob once `writes` is 0
   // Set when the job is cancelled: queued writes are skipped, the Proc phase sees it.
   std::shared_ptr<std::atomic<bool>> cancelled = std::make_shared<std::atomic<bool>>(false);
+};
+
+// What the result intake (result_intake.h) made of one worker's result, for the loop to book.
+struct IntakeDone {
+  std::string worker;
+  SlabKey key;
+  uint32_t attempt = 0;
+  uint32_t y0 = 0, y1 = 0;
+  Status refused;      // not OK: the result does not fit the job (the slab failed on that worker)
+  Status spoolFailed;  // not OK: its spool file could not be written (the frame fails)
+  SlabDelivery slab;   // decoded, when both are OK
+  std::filesystem::path file;  // its spool file
+  SlabResultFileInfo info;
+  uint64_t payloadBytes = 0, wireBytes = 0;  // for wire_traffic.h, counted when it is booked
 };
 
 // A submit checked: the job's record and what the scheduler gets (MasterServer::Impl::prepareJob).
@@ -84,6 +102,12 @@ struct MasterServer::Impl {
   WireCounters counters;
   mutable std::mutex logMutex;  // log() is called from the writer thread too
   FrameWriterQueue writer;      // after `jobs`: destroyed (joined) before the assemblers
+  ResultIntake<IntakeDone> intake{options.resultIntakeCapacity};  // likewise
+  // Workers with results at the intake (how many), the attempts there (a repeat is dropped),
+  // and the credits of work requests held back until those results are booked.
+  std::map<std::string, uint32_t> resultsAtIntake;
+  std::set<std::pair<SlabKey, uint32_t>> attemptsAtIntake;
+  std::map<std::string, uint32_t> heldCredits;
 
   explicit Impl(MasterOptions o) : options(std::move(o)), scheduler(clock, SchedulerConfig{options.deadAfter}) {}
 
@@ -114,6 +138,8 @@ struct MasterServer::Impl {
   void onHeartbeat(const std::string& route);
   void onResultFrom(const std::string& route, proto::WireMessage&& m);
   void onResult(const std::string& worker, proto::WireMessage&& m);
+  void drainIntake();  // results decoded and spooled: booked with the scheduler (never blocks)
+  void onIntakeDone(IntakeDone&& d);
   void sendAssignments();
   void sendCancel(const CancelSlab& c);
   void heartbeats();

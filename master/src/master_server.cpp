@@ -48,9 +48,12 @@ Status MasterServer::run(const std::atomic<bool>& stop) {
     zmq::pollitem_t items[] = {{m.socket.handle(), 0, ZMQ_POLLIN, 0}};
     // While frames are at the writer, a short poll picks up their ends within 5 ms (the writer
     // cannot wake a poll on a socket it may not touch).
-    const auto timeout = std::chrono::milliseconds(m.writer.pending() > 0 ? 5 : 100);
+    // Results at the intake likewise.
+    const auto timeout = std::chrono::milliseconds(m.writer.pending() > 0 || m.intake.pending() > 0 ? 5 : 100);
     try {
-      zmq::poll(items, 1, timeout);
+      // A full intake: no message is read (backpressure, result_intake.h) until a result is back.
+      if (m.intake.full()) m.intake.waitForFinished(timeout);
+      else zmq::poll(items, 1, timeout);
     } catch (const zmq::error_t& e) {
       if (e.num() == EINTR) continue;
       m.stopWrites();
@@ -61,19 +64,21 @@ Status MasterServer::run(const std::atomic<bool>& stop) {
       return st;
     }
     m.scheduler.tick();
+    m.drainIntake();  // results decoded and spooled: booked
     m.drainWrites();  // frames written: frameWritten / frameFailed, perhaps the job's end
     // Events may lead to more events (a cancel's slab cancels, a job's end): until none are left.
     for (int round = 0; round < 4; ++round) m.processEvents();
     m.sendAssignments();
     m.heartbeats();
   }
+  m.intake.stop();  // results not booked yet were never acknowledged: dropped
   m.stopWrites();
   m.processEvents();  // the jobs those last writes ended
   return Status::ok();
 }
 
 Status MasterServer::Impl::drainMessages() {
-  for (int n = 0; n < 256; ++n) {
+  for (int n = 0; n < 256 && !intake.full(); ++n) {
     std::optional<proto::Received> r = proto::recvFrom(socket, limits, zmq::recv_flags::dontwait);
     if (!r) break;
     if (r->socketError) return Status::ioError("master: " + r->message.error().message);

@@ -14,6 +14,7 @@
 
 #include <atomic>
 #include <chrono>
+#include <cstddef>
 #include <cstdint>
 #include <filesystem>
 #include <functional>
@@ -32,9 +33,15 @@ struct MasterOptions {
   std::chrono::milliseconds heartbeat{1000};
   std::chrono::milliseconds deadAfter{3000};
   uint32_t defaultSlabRows = 16;              // when the job's slab_rows is 0
+  // Results held at the intake (decode + spool file) at most; while full the loop stops
+  // reading its socket (result_intake.h).
+  std::size_t resultIntakeCapacity = 64;
   // Tests only: called on the frame writer thread before each frame's write (a test holds it
   // there to check the loop keeps serving while a frame is written).
   std::function<void(const std::string& job, int32_t frame)> beforeFrameWrite;
+  // Tests only: called on the result intake thread before each result's decode and spool
+  // write (a test holds it there to check the loop keeps serving meanwhile).
+  std::function<void(const std::string& job, int32_t frame)> beforeResultIntake;
   std::function<void(const std::string&)> log;
 };
 

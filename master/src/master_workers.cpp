@@ -3,6 +3,7 @@
 // the job's assembler, the scheduler's assignments and cancels out, heartbeats to the alive.
 #include <algorithm>
 #include <filesystem>
+#include <memory>
 
 #include "master_loop.h"
 
@@ -38,8 +39,16 @@ void MasterServer::Impl::onHello(const std::string& route, const v1::WorkerHello
       std::to_string(info.shaders.size()) + " shaders)");
 }
 
+// A worker with a result at the intake gets no more work until it is booked (the next
+// assignment is its only acknowledgement): its request's credits wait (they are a level, so
+// the latest one counts).
 void MasterServer::Impl::onWorkRequest(const std::string& route, uint32_t credits) {
   const std::string w = workerAt(route);
+  if (!w.empty() && resultsAtIntake.count(w)) {
+    scheduler.heartbeat(w);
+    heldCredits[w] = credits;
+    return;
+  }
   if (w.empty() || !scheduler.requestWork(w, credits))
     log("work request from " + proto::routingIdText(route) + " without a hello: ignored");
 }
@@ -61,6 +70,9 @@ void MasterServer::Impl::onResultFrom(const std::string& route, proto::WireMessa
   onResult(w, std::move(m));
 }
 
+// A result goes to the intake (result_intake.h): decoded, checked against the job and written
+// to its spool file with fsync there, then booked by onIntakeDone on this thread. The frames
+// move into the task; the loop keeps only the header's names.
 void MasterServer::Impl::onResult(const std::string& worker, proto::WireMessage&& m) {
   const v1::SlabResultHeader& h = m.envelope.result();
   const SlabKey key{h.job_id(), h.frame(), h.slab_index()};
@@ -77,22 +89,90 @@ void MasterServer::Impl::onResult(const std::string& worker, proto::WireMessage&
     log(describe(key) + " failed on " + worker + ": " + error);
     return;
   }
-  Result<SlabDelivery> slab = job->second.assembler->decode(h, m.payload, spec->y0, spec->y1);
-  if (!slab.ok()) {
-    // A result that does not fit the job counts as the slab failing on that worker.
-    scheduler.slabFailed(worker, key, h.attempt(), slab.status().message());
-    log("result of " + describe(key) + " from " + worker + " refused: " + slab.status().message());
+  if (!attemptsAtIntake.insert({key, h.attempt()}).second) {
+    log("result for " + describe(key) + " from " + worker + ": that attempt is at the intake already: dropped");
     return;
   }
-  for (const zmq::message_t& f : m.payload) counters.payload += f.size();
-  counters.resultWire += messageBytes(m) + worker.size();
-  if (scheduler.slabDone(worker, key, h.attempt()) == ReportOutcome::kAccepted) {
-    // Durable before the loop sends this worker anything more (its next assignment is what
-    // tells it the result arrived): written synchronously, one small transaction per slab.
-    if (Status st = journal->slabDone(key, spec->y0, spec->y1, h, m.payload); !st.isOk())
-      log("journal: " + st.message() + " (the result is kept in memory only)");
-    job->second.assembler->keep(std::move(slab).value());
-    notifyWatchers(h.job_id(), "");
+  IntakeDone d;
+  d.worker = worker;
+  d.key = key;
+  d.attempt = h.attempt();
+  d.y0 = spec->y0;
+  d.y1 = spec->y1;
+  d.file = journal->resultPath(key, spec->y0, h.attempt());
+  d.wireBytes = messageBytes(m) + worker.size();
+  for (const zmq::message_t& f : m.payload) d.payloadBytes += f.size();
+  // std::function needs a copyable closure: the frames (move-only) travel behind a pointer.
+  auto payload = std::make_shared<std::vector<zmq::message_t>>(std::move(m.payload));
+  std::function<IntakeDone()> task = [this, d = std::move(d), assembler = job->second.assembler.get(), header = h,
+                                      payload]() mutable -> IntakeDone {
+    try {
+      if (options.beforeResultIntake) options.beforeResultIntake(d.key.job, d.key.frame);
+      Result<SlabDelivery> slab = assembler->decode(header, *payload, d.y0, d.y1);
+      if (!slab.ok()) {
+        d.refused = slab.status();
+        return std::move(d);
+      }
+      Result<SlabResultFileInfo> info = writeSlabResultFile(d.file, header, *payload);
+      if (!info.ok()) {
+        d.spoolFailed = info.status();
+        return std::move(d);
+      }
+      d.slab = std::move(slab).value();
+      d.info = info.value();
+    } catch (const std::exception& e) {  // a stray bad_alloc: the frame fails, the master lives
+      d.spoolFailed = Status::ioError(std::string("result intake: ") + e.what());
+    }
+    return std::move(d);
+  };
+  if (!intake.submit(task)) {  // the loop reads no message while full: only when stopping
+    attemptsAtIntake.erase({key, h.attempt()});
+    log("result for " + describe(key) + " from " + worker + ": the intake is stopped: dropped");
+    return;
+  }
+  ++resultsAtIntake[worker];
+}
+
+void MasterServer::Impl::drainIntake() {
+  for (IntakeDone& d : intake.takeFinished()) onIntakeDone(std::move(d));
+}
+
+// First valid wins, on this thread: a result that does not fit the job counts as the slab
+// failing on that worker; a spool that cannot take it fails the frame (a full disk); an
+// accepted one is journaled and kept; a duplicate's file goes. Then the worker's held work
+// request is let through: its next assignment follows the fsync and the row.
+void MasterServer::Impl::onIntakeDone(IntakeDone&& d) {
+  attemptsAtIntake.erase({d.key, d.attempt});
+  auto job = jobs.find(d.key.job);
+  bool keepFile = false;
+  if (!d.refused.isOk()) {
+    scheduler.slabFailed(d.worker, d.key, d.attempt, d.refused.message());
+    log("result of " + describe(d.key) + " from " + d.worker + " refused: " + d.refused.message());
+  } else if (!d.spoolFailed.isOk()) {
+    log("result of " + describe(d.key) + " from " + d.worker + ": " + d.spoolFailed.message());
+    if (scheduler.slab(d.key)) (void)scheduler.frameFailed(d.key.job, d.key.frame, d.spoolFailed.message());
+  } else {
+    counters.payload += d.payloadBytes;
+    counters.resultWire += d.wireBytes;
+    if (job != jobs.end() && scheduler.slabDone(d.worker, d.key, d.attempt) == ReportOutcome::kAccepted) {
+      keepFile = true;
+      if (Status st = journal->slabKept(d.key, d.y0, d.y1, d.file, d.info); !st.isOk())
+        log("journal: " + st.message() + " (the result is in the spool but not journaled)");
+      job->second.assembler->keep(std::move(d.slab));
+      notifyWatchers(d.key.job, "");
+    }
+  }
+  if (!keepFile) {
+    std::error_code ec;
+    std::filesystem::remove(d.file, ec);
+  }
+  auto at = resultsAtIntake.find(d.worker);
+  if (at != resultsAtIntake.end() && --at->second == 0) {
+    resultsAtIntake.erase(at);
+    if (auto held = heldCredits.find(d.worker); held != heldCredits.end()) {
+      (void)scheduler.requestWork(d.worker, held->second);
+      heldCredits.erase(held);
+    }
   }
 }
 

@@ -143,59 +143,69 @@ struct FakeFile {
   std::string name, bytes;
 };
 
-// Serves assignments until `slabs` results were sent: renders each with core, as a worker would,
-// attaching `files` to the first result.
-void fakeWorker(Peer& worker, int slabs, const std::vector<FakeFile>& files = {}) {
+void sayHello(Peer& worker) {
   WireMessage hello;
   hello.envelope.mutable_hello()->set_worker_id("fake");
   hello.envelope.mutable_hello()->set_threads(1);
   hello.envelope.mutable_hello()->set_max_slabs_in_flight(1);
   worker.send(std::move(hello));
-  RenderSettings settings;
+}
+
+void askForWork(Peer& worker) {
+  WireMessage ask;
+  ask.envelope.mutable_work_request()->set_credits(1);
+  worker.send(std::move(ask));
+}
+
+// The result of assignment `as` as a worker would send it: rendered with core (the renderer is
+// made from the first assignment's settings), `files` attached.
+WireMessage renderedResult(std::unique_ptr<FrameRenderer>& renderer, const v1::SlabAssignment& as,
+                           const std::vector<FakeFile>& files = {}) {
+  if (!renderer) {
+    Result<RenderSettings> read = jobSettingsFromWire(as.settings());
+    EXPECT_TRUE(read.ok()) << read.status().message();
+    renderer = FrameRenderer::create(makeDemoScene(), read.value()).value();
+  }
+  if (renderer->frame() != as.frame()) EXPECT_TRUE(renderer->setFrame(as.frame()).isOk());
+  Result<SlabResult> r = renderer->renderSlab(as.y0(), as.y1());
+  EXPECT_TRUE(r.ok()) << r.status().message();
+  WireMessage result;
+  v1::SlabResultHeader* h = result.envelope.mutable_result();
+  h->set_job_id(as.job_id());
+  h->set_frame(as.frame());
+  h->set_slab_index(as.slab_index());
+  h->set_y0(as.y0());
+  h->set_y1(as.y1());
+  h->set_attempt(as.attempt());
+  h->set_ok(true);
+  h->set_perspective(true);
+  const auto& layers = renderer->layers().layers();
+  for (size_t li = 0; li < layers.size(); ++li) {
+    if (!slabCarriesLayer(layers[li])) continue;
+    v1::EncodedLayer* l = h->add_layers();
+    l->set_registry_index(uint32_t(li));
+    addLayer(l, r.value().layers[li], result.payload);
+  }
+  addLayer(h->mutable_composite(), r.value().composite, result.payload);
+  for (const FakeFile& f : files) {
+    v1::ShaderFile* sf = h->add_files();
+    sf->set_relative_name(f.name);
+    sf->set_size(f.bytes.size());
+    result.payload.emplace_back(f.bytes.data(), f.bytes.size());
+  }
+  return result;
+}
+
+// Serves assignments until `slabs` results were sent: renders each with core, as a worker would,
+// attaching `files` to the first result.
+void fakeWorker(Peer& worker, int slabs, const std::vector<FakeFile>& files = {}) {
+  sayHello(worker);
   std::unique_ptr<FrameRenderer> renderer;
   for (int k = 0; k < slabs; ++k) {
-    WireMessage ask;
-    ask.envelope.mutable_work_request()->set_credits(1);
-    worker.send(std::move(ask));
+    askForWork(worker);
     std::optional<WireMessage> a = worker.next(v1::Envelope::kAssignment);
     ASSERT_TRUE(a) << "no assignment " << k;
-    const v1::SlabAssignment& as = a->envelope.assignment();
-    if (!renderer) {
-      Result<RenderSettings> read = jobSettingsFromWire(as.settings());
-      ASSERT_TRUE(read.ok()) << read.status().message();
-      settings = read.value();
-      renderer = FrameRenderer::create(makeDemoScene(), settings).value();
-    }
-    if (renderer->frame() != as.frame()) {
-      ASSERT_TRUE(renderer->setFrame(as.frame()).isOk());
-    }
-    Result<SlabResult> r = renderer->renderSlab(as.y0(), as.y1());
-    ASSERT_TRUE(r.ok()) << r.status().message();
-    WireMessage result;
-    v1::SlabResultHeader* h = result.envelope.mutable_result();
-    h->set_job_id(as.job_id());
-    h->set_frame(as.frame());
-    h->set_slab_index(as.slab_index());
-    h->set_y0(as.y0());
-    h->set_y1(as.y1());
-    h->set_attempt(as.attempt());
-    h->set_ok(true);
-    h->set_perspective(true);
-    const auto& layers = renderer->layers().layers();
-    for (size_t li = 0; li < layers.size(); ++li) {
-      if (!slabCarriesLayer(layers[li])) continue;
-      v1::EncodedLayer* l = h->add_layers();
-      l->set_registry_index(uint32_t(li));
-      addLayer(l, r.value().layers[li], result.payload);
-    }
-    addLayer(h->mutable_composite(), r.value().composite, result.payload);
-    for (const FakeFile& f : k == 0 ? files : std::vector<FakeFile>{}) {
-      v1::ShaderFile* sf = h->add_files();
-      sf->set_relative_name(f.name);
-      sf->set_size(f.bytes.size());
-      result.payload.emplace_back(f.bytes.data(), f.bytes.size());
-    }
-    worker.send(std::move(result));
+    worker.send(renderedResult(renderer, a->envelope.assignment(), k == 0 ? files : std::vector<FakeFile>{}));
   }
 }
 
@@ -395,17 +405,26 @@ TEST(MasterServer, AWorkersRefusalIsReported) {
   EXPECT_NE(s.error().find("this worker has no glow.so"), std::string::npos) << s.error();
 }
 
-// Frame writes held on the writer thread until the test releases them (MasterOptions::
-// beforeFrameWrite), and the master's log lines.
+// Frame writes (MasterOptions::beforeFrameWrite) or results at the intake
+// (beforeResultIntake) held on their thread until the test releases them, and the master's
+// log lines.
 class HeldWrites {
  public:
   void hook(MasterOptions& o) {
-    o.beforeFrameWrite = [this](const std::string&, int32_t) {
-      std::unique_lock<std::mutex> lock(mutex_);
-      ++entered_;
-      changed_.notify_all();
-      changed_.wait(lock, [this] { return released_; });
-    };
+    o.beforeFrameWrite = [this](const std::string&, int32_t) { hold(); };
+    logTo(o);
+  }
+  void hookIntake(MasterOptions& o) {
+    o.beforeResultIntake = [this](const std::string&, int32_t) { hold(); };
+    logTo(o);
+  }
+  void hold() {
+    std::unique_lock<std::mutex> lock(mutex_);
+    ++entered_;
+    changed_.notify_all();
+    changed_.wait(lock, [this] { return released_; });
+  }
+  void logTo(MasterOptions& o) {
     o.log = [this](const std::string& line) {
       std::lock_guard<std::mutex> lock(mutex_);
       log_.push_back(line);
@@ -552,6 +571,57 @@ TEST(MasterServer, ACancelledJobEndsAfterItsFrameWriteInFlight) {
   const int wrote = std::max(held.logged("job j1: wrote"), held.logged("job j1: frame "));
   EXPECT_GE(wrote, 0);
   EXPECT_LT(wrote, traffic);
+}
+
+// Results off the loop: while a worker's result is decoded and written to the spool (held on
+// the intake thread), status is answered within 200 ms, the result is not booked and the
+// worker gets no more work (its next assignment is its acknowledgement); once released, the
+// result's spool file exists, the slab counts, the next assignment comes, and the job ends with
+// the in-process PSD.
+TEST(MasterServer, AnswersWhileAResultIsSpooledAndAcknowledgesItOnlyAfter) {
+  const fs::path dir = scratch("intake");
+  HeldWrites held;
+  RunningMaster master(dir / "spool", [&](MasterOptions& o) { held.hookIntake(o); });
+  ReleaseAtEnd releaser{held};
+  Peer client(master.endpoint(), "client");
+  Peer worker(master.endpoint(), "worker");
+  client.socket.set(zmq::sockopt::rcvtimeo, 1000);
+  const std::string job = uploadAndSubmit(client, dir / "farm.psd");
+  ASSERT_EQ(job, "j1");
+  sayHello(worker);
+  askForWork(worker);
+  std::optional<WireMessage> first = worker.next(v1::Envelope::kAssignment);
+  ASSERT_TRUE(first);
+  std::unique_ptr<FrameRenderer> renderer;
+  worker.send(renderedResult(renderer, first->envelope.assignment()));
+  askForWork(worker);
+  ASSERT_TRUE(held.waitEntered(10s)) << "the result never reached the intake";
+  for (int i = 0; i < 5; ++i) {
+    SCOPED_TRACE(i);
+    WireMessage ask;
+    ask.envelope.mutable_status_request()->set_job_id(job);
+    const auto t = roundTrip(client, std::move(ask), v1::Envelope::kStatus);
+    EXPECT_GE(t.count(), 0) << "no status reply while a result is at the intake";
+    EXPECT_LE(t, 200ms);
+  }
+  EXPECT_EQ(statusNow(client, job).slabs_done(), 0u) << "booked before its spool file was written";
+  worker.socket.set(zmq::sockopt::rcvtimeo, 300);
+  EXPECT_FALSE(worker.next(v1::Envelope::kAssignment)) << "more work before the result was spooled";
+  held.release();
+  worker.socket.set(zmq::sockopt::rcvtimeo, 10000);
+  std::optional<WireMessage> second = worker.next(v1::Envelope::kAssignment);
+  ASSERT_TRUE(second) << "no assignment after the result was booked";
+  EXPECT_EQ(statusNow(client, job).slabs_done(), 1u);
+  EXPECT_TRUE(fs::exists(dir / "spool" / "results" / "j1" / "0_0.a1.slab"));
+  worker.send(renderedResult(renderer, second->envelope.assignment()));
+  askForWork(worker);
+  std::optional<WireMessage> third = worker.next(v1::Envelope::kAssignment);
+  ASSERT_TRUE(third);
+  worker.send(renderedResult(renderer, third->envelope.assignment()));
+  const v1::JobStatus s = finalStatus(client, job);
+  EXPECT_EQ(s.state(), v1::JobStatus::DONE) << s.error();
+  ASSERT_TRUE(renderFramesInProcess(makeDemoScene(), jobSettings(), (dir / "local.psd").string()).ok());
+  EXPECT_EQ(readFile(dir / "farm.psd"), readFile(dir / "local.psd"));
 }
 
 TEST(MasterServer, HostileInputLeavesItServing) {
