@@ -224,4 +224,22 @@ Result<SlabDelivery> decodeSlabResult(const v1::SlabResultHeader& h, const std::
   return out;
 }
 
+// The frames are in the order decodeSlabResult read them: the header's layers, four channels
+// each, then the composite's four.
+void streamSlabRowsFrom(SlabDelivery& slab, const v1::SlabResultHeader& header, const std::vector<uint64_t>& frameOffsets,
+                        const std::shared_ptr<const EncodedBytesSource>& file) {
+  size_t next = 0;
+  auto refer = [&](EncodedRows& rows) {
+    rows.source = file;
+    rows.sourceOffset = frameOffsets.at(next++);
+    rows.sourceSize = rows.bytes.size();
+    std::vector<uint8_t>().swap(rows.bytes);
+  };
+  auto referLayer = [&](EncodedLayerChannels& c) {
+    for (EncodedRows* rows : {&c.alpha, &c.red, &c.green, &c.blue}) refer(*rows);
+  };
+  for (const v1::EncodedLayer& l : header.layers()) referLayer(slab.result.layers.at(l.registry_index()));
+  referLayer(slab.result.composite);
+}
+
 }  // namespace slabfarm

@@ -85,9 +85,11 @@ Result<std::string> JobAssembler::writeFrame(int32_t frame, std::vector<SlabDeli
   Result<std::vector<EncodedLayerChannels>> processed =
       shaders_->processFrame(procFrameFor(frame, path, perspective, cancelled, log));
   if (!processed.ok()) return processed.status().withContext("frame " + std::to_string(frame));
+  // The rows are read from the spool as they are written: a spool file gone (the job ended
+  // meanwhile) fails the write, naming the frame.
   if (Status st = slabfarm::writeFrame(registry(), settings_, frame, std::move(results), std::move(processed).value(), path);
       !st.isOk())
-    return st;
+    return st.message().rfind("frame ", 0) == 0 ? st : st.withContext("frame " + std::to_string(frame));
   return path;
 }
 

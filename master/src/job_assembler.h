@@ -6,7 +6,10 @@
 // decode() checks them against the job (farm's decodeSlabResult: rows, layers, sizes, file
 // names) before anything is kept.
 //
-// Ownership: owns its ShaderSet and the kept rows. Thread contract: the owner's thread (the
+// The kept slabs' rows are references into their spool files (streamSlabRowsFrom): the frame
+// write reads them from there as it writes the PSD/EXR, so a frame's memory does not grow with
+// its layers (docs/master.md, "The socket loop").
+// Ownership: owns its ShaderSet and the kept slabs. Thread contract: the owner's thread (the
 // master's socket loop) for everything but writeFrame(); writeFrame() runs on the master's
 // frame writer thread (frame_writer_queue.h), one call at a time, concurrently with the
 // owner's decode/keep/takeFrame/dropFrame/outputPath: it touches only the slabs it was given,

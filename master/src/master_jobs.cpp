@@ -160,9 +160,10 @@ void MasterServer::Impl::writeFrame(const FrameComplete& f) {
   w.frame = f.frame;
   w.write = [this, assembler = job.assembler.get(), cancelled = job.cancelled, id = f.job, frame = f.frame,
              slabs = job.assembler->takeFrame(f.frame)]() mutable -> Result<std::string> {
+    if (options.beforeFrameWrite) options.beforeFrameWrite(id, frame);
+    // A cancelled job's spool files go with its end: a write that starts after it reads nothing.
     if (cancelled->load())
       return Status::cancelled("frame " + std::to_string(frame) + ": not written: the job was cancelled");
-    if (options.beforeFrameWrite) options.beforeFrameWrite(id, frame);
     return assembler->writeFrame(
         frame, std::move(slabs), [cancelled] { return cancelled->load(); }, [this](const std::string& l) { log(l); });
   };

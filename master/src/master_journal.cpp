@@ -70,6 +70,7 @@ Status MasterServer::Impl::resumeFromJournal() {
         log("journal: " + describe(s.key) + ": " + delivery.status().message() + ": rendered again");
         continue;
       }
+      streamSlabRowsFrom(delivery.value(), stored.value().header, stored.value().frameOffsets, fileBytesSource(s.file));
       p.record.assembler->keep(std::move(delivery).value());
       done.push_back(s.key);
     }

@@ -72,7 +72,7 @@ struct IntakeDone {
   uint32_t y0 = 0, y1 = 0;
   Status refused;      // not OK: the result does not fit the job (the slab failed on that worker)
   Status spoolFailed;  // not OK: its spool file could not be written (the frame fails)
-  SlabDelivery slab;   // decoded, when both are OK
+  SlabDelivery slab;   // decoded, its rows left in `file`, when both are OK
   std::filesystem::path file;  // its spool file
   SlabResultFileInfo info;
   uint64_t payloadBytes = 0, wireBytes = 0;  // for wire_traffic.h, counted when it is booked

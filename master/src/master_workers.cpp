@@ -118,8 +118,10 @@ void MasterServer::Impl::onResult(const std::string& worker, proto::WireMessage&
         d.spoolFailed = info.status();
         return std::move(d);
       }
+      // Kept as references into the spool file: the frame write streams the rows from there.
+      streamSlabRowsFrom(slab.value(), header, info.value().frameOffsets, fileBytesSource(d.file));
       d.slab = std::move(slab).value();
-      d.info = info.value();
+      d.info = std::move(info).value();
     } catch (const std::exception& e) {  // a stray bad_alloc: the frame fails, the master lives
       d.spoolFailed = Status::ioError(std::string("result intake: ") + e.what());
     }

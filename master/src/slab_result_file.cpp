@@ -68,8 +68,10 @@ Result<SlabResultFileInfo> writeSlabResultFile(const fs::path& path, const v1::S
   putU32(bytes, uint32_t(h.size()));
   bytes += h;
   putU32(bytes, uint32_t(payload.size()));
+  SlabResultFileInfo info;
   for (const zmq::message_t& f : payload) {
     putU64(bytes, f.size());
+    info.frameOffsets.push_back(bytes.size());
     bytes.append(static_cast<const char*>(f.data()), f.size());
   }
   std::error_code ec;
@@ -80,7 +82,6 @@ Result<SlabResultFileInfo> writeSlabResultFile(const fs::path& path, const v1::S
   file.value()->write(bytes.data(), bytes.size());
   if (Status st = file.value()->commit(); !st.isOk()) return st;
   if (Status st = syncFolder(path.parent_path()); !st.isOk()) return st;
-  SlabResultFileInfo info;
   info.size = bytes.size();
   info.sha256 = sha256Of(std::span(reinterpret_cast<const uint8_t*>(bytes.data()), bytes.size()));
   return info;
@@ -106,6 +107,7 @@ Result<StoredSlabResult> readSlabResultFile(const fs::path& path, const SlabResu
   const uint64_t frames = c.take(4);
   for (uint64_t i = 0; c.ok && i < frames; ++i) {
     const uint64_t n = c.take(8);
+    out.frameOffsets.push_back(c.at);
     const char* p = c.span(n);
     if (c.ok) out.payload.emplace_back(p, size_t(n));
   }

@@ -8,6 +8,9 @@
 // fsync, rename), then the folder is fsynced: once write() returns OK the file survives a
 // crash or a power cut under its real name.
 //
+// The frame offsets let the master keep an accepted slab as references into its file
+// (streamSlabRowsFrom, slab_result_wire.h) and read the rows back only when the frame is written.
+//
 // Errors: one line naming the file and the step ("<path>: sync of the folder failed: ...").
 // Thread contract: pure functions of their arguments and the file system.
 #pragma once
@@ -27,11 +30,13 @@ namespace slabfarm::master {
 struct SlabResultFileInfo {
   uint64_t size = 0;  // bytes of the file
   Sha256 sha256{};    // of the whole file
+  std::vector<uint64_t> frameOffsets;  // where each payload frame's bytes start (not journaled)
 };
 
 struct StoredSlabResult {
   v1::SlabResultHeader header;
   std::vector<zmq::message_t> payload;
+  std::vector<uint64_t> frameOffsets;  // where each payload frame's bytes start in the file
 };
 
 // Writes `header` and `payload` to `path` (its folder is created) durably; see above.

@@ -470,6 +470,15 @@ std::chrono::milliseconds roundTrip(Peer& peer, WireMessage&& ask, v1::Envelope:
   return std::chrono::duration_cast<std::chrono::milliseconds>(std::chrono::steady_clock::now() - t0);
 }
 
+// A status request is answered within 200 ms (`during` says while what).
+void expectStatusAnsweredSoon(Peer& client, const std::string& job, const std::string& during) {
+  WireMessage ask;
+  ask.envelope.mutable_status_request()->set_job_id(job);
+  const auto t = roundTrip(client, std::move(ask), v1::Envelope::kStatus);
+  EXPECT_GE(t.count(), 0) << "no status reply while " << during;
+  EXPECT_LE(t, 200ms);
+}
+
 // "Never deaf": while a frame is being written (held on the writer thread), status and workers
 // requests are answered within 200 ms and the master keeps heartbeating the worker; once the
 // write is released the job ends with the same PSD as in-process.
@@ -491,11 +500,7 @@ TEST(MasterServer, AnswersRequestsAndHeartbeatsWhileAFrameIsWritten) {
   ASSERT_TRUE(held.waitEntered(10s)) << "the frame write never started";
   for (int i = 0; i < 10; ++i) {
     SCOPED_TRACE(i);
-    WireMessage ask;
-    ask.envelope.mutable_status_request()->set_job_id(job);
-    const auto t = roundTrip(client, std::move(ask), v1::Envelope::kStatus);
-    EXPECT_GE(t.count(), 0) << "no status reply while the frame is written";
-    EXPECT_LE(t, 200ms);
+    expectStatusAnsweredSoon(client, job, "the frame is written");
     WireMessage workers;
     workers.envelope.mutable_list_workers();
     const auto w = roundTrip(client, std::move(workers), v1::Envelope::kWorkers);
@@ -598,11 +603,7 @@ TEST(MasterServer, AnswersWhileAResultIsSpooledAndAcknowledgesItOnlyAfter) {
   ASSERT_TRUE(held.waitEntered(10s)) << "the result never reached the intake";
   for (int i = 0; i < 5; ++i) {
     SCOPED_TRACE(i);
-    WireMessage ask;
-    ask.envelope.mutable_status_request()->set_job_id(job);
-    const auto t = roundTrip(client, std::move(ask), v1::Envelope::kStatus);
-    EXPECT_GE(t.count(), 0) << "no status reply while a result is at the intake";
-    EXPECT_LE(t, 200ms);
+    expectStatusAnsweredSoon(client, job, "a result is at the intake");
   }
   EXPECT_EQ(statusNow(client, job).slabs_done(), 0u) << "booked before its spool file was written";
   worker.socket.set(zmq::sockopt::rcvtimeo, 300);

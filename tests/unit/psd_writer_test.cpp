@@ -13,6 +13,8 @@
 #include <iterator>
 #include <random>
 
+#include "slabfarm/channel_row_reader.h"
+#include "slabfarm/encoded_bytes_source.h"
 #include "slabfarm/psd_row_codec.h"
 
 namespace slabfarm {
@@ -96,6 +98,63 @@ TEST_F(PsdWriterTest, EncodedRowsGiveTheSameBytesAsPlanes) {
     ch.alpha = encodedFrom(n.planes[3], 37, 23, depth, c, 7);
     ASSERT_TRUE(writePsd(n.doc, dir_ / "encoded.psd").isOk());
     EXPECT_EQ(read(dir_ / "planes.psd"), read(dir_ / "encoded.psd")) << depth;
+  }
+}
+
+// The channel's blocks with their bytes moved to the end of `file` (EncodedRows::source), as
+// the farm's master leaves slabs in its spool files.
+ChannelData streamedFrom(const ChannelData& data, const fs::path& file) {
+  std::vector<EncodedRows> blocks = data.encodedBlocks();
+  const auto source = fileBytesSource(file);
+  std::ofstream out(file, std::ios::binary | std::ios::app);
+  for (EncodedRows& b : blocks) {
+    out.seekp(0, std::ios::end);
+    b.sourceOffset = uint64_t(out.tellp());
+    out.write(reinterpret_cast<const char*>(b.bytes.data()), std::streamsize(b.bytes.size()));
+    b.sourceSize = b.bytes.size();
+    b.bytes.clear();
+    b.source = source;
+  }
+  return ChannelData::encoded(std::move(blocks));
+}
+
+// Rows left in a file until the document is written give the same PSD, and the same rows to a
+// ChannelRowReader (the composite's blending, the EXR writer); a file gone meanwhile fails the
+// write naming it, and no output is left.
+TEST_F(PsdWriterTest, EncodedRowsReadFromAFileGiveTheSameBytes) {
+  for (int depth : {8, 32}) {
+    SCOPED_TRACE(depth);
+    NoisyDoc n(37, 23, depth);
+    const PsdCompression c = psdChannelCompression(37, depth, false, {});
+    RgbaChannels& ch = n.doc.layers[0].channels;
+    ch.red = encodedFrom(n.planes[0], 37, 23, depth, c, 5);
+    ch.green = encodedFrom(n.planes[1], 37, 23, depth, c, 1);
+    ch.blue = encodedFrom(n.planes[2], 37, 23, depth, c, 23);
+    ch.alpha = encodedFrom(n.planes[3], 37, 23, depth, c, 7);
+    n.doc.compositeHasAlpha = false;
+    n.doc.composite.red = encodedFrom(n.planes[0], 37, 23, depth, c, 4);
+    ASSERT_TRUE(writePsd(n.doc, dir_ / "memory.psd").isOk());
+    const fs::path spool = dir_ / ("spool" + std::to_string(depth));
+    PsdDocument streamed = n.doc;
+    RgbaChannels& sc = streamed.layers[0].channels;
+    for (ChannelData* d : {&sc.red, &sc.green, &sc.blue, &sc.alpha, &streamed.composite.red}) *d = streamedFrom(*d, spool);
+    ASSERT_TRUE(sc.red.encodedBlocks()[0].bytes.empty());
+    ASSERT_TRUE(writePsd(streamed, dir_ / "streamed.psd").isOk());
+    EXPECT_EQ(read(dir_ / "memory.psd"), read(dir_ / "streamed.psd"));
+    ChannelRowReader fromMemory(ch.green, 37, depth), fromFile(sc.green, 37, depth);
+    std::vector<float> a(37), b(37);
+    for (int y = 0; y < 23; ++y) {
+      ASSERT_TRUE(fromMemory.next(a.data()).isOk());
+      ASSERT_TRUE(fromFile.next(b.data()).isOk());
+      EXPECT_EQ(a, b) << "row " << y;
+    }
+    fs::remove(spool);
+    fs::remove(dir_ / "streamed.psd");
+    const Status s = writePsd(streamed, dir_ / "streamed.psd");
+    ASSERT_FALSE(s.isOk());
+    EXPECT_NE(s.message().find(spool.string() + ": cannot open"), std::string::npos) << s.message();
+    EXPECT_FALSE(fs::exists(dir_ / "streamed.psd"));
+    fs::remove(dir_ / "memory.psd");
   }
 }
 

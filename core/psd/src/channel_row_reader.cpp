@@ -45,9 +45,15 @@ Status ChannelRowReader::next(float* out) {
   const std::string where = "encoded channel row " + std::to_string(row);
   if (block_ >= blocks.size()) return Status::corrupt(where + ": past the last encoded row");
   const EncodedRows& b = blocks[block_];
+  // A streamed block is read whole when its first row is: one read per slab and channel.
+  if (b.source && blockRow_ == 0) {
+    streamed_.resize(size_t(b.byteCount()));
+    if (Status st = b.readBytes(0, streamed_.data(), streamed_.size()); !st.isOk()) return st;
+  }
+  const uint8_t* blockBytes = b.source ? streamed_.data() : b.bytes.data();
   const size_t length = b.rowLengths[blockRow_++];
-  if (blockOffset_ + length > b.bytes.size()) return Status::corrupt(where + ": its bytes end early");
-  const uint8_t* in = b.bytes.data() + blockOffset_;
+  if (blockOffset_ + length > b.byteCount()) return Status::corrupt(where + ": its bytes end early");
+  const uint8_t* in = blockBytes + blockOffset_;
   blockOffset_ += length;
   bytes_.resize(size_t(width_) * size_t(psdBytesPerSample(depth_)));
   if (!decodePsdRow(in, length, width_, depth_, b.compression, bytes_.data()))

@@ -1,9 +1,20 @@
 // ChannelData factories and the group helper of psd_document.h.
 #include "slabfarm/psd_document.h"
 
+#include <cstring>
+#include <string>
 #include <utility>
 
 namespace slabfarm {
+
+Status EncodedRows::readBytes(uint64_t offset, uint8_t* out, size_t size) const {
+  if (offset > byteCount() || size > byteCount() - offset)
+    return Status::corrupt("encoded rows: bytes " + std::to_string(offset) + "+" + std::to_string(size) + " of " +
+                           std::to_string(byteCount()));
+  if (source) return source->read(sourceOffset + offset, out, size);
+  if (size > 0) std::memcpy(out, bytes.data() + offset, size);
+  return Status::ok();
+}
 
 ChannelData ChannelData::constant(float value) {
   ChannelData d;

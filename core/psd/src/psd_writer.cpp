@@ -400,7 +400,7 @@ class PsdFileWriter {
         }
         sum += n;
       }
-      if (sum != b.bytes.size()) {
+      if (sum != b.byteCount()) {
         fail(what + ": encoded row lengths do not add up");
         return false;
       }
@@ -420,7 +420,23 @@ class PsdFileWriter {
     if (compression == PsdCompression::kRle)
       for (const EncodedRows& b : data.encodedBlocks())
         for (uint32_t n : b.rowLengths) psb_ ? out_.u32(n) : out_.u16(uint16_t(n));
-    for (const EncodedRows& b : data.encodedBlocks()) out_.write(b.bytes.data(), b.bytes.size());
+    for (const EncodedRows& b : data.encodedBlocks()) writeBlockBytes(b);
+  }
+
+  // A block's bytes into the file: from memory, or read from its source (a spool file) a
+  // chunk at a time, so streamed channels cost one chunk of memory.
+  void writeBlockBytes(const EncodedRows& b) {
+    if (!b.source) {
+      out_.write(b.bytes.data(), b.bytes.size());
+      return;
+    }
+    constexpr uint64_t kChunk = uint64_t(1) << 20;
+    for (uint64_t at = 0; at < b.sourceSize && !out_.failed(); at += kChunk) {
+      const size_t n = size_t(std::min(kChunk, b.sourceSize - at));
+      chunk_.resize(n);
+      if (Status st = b.readBytes(at, chunk_.data(), n); !st.isOk()) return out_.fail(st);
+      out_.write(chunk_.data(), n);
+    }
   }
 
   // The merged image: planar R, G, B (, A), matted over white when it has alpha. Its row
@@ -447,7 +463,7 @@ class PsdFileWriter {
     std::vector<uint32_t> allCounts;
     auto put = [&](const EncodedRows& rows) {
       allCounts.insert(allCounts.end(), rows.rowLengths.begin(), rows.rowLengths.end());
-      out_.write(rows.bytes.data(), rows.bytes.size());
+      writeBlockBytes(rows);
     };
     for (int i = 0; i < count && !out_.failed(); ++i) {
       const ChannelData& channel = *planes[i];
@@ -478,6 +494,7 @@ class PsdFileWriter {
   const int bps_;
   std::vector<Record> records_;
   std::vector<uint32_t> rowCounts_;
+  std::vector<uint8_t> chunk_;  // a streamed block's bytes on their way to the file
   std::unique_ptr<ChannelEncodeQueue> queue_;
 };
 

@@ -12,11 +12,13 @@
 //
 // Ownership: encoding moves the rows and file bytes into the frames without a copy (each frame
 // frees its buffer when ZeroMQ is done with it); decoding copies out of the frames, which stay
-// the message's. Thread contract: pure functions; a message may be built on one thread and sent
+// the message's; streamSlabRowsFrom then lets a decoded slab's rows live in a file instead.
+// Thread contract: pure functions; a message may be built on one thread and sent
 // on another.
 #pragma once
 
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -74,5 +76,13 @@ proto::WireMessage encodeSlabFailure(const v1::SlabResultHeader& of, std::string
 Result<SlabDelivery> decodeSlabResult(const v1::SlabResultHeader& header, const std::vector<zmq::message_t>& payload,
                                       const LayerRegistry& registry, uint32_t expectedY0, uint32_t expectedY1,
                                       const SlabFileLimits& limits = {});
+
+// A decoded slab (decodeSlabResult's, of the same `header`) whose channel rows are left in a
+// file that holds the payload frames as they came: frame i's bytes at `frameOffsets[i]` (the
+// master's spool file). Each channel's bytes are dropped from memory and read from `file` when
+// the frame is written (EncodedRows::source); the shader files stay in memory. REQUIRES: one
+// offset per payload frame.
+void streamSlabRowsFrom(SlabDelivery& slab, const v1::SlabResultHeader& header, const std::vector<uint64_t>& frameOffsets,
+                        const std::shared_ptr<const EncodedBytesSource>& file);
 
 }  // namespace slabfarm

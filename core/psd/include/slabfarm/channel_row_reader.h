@@ -2,6 +2,7 @@
 // row by row as floats — the stored samples scaled to [0, 1] at 8/16 bits, the floats as stored
 // at 32 — for code that needs the document's pixels after they were encoded: the composite's
 // blending of layers (docs/psd-profile.md) and the EXR frame writer (docs/exr-output.md).
+// Encoded blocks whose bytes are in a source (a spool file) are read one block at a time.
 // Ownership: borrows the ChannelData; it must outlive the reader. Thread contract: one thread
 // per reader; several readers may read the same channel at once.
 #pragma once
@@ -29,7 +30,8 @@ class ChannelRowReader {
   int depth_;
   uint64_t row_ = 0;
   size_t block_ = 0, blockRow_ = 0, blockOffset_ = 0;
-  std::vector<uint8_t> bytes_;  // one row of native samples
+  std::vector<uint8_t> bytes_;     // one row of native samples
+  std::vector<uint8_t> streamed_;  // the current block's bytes, when they come from a source
 };
 
 }  // namespace slabfarm

@@ -5,15 +5,19 @@
 // channel either as a plane the caller owns (borrowed: it must outlive writePsd) or as rows
 // already encoded for the file (owned: moved in). The second form lets workers encode their
 // slab rows and the master only concatenate them (docs/farm.md); the writer never holds more
-// than one encoded row of its own, so memory stays bounded by what the caller hands it.
+// than one encoded row of its own, so memory stays bounded by what the caller hands it. Encoded
+// rows may also stay in a file until they are written (EncodedRows::source).
 // Plain data: build it on one thread, then hand it to writePsd.
 #pragma once
 
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <vector>
 
 #include "slabfarm/blend_mode.h"
+#include "slabfarm/encoded_bytes_source.h"
+#include "slabfarm/status.h"
 
 namespace slabfarm {
 
@@ -30,10 +34,19 @@ struct PixelRect {
 
 // Consecutive rows of one channel, already in file form: each row is raw big-endian samples
 // (kRaw) or one PackBits run (kRle) of them, as produced by encodePsdRow (psd_row_codec.h).
+// The bytes are in `bytes`, or, when `source` is set, `sourceSize` bytes at `sourceOffset` of
+// it (encoded_bytes_source.h: the farm's master streams slabs from its spool files), read only
+// when the document is written.
 struct EncodedRows {
   PsdCompression compression = PsdCompression::kRle;
   std::vector<uint32_t> rowLengths;  // bytes of each row, top to bottom
-  std::vector<uint8_t> bytes;        // the rows back to back
+  std::vector<uint8_t> bytes;        // the rows back to back (empty with a source)
+  std::shared_ptr<const EncodedBytesSource> source;
+  uint64_t sourceOffset = 0, sourceSize = 0;
+
+  uint64_t byteCount() const { return source ? sourceSize : bytes.size(); }
+  // Bytes [offset, offset + size) of the rows into out, from memory or the source.
+  Status readBytes(uint64_t offset, uint8_t* out, size_t size) const;
 };
 
 // The samples of one channel over its layer's rectangle (or the canvas for the composite).
