@@ -12,7 +12,8 @@
 // Errors: one line naming the database or file and the step ("<spool>/journal.sqlite: insert
 // of job j3: disk I/O error"); a damaged database or one of a newer schema fails open().
 // Ownership: owns the sqlite3 connection. Thread contract: one thread at a time (the master's
-// loop calls it; the connection is opened without SQLite's own mutexes).
+// journal writer thread, journal_writer.h, after bind()'s resume; the connection is opened
+// without SQLite's own mutexes). The path functions are pure: any thread.
 #pragma once
 
 #include <cstdint>

@@ -85,20 +85,25 @@ void MasterServer::Impl::onSubmit(const std::string& route, const v1::JobSubmit&
   PreparedJob& p = prepared.value();
   Result<std::string> id = scheduler.submit(p.spec);
   if (!id.ok()) return refuse(id.status().message());
-  // Journaled before the client hears the id: a job a client was told of survives a crash.
-  if (Status st = journal->addJob(id.value(), s); !st.isOk()) {
-    (void)scheduler.cancelJob(id.value());
-    (void)scheduler.takeEvents();
-    log("job " + id.value() + " refused: " + st.message());
-    return refuse("submit: " + st.message());
-  }
   jobs[id.value()] = std::move(p.record);
-  log("job " + id.value() + " submitted: " + std::to_string(p.spec.frames.size()) + " frames of " +
-      std::to_string(p.spec.frames.empty() ? 0 : p.spec.frames[0].slabs.size()) + " slabs");
-  proto::WireMessage m;
-  m.envelope.set_request_id(request);
-  m.envelope.mutable_submitted()->set_job_id(id.value());
-  send(route, std::move(m));
+  const std::string what = std::to_string(p.spec.frames.size()) + " frames of " +
+                           std::to_string(p.spec.frames.empty() ? 0 : p.spec.frames[0].slabs.size()) + " slabs";
+  // Journaled before the client hears the id: a job a client was told of survives a crash. The
+  // job is scheduled meanwhile; its slabs' rows commit after its own (one writer, in order).
+  journalWriter->submit([job = id.value(), s](JobJournal& j) { return j.addJob(job, s); },
+                        [this, job = id.value(), route, request, what](const Status& st) {
+                          if (!st.isOk()) {
+                            log("job " + job + " refused: " + st.message());
+                            (void)scheduler.cancelJob(job);
+                            sendError(route, v1::ErrorReply::REFUSED, "submit: " + st.message(), request);
+                            return;
+                          }
+                          log("job " + job + " submitted: " + what);
+                          proto::WireMessage m;
+                          m.envelope.set_request_id(request);
+                          m.envelope.mutable_submitted()->set_job_id(job);
+                          send(route, std::move(m));
+                        });
 }
 
 void MasterServer::Impl::onJobCancel(const std::string& route, const std::string& job, uint64_t request) {
@@ -179,24 +184,40 @@ void MasterServer::Impl::drainWrites() {
 void MasterServer::Impl::onFrameWritten(FrameWritten&& w) {
   auto it = jobs.find(w.job);
   if (it == jobs.end()) return;
-  JobRecord& job = it->second;
-  --job.writes;
   counters.assemblySeconds += w.seconds;
   if (w.path.ok()) {
-    job.outputs.push_back(w.path.value());
-    // Before the log line and the scheduler: once "wrote" is said, a restart never writes the
-    // frame again.
-    if (Status st = journal->frameWritten(w.job, w.frame, w.path.value()); !st.isOk()) log("job " + w.job + ": " + st.message());
-    log("job " + w.job + ": wrote " + w.path.value());
-    (void)scheduler.frameWritten(w.job, w.frame);
-    notifyWatchers(w.job, "wrote " + w.path.value());
-  } else {
-    log("job " + w.job + ": " + w.path.status().message());
-    if (Status st = journal->frameFailed(w.job, w.frame, w.path.status().message()); !st.isOk())
-      log("job " + w.job + ": " + st.message());
-    (void)scheduler.frameFailed(w.job, w.frame, w.path.status().message());
+    // The frame's row commits before the log line and the scheduler: once "wrote" is said, a
+    // restart never writes the frame again. The write counts as pending until then.
+    journalWriter->submit([job = w.job, frame = w.frame, path = w.path.value()](JobJournal& j) {
+      return j.frameWritten(job, frame, path);
+    }, [this, job = w.job, frame = w.frame, path = w.path.value()](const Status& st) {
+      if (!st.isOk()) log("job " + job + ": " + st.message());
+      auto at = jobs.find(job);
+      if (at == jobs.end()) return;
+      at->second.outputs.push_back(path);
+      log("job " + job + ": wrote " + path);
+      (void)scheduler.frameWritten(job, frame);
+      notifyWatchers(job, "wrote " + path);
+      writeBack(job);
+    });
+    return;
   }
-  if (job.ending && job.writes == 0) finishJob(w.job);
+  log("job " + w.job + ": " + w.path.status().message());
+  journalWriter->submit([job = w.job, frame = w.frame, error = w.path.status().message()](JobJournal& j) {
+    return j.frameFailed(job, frame, error);
+  }, [this, job = w.job](const Status& st) {
+    if (!st.isOk()) log("job " + job + ": " + st.message());
+  });
+  (void)scheduler.frameFailed(w.job, w.frame, w.path.status().message());
+  writeBack(w.job);
+}
+
+// A frame's write is over (written and journaled, or failed): the job may end now.
+void MasterServer::Impl::writeBack(const std::string& job) {
+  auto it = jobs.find(job);
+  if (it == jobs.end()) return;
+  --it->second.writes;
+  if (it->second.ending && it->second.writes == 0) finishJob(job);
 }
 
 // The master is stopping: the write in flight finishes (no half-written frame), the queued

@@ -100,7 +100,10 @@ Status MasterServer::Impl::resumeFromJournal() {
 }
 
 void MasterServer::Impl::journalJobEnd(const std::string& job, JournalJobState state, const std::string& error) {
-  if (Status st = journal->jobEnded(job, state, error); !st.isOk()) log("journal: " + st.message());
+  journalWriter->submit([job, state, error](JobJournal& j) { return j.jobEnded(job, state, error); },
+                        [this](const Status& st) {
+                          if (!st.isOk()) log("journal: " + st.message());
+                        });
 }
 
 }  // namespace slabfarm::master

@@ -7,14 +7,17 @@
 //
 // Ownership: Impl owns the ZeroMQ context and socket, the scheduler, the bundle store, the
 // journal (job_journal.h; its jobs resumed at bind(), master_journal.cpp), the jobs (each with
-// its JobAssembler) and the frame writer (frame_writer_queue.h). The journal is written on the
-// loop's thread, synchronously (docs/master.md, "The journal"); a result's decode and spool
-// file are written by the result intake (result_intake.h) before the loop books it.
+// its JobAssembler) and the frame writer (frame_writer_queue.h). The journal's changes are
+// committed on its writer thread (journal_writer.h) and what follows each runs on the loop once
+// it is back (docs/master.md, "The journal"); a result's decode and spool file are written by
+// the result intake (result_intake.h) before the loop books it.
 // Thread contract: every member on the thread that runs the loop (MasterServer::run), except
 // what a frame write uses on the writer thread: the job's assembler (writeFrame, see
 // job_assembler.h), the job's `cancelled` flag (atomic), options.beforeFrameWrite and log()
 // (locked); and what a result's intake uses on the intake thread: the job's assembler
-// (decode, const), the journal's paths (computed on the loop), options.beforeResultIntake. The socket thread only routes messages: a complete frame's slabs are taken out of
+// (decode, const), the journal's paths (computed on the loop), options.beforeResultIntake; and
+// the journal itself, on its writer thread from the loop's first change on (its paths,
+// resultPath/resultsFolder, are pure and stay usable on the loop). The socket thread only routes messages: a complete frame's slabs are taken out of
 // the assembler and handed to the writer, whose finished writes the loop drains every turn
 // (polling every 5 ms while any are pending); a job that ends with writes pending ends (its
 // shaders' cleanup, its watchers' final status) when the last of them comes back; run()
@@ -38,6 +41,7 @@
 #include "frame_writer_queue.h"
 #include "job_assembler.h"
 #include "job_journal.h"
+#include "journal_writer.h"
 #include "master_server.h"
 #include "result_intake.h"
 #include "scheduler.h"
@@ -93,6 +97,9 @@ struct MasterServer::Impl {
   Scheduler scheduler{clock};
   std::optional<BundleStore> bundles;
   std::unique_ptr<JobJournal> journal;  // <spool>/journal.sqlite (job_journal.h)
+  // Its one writer thread from the loop's first change on (journal_writer.h); bind()'s resume
+  // uses the journal directly before.
+  std::unique_ptr<JournalWriter> journalWriter;
   std::map<std::string, JobRecord> jobs;
   std::map<std::string, std::string> routeOfWorker;  // worker id -> routing id
   std::map<std::string, std::string> workerOfRoute;
@@ -128,7 +135,8 @@ struct MasterServer::Impl {
   }
 
   // The loop (master_server.cpp).
-  Status drainMessages();  // what arrived, up to 256 messages; an error only for the socket's own
+  Status drainMessages();
+  void stopAll();          // what run() does when it returns  // what arrived, up to 256 messages; an error only for the socket's own
   void handle(const std::string& route, proto::WireMessage&& m);
 
   // Workers (master_workers.cpp).
@@ -140,6 +148,7 @@ struct MasterServer::Impl {
   void onResult(const std::string& worker, proto::WireMessage&& m);
   void drainIntake();  // results decoded and spooled: booked with the scheduler (never blocks)
   void onIntakeDone(IntakeDone&& d);
+  void resultBooked(const std::string& worker);  // lets its held work request through
   void sendAssignments();
   void sendCancel(const CancelSlab& c);
   void heartbeats();
@@ -157,6 +166,7 @@ struct MasterServer::Impl {
   void writeFrame(const FrameComplete& f);  // hands the frame to the writer
   void drainWrites();                       // the writer's finished frames (never blocks)
   void onFrameWritten(FrameWritten&& w);
+  void writeBack(const std::string& job);   // a write is over (journaled): the job may end
   void stopWrites();                        // at the end of run(): waits for the write in flight
   void notifyWatchers(const std::string& job, const std::string& message);
   void finishJob(const std::string& job);

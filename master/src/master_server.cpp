@@ -26,6 +26,7 @@ Result<std::unique_ptr<MasterServer>> MasterServer::bind(MasterOptions options) 
   if (!journal.ok()) return journal.status().withContext("master");
   impl->journal = std::move(journal).value();
   if (Status st = impl->resumeFromJournal(); !st.isOk()) return st.withContext("master");
+  impl->journalWriter = std::make_unique<JournalWriter>(*impl->journal, impl->options.beforeJournalWrite);
   if (proto::WireStatus st = proto::configureSocket(impl->socket, impl->limits); !st.ok())
     return Status::ioError("master: " + st.error().message);
   std::string address = impl->options.bind;
@@ -49,32 +50,44 @@ Status MasterServer::run(const std::atomic<bool>& stop) {
     // While frames are at the writer, a short poll picks up their ends within 5 ms (the writer
     // cannot wake a poll on a socket it may not touch).
     // Results at the intake likewise.
-    const auto timeout = std::chrono::milliseconds(m.writer.pending() > 0 || m.intake.pending() > 0 ? 5 : 100);
+    const auto timeout = std::chrono::milliseconds(
+        m.writer.pending() > 0 || m.intake.pending() > 0 || m.journalWriter->pending() > 0 ? 5 : 100);
     try {
       // A full intake: no message is read (backpressure, result_intake.h) until a result is back.
       if (m.intake.full()) m.intake.waitForFinished(timeout);
       else zmq::poll(items, 1, timeout);
     } catch (const zmq::error_t& e) {
       if (e.num() == EINTR) continue;
-      m.stopWrites();
+      m.stopAll();
       return Status::ioError(std::string("master: poll: ") + e.what());
     }
     if (Status st = m.drainMessages(); !st.isOk()) {  // then tend the schedule
-      m.stopWrites();
+      m.stopAll();
       return st;
     }
     m.scheduler.tick();
     m.drainIntake();  // results decoded and spooled: booked
+    m.journalWriter->drain();  // changes committed: replies, held work requests, "wrote"
     m.drainWrites();  // frames written: frameWritten / frameFailed, perhaps the job's end
     // Events may lead to more events (a cancel's slab cancels, a job's end): until none are left.
     for (int round = 0; round < 4; ++round) m.processEvents();
     m.sendAssignments();
     m.heartbeats();
   }
-  m.intake.stop();  // results not booked yet were never acknowledged: dropped
-  m.stopWrites();
-  m.processEvents();  // the jobs those last writes ended
+  m.stopAll();
   return Status::ok();
+}
+
+// The end of run(): results not booked yet were never acknowledged (dropped); the write in
+// flight finishes; every journal change handed over commits, and what follows each runs (the
+// jobs those last writes ended; their ends are written on this thread now).
+void MasterServer::Impl::stopAll() {
+  intake.stop();
+  stopWrites();
+  journalWriter->stop();
+  journalWriter->drain();
+  processEvents();
+  journalWriter->drain();
 }
 
 Status MasterServer::Impl::drainMessages() {

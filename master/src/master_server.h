@@ -42,6 +42,8 @@ struct MasterOptions {
   // Tests only: called on the result intake thread before each result's decode and spool
   // write (a test holds it there to check the loop keeps serving meanwhile).
   std::function<void(const std::string& job, int32_t frame)> beforeResultIntake;
+  // Tests only: called on the journal's writer thread before each change is written.
+  std::function<void()> beforeJournalWrite;
   std::function<void(const std::string&)> log;
 };
 

@@ -158,23 +158,33 @@ void MasterServer::Impl::onIntakeDone(IntakeDone&& d) {
     counters.resultWire += d.wireBytes;
     if (job != jobs.end() && scheduler.slabDone(d.worker, d.key, d.attempt) == ReportOutcome::kAccepted) {
       keepFile = true;
-      if (Status st = journal->slabKept(d.key, d.y0, d.y1, d.file, d.info); !st.isOk())
-        log("journal: " + st.message() + " (the result is in the spool but not journaled)");
       job->second.assembler->keep(std::move(d.slab));
       notifyWatchers(d.key.job, "");
+      // The worker's next assignment waits for the row's commit on the journal's thread.
+      journalWriter->submit([key = d.key, y0 = d.y0, y1 = d.y1, file = d.file, info = d.info](JobJournal& j) {
+        return j.slabKept(key, y0, y1, file, info);
+      }, [this, worker = d.worker](const Status& st) {
+        if (!st.isOk()) log("journal: " + st.message() + " (the result is in the spool but not journaled)");
+        resultBooked(worker);
+      });
     }
   }
   if (!keepFile) {
     std::error_code ec;
     std::filesystem::remove(d.file, ec);
+    resultBooked(d.worker);
   }
-  auto at = resultsAtIntake.find(d.worker);
-  if (at != resultsAtIntake.end() && --at->second == 0) {
-    resultsAtIntake.erase(at);
-    if (auto held = heldCredits.find(d.worker); held != heldCredits.end()) {
-      (void)scheduler.requestWork(d.worker, held->second);
-      heldCredits.erase(held);
-    }
+}
+
+// One of the worker's results is booked (and journaled when accepted): once none is left at
+// the intake, its held work request goes through.
+void MasterServer::Impl::resultBooked(const std::string& worker) {
+  auto at = resultsAtIntake.find(worker);
+  if (at == resultsAtIntake.end() || --at->second > 0) return;
+  resultsAtIntake.erase(at);
+  if (auto held = heldCredits.find(worker); held != heldCredits.end()) {
+    (void)scheduler.requestWork(worker, held->second);
+    heldCredits.erase(held);
   }
 }
 

@@ -9,25 +9,14 @@
 #include <fstream>
 
 #include "journal_replay.h"
+#include "journal_test_support.h"
 
 namespace slabfarm::master {
 namespace {
 
 namespace fs = std::filesystem;
 
-fs::path scratch(const std::string& name) {
-  const fs::path dir = fs::path(::testing::TempDir()) / ("job_journal_test_" + name);
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  return dir;
-}
-
-v1::JobSubmit submitTo(const std::string& pattern) {
-  v1::JobSubmit s;
-  s.set_output_pattern(pattern);
-  s.set_priority(3);
-  return s;
-}
+fs::path scratch(const std::string& name) { return journalScratch(name); }
 
 v1::SlabResultHeader header(const SlabKey& k, uint32_t y0, uint32_t y1) {
   v1::SlabResultHeader h;

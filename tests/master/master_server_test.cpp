@@ -166,7 +166,9 @@ WireMessage renderedResult(std::unique_ptr<FrameRenderer>& renderer, const v1::S
     EXPECT_TRUE(read.ok()) << read.status().message();
     renderer = FrameRenderer::create(makeDemoScene(), read.value()).value();
   }
-  if (renderer->frame() != as.frame()) EXPECT_TRUE(renderer->setFrame(as.frame()).isOk());
+  if (renderer->frame() != as.frame()) {
+    EXPECT_TRUE(renderer->setFrame(as.frame()).isOk());
+  }
   Result<SlabResult> r = renderer->renderSlab(as.y0(), as.y1());
   EXPECT_TRUE(r.ok()) << r.status().message();
   WireMessage result;
@@ -414,6 +416,10 @@ class HeldWrites {
     o.beforeFrameWrite = [this](const std::string&, int32_t) { hold(); };
     logTo(o);
   }
+  void hookJournal(MasterOptions& o) {
+    o.beforeJournalWrite = [this] { hold(); };
+    logTo(o);
+  }
   void hookIntake(MasterOptions& o) {
     o.beforeResultIntake = [this](const std::string&, int32_t) { hold(); };
     logTo(o);
@@ -623,6 +629,36 @@ TEST(MasterServer, AnswersWhileAResultIsSpooledAndAcknowledgesItOnlyAfter) {
   EXPECT_EQ(s.state(), v1::JobStatus::DONE) << s.error();
   ASSERT_TRUE(renderFramesInProcess(makeDemoScene(), jobSettings(), (dir / "local.psd").string()).ok());
   EXPECT_EQ(readFile(dir / "farm.psd"), readFile(dir / "local.psd"));
+}
+
+// The journal off the loop: while its writer thread holds the submit's row, status is answered
+// within 200 ms and the client has no job id yet (a job a client was told of is journaled);
+// once released, the id comes (and the log says the job was submitted).
+TEST(MasterServer, AnswersWhileTheJournalCommitsAndRepliesToASubmitOnlyAfter) {
+  const fs::path dir = scratch("journalheld");
+  HeldWrites held;
+  RunningMaster master(dir / "spool", [&](MasterOptions& o) { held.hookJournal(o); });
+  ReleaseAtEnd releaser{held};
+  Peer client(master.endpoint(), "client");
+  Peer other(master.endpoint(), "other");
+  other.socket.set(zmq::sockopt::rcvtimeo, 1000);
+  std::string job;
+  std::atomic<bool> answered{false};
+  std::thread submitter([&] {
+    job = uploadAndSubmit(client, dir / "farm.psd");
+    answered = true;
+  });
+  ASSERT_TRUE(held.waitEntered(10s)) << "the submit's row never reached the journal's thread";
+  for (int i = 0; i < 5; ++i) {
+    SCOPED_TRACE(i);
+    expectStatusAnsweredSoon(other, "j1", "the journal commits the submit");
+  }
+  EXPECT_FALSE(answered.load()) << "the client had its id before the row committed";
+  EXPECT_EQ(held.logged("job j1 submitted"), -1);
+  held.release();
+  submitter.join();
+  EXPECT_EQ(job, "j1");
+  EXPECT_GE(held.logged("job j1 submitted"), 0);
 }
 
 TEST(MasterServer, HostileInputLeavesItServing) {
