@@ -9,7 +9,7 @@ say every slab is in and the job still running), next to the same command agains
 master (process start-up included in both); the workers' "reconnecting" lines; the master's
 peak RSS (VmHWM from /proc).
 
-  python3 bench/farm/status_latency.py --slabfarm build/bin/slabfarm [--size 3840x2160]
+  python3 bench/farm/status_latency.py --slabfarm build/bin/slabfarm [--size 3840x2160] [--layers default]
 """
 from __future__ import annotations
 
@@ -53,6 +53,7 @@ def main() -> None:
     ap.add_argument("--slabfarm", default=os.environ.get("SLABFARM_BIN", "build/bin/slabfarm"))
     ap.add_argument("--size", default="3840x2160")
     ap.add_argument("--subpixels", type=int, default=1)
+    ap.add_argument("--layers", default="all", help='the job\'s layers ("all", "default", ...): does RSS grow with them?')
     a = ap.parse_args()
     with tempfile.TemporaryDirectory(prefix="slabfarm-status-latency-") as d:
         tmp = Path(d)
@@ -73,7 +74,7 @@ def main() -> None:
             idle.append(time.monotonic() - t0)
         job = tmp / "job.toml"
         job.write_text(f'scene = "{MODEL}"\noutput = "{tmp / "big.psd"}"\n[render]\nsize = "{a.size}"\n'
-                       f'subpixels = {a.subpixels}\ndepth = 32\nlayers = "all"\n')
+                       f'subpixels = {a.subpixels}\ndepth = 32\nlayers = "{a.layers}"\n')
         sub = subprocess.run([a.slabfarm, "submit", str(job), "--master", endpoint], capture_output=True, text=True)
         job_id = sub.stdout.strip()
         samples: list[tuple[float, bool]] = []  # (seconds, answered while the frame is written)

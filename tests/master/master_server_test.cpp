@@ -631,6 +631,39 @@ TEST(MasterServer, AnswersWhileAResultIsSpooledAndAcknowledgesItOnlyAfter) {
   EXPECT_EQ(readFile(dir / "farm.psd"), readFile(dir / "local.psd"));
 }
 
+// Backpressure: with an intake of one result and that one held, the loop reads no message (a
+// status request waits in ZeroMQ's queue) until the result is back; then it is answered.
+TEST(MasterServer, AFullIntakeStopsTheLoopReadingUntilAResultIsBack) {
+  const fs::path dir = scratch("intakefull");
+  HeldWrites held;
+  RunningMaster master(dir / "spool", [&](MasterOptions& o) {
+    held.hookIntake(o);
+    o.resultIntakeCapacity = 1;
+  });
+  ReleaseAtEnd releaser{held};
+  Peer client(master.endpoint(), "client");
+  Peer worker(master.endpoint(), "worker");
+  const std::string job = uploadAndSubmit(client, dir / "farm.psd");
+  ASSERT_EQ(job, "j1");
+  sayHello(worker);
+  askForWork(worker);
+  std::optional<WireMessage> first = worker.next(v1::Envelope::kAssignment);
+  ASSERT_TRUE(first);
+  std::unique_ptr<FrameRenderer> renderer;
+  worker.send(renderedResult(renderer, first->envelope.assignment()));
+  ASSERT_TRUE(held.waitEntered(10s));
+  client.socket.set(zmq::sockopt::rcvtimeo, 300);
+  WireMessage ask;
+  ask.envelope.mutable_status_request()->set_job_id(job);
+  client.send(std::move(ask));
+  EXPECT_FALSE(client.next(v1::Envelope::kStatus)) << "the loop read a message with its intake full";
+  held.release();
+  client.socket.set(zmq::sockopt::rcvtimeo, 5000);
+  std::optional<WireMessage> late = client.next(v1::Envelope::kStatus);
+  ASSERT_TRUE(late) << "the status request was not answered once the intake had room";
+  ASSERT_EQ(late->envelope.status().jobs_size(), 1);
+}
+
 // The journal off the loop: while its writer thread holds the submit's row, status is answered
 // within 200 ms and the client has no job id yet (a job a client was told of is journaled);
 // once released, the id comes (and the log says the job was submitted).
