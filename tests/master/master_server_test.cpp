@@ -584,6 +584,18 @@ TEST(MasterServer, ACancelledJobEndsAfterItsFrameWriteInFlight) {
   EXPECT_LT(wrote, traffic);
 }
 
+// Submits kJob; then, as a worker, takes the first slab and sends its rendered result.
+std::string submitAndSendTheFirstResult(Peer& client, Peer& worker, const fs::path& out,
+                                        std::unique_ptr<FrameRenderer>& renderer) {
+  const std::string job = uploadAndSubmit(client, out);
+  sayHello(worker);
+  askForWork(worker);
+  std::optional<WireMessage> first = worker.next(v1::Envelope::kAssignment);
+  EXPECT_TRUE(first) << "no first assignment";
+  if (first) worker.send(renderedResult(renderer, first->envelope.assignment()));
+  return job;
+}
+
 // Results off the loop: while a worker's result is decoded and written to the spool (held on
 // the intake thread), status is answered within 200 ms, the result is not booked and the
 // worker gets no more work (its next assignment is its acknowledgement); once released, the
@@ -597,14 +609,9 @@ TEST(MasterServer, AnswersWhileAResultIsSpooledAndAcknowledgesItOnlyAfter) {
   Peer client(master.endpoint(), "client");
   Peer worker(master.endpoint(), "worker");
   client.socket.set(zmq::sockopt::rcvtimeo, 1000);
-  const std::string job = uploadAndSubmit(client, dir / "farm.psd");
-  ASSERT_EQ(job, "j1");
-  sayHello(worker);
-  askForWork(worker);
-  std::optional<WireMessage> first = worker.next(v1::Envelope::kAssignment);
-  ASSERT_TRUE(first);
   std::unique_ptr<FrameRenderer> renderer;
-  worker.send(renderedResult(renderer, first->envelope.assignment()));
+  const std::string job = submitAndSendTheFirstResult(client, worker, dir / "farm.psd", renderer);
+  ASSERT_EQ(job, "j1");
   askForWork(worker);
   ASSERT_TRUE(held.waitEntered(10s)) << "the result never reached the intake";
   for (int i = 0; i < 5; ++i) {
@@ -643,14 +650,9 @@ TEST(MasterServer, AFullIntakeStopsTheLoopReadingUntilAResultIsBack) {
   ReleaseAtEnd releaser{held};
   Peer client(master.endpoint(), "client");
   Peer worker(master.endpoint(), "worker");
-  const std::string job = uploadAndSubmit(client, dir / "farm.psd");
-  ASSERT_EQ(job, "j1");
-  sayHello(worker);
-  askForWork(worker);
-  std::optional<WireMessage> first = worker.next(v1::Envelope::kAssignment);
-  ASSERT_TRUE(first);
   std::unique_ptr<FrameRenderer> renderer;
-  worker.send(renderedResult(renderer, first->envelope.assignment()));
+  const std::string job = submitAndSendTheFirstResult(client, worker, dir / "farm.psd", renderer);
+  ASSERT_EQ(job, "j1");
   ASSERT_TRUE(held.waitEntered(10s));
   client.socket.set(zmq::sockopt::rcvtimeo, 300);
   WireMessage ask;
