@@ -64,7 +64,10 @@ ChannelData encodeChannel(const Context& ctx, const uint8_t* plane, size_t w, si
   const size_t rowBytes = w * size_t(psdBytesPerSample(ctx.depth));
   std::vector<EncodedRows> blocks;
   for (size_t y = 0; y < h; ++y) {
-    if (y % blockRows == 0) blocks.push_back(EncodedRows{c, {}, {}});
+    if (y % blockRows == 0) {
+      blocks.emplace_back();
+      blocks.back().compression = c;
+    }
     encodePsdRow(plane + y * rowBytes, w, ctx.depth, c, blocks.back());
   }
   return ChannelData::encoded(std::move(blocks));

@@ -80,7 +80,10 @@ ChannelData encodedFrom(const std::vector<uint8_t>& plane, uint32_t w, uint32_t 
   std::vector<EncodedRows> blocks;
   const size_t rowBytes = size_t(w) * size_t(psdBytesPerSample(depth));
   for (uint32_t y = 0; y < h; ++y) {
-    if (y % blockRows == 0) blocks.push_back({c, {}, {}});
+    if (y % blockRows == 0) {
+      blocks.emplace_back();
+      blocks.back().compression = c;
+    }
     encodePsdRow(plane.data() + y * rowBytes, w, depth, c, blocks.back());
   }
   return ChannelData::encoded(std::move(blocks));
