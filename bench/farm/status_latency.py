@@ -14,7 +14,7 @@ instead (bench/status_client.cpp): each time is then one round trip, the master'
 without a process start-up in it (the figure of issue 12's goal, p99 <= 50 ms).
 
   python3 bench/farm/status_latency.py --slabfarm build/bin/slabfarm [--size 3840x2160]
-                                       [--status-client build/bin/bench_status_client]
+                                       [--status-client build/bin/bench_status_client] [--layers default]
 """
 from __future__ import annotations
 
@@ -59,6 +59,7 @@ def main() -> None:
     ap.add_argument("--size", default="3840x2160")
     ap.add_argument("--subpixels", type=int, default=1)
     ap.add_argument("--status-client", help="bench_status_client: time requests over one connection")
+    ap.add_argument("--layers", default="all", help='the job\'s layers ("all", "default", ...): does RSS grow with them?')
     a = ap.parse_args()
     with tempfile.TemporaryDirectory(prefix="slabfarm-status-latency-") as d:
         tmp = Path(d)
@@ -83,7 +84,7 @@ def main() -> None:
             idle.append(time.monotonic() - t0)
         job = tmp / "job.toml"
         job.write_text(f'scene = "{MODEL}"\noutput = "{tmp / "big.psd"}"\n[render]\nsize = "{a.size}"\n'
-                       f'subpixels = {a.subpixels}\ndepth = 32\nlayers = "all"\n')
+                       f'subpixels = {a.subpixels}\ndepth = 32\nlayers = "{a.layers}"\n')
         sub = subprocess.run([a.slabfarm, "submit", str(job), "--master", endpoint], capture_output=True, text=True)
         job_id = sub.stdout.strip()
         samples: list[tuple[float, bool]] = []  # (seconds, answered while the frame is written)

@@ -13,7 +13,8 @@
 // Errors: one line naming the database or file and the step ("<spool>/journal.sqlite: insert
 // of job j3: disk I/O error"); a damaged database or one of a newer schema fails open().
 // Ownership: owns the sqlite3 connection. Thread contract: one thread at a time (the master's
-// loop calls it; the connection is opened without SQLite's own mutexes).
+// journal writer thread, journal_writer.h, after bind()'s resume; the connection is opened
+// without SQLite's own mutexes). The path functions are pure: any thread.
 #pragma once
 
 #include <cstdint>
@@ -85,6 +86,9 @@ class JobJournal {
   const std::filesystem::path& databasePath() const { return dbPath_; }
   std::filesystem::path resultsFolder() const { return spool_ / "results"; }
   std::filesystem::path resultPath(const SlabKey& key, uint32_t y0) const;
+  // The file of one attempt's result (the intake writes it before the scheduler says whether
+  // the attempt won, so two attempts of a slab never share a file).
+  std::filesystem::path resultPath(const SlabKey& key, uint32_t y0, uint32_t attempt) const;
 
   // A submitted job, before its id is given to the client. REQUIRES: id "jN", not journaled.
   Status addJob(const std::string& id, const v1::JobSubmit& submit);
@@ -92,6 +96,9 @@ class JobJournal {
   // to the worker, so what a worker saw acknowledged is on disk.
   Status slabDone(const SlabKey& key, uint32_t y0, uint32_t y1, const v1::SlabResultHeader& header,
                   const std::vector<zmq::message_t>& payload);
+  // The row of an accepted result whose file is already durable (writeSlabResultFile).
+  Status slabKept(const SlabKey& key, uint32_t y0, uint32_t y1, const std::filesystem::path& file,
+                  const SlabResultFileInfo& info);
   // The frame is on disk under `output`: its row, and its slabs' rows and files go.
   Status frameWritten(const std::string& job, int32_t frame, const std::string& output);
   Status frameFailed(const std::string& job, int32_t frame, std::string_view error);

@@ -82,6 +82,7 @@ Status MasterServer::Impl::resumeFromJournal() {
         log("journal: " + describe(s.key) + ": " + delivery.status().message() + ": rendered again");
         continue;
       }
+      streamSlabRowsFrom(delivery.value(), stored.value().header, stored.value().frameOffsets, fileBytesSource(s.file));
       p.record.assembler->keep(std::move(delivery).value());
       done.push_back(s.key);
     }
@@ -111,7 +112,10 @@ Status MasterServer::Impl::resumeFromJournal() {
 }
 
 void MasterServer::Impl::journalJobEnd(const std::string& job, JournalJobState state, const std::string& error) {
-  if (Status st = journal->jobEnded(job, state, error); !st.isOk()) log("journal: " + st.message());
+  journalWriter->submit([job, state, error](JobJournal& j) { return j.jobEnded(job, state, error); },
+                        [this](const Status& st) {
+                          if (!st.isOk()) log("journal: " + st.message());
+                        });
 }
 
 // After the job's end and its last frame write: the status `status` answers, kept for a master

@@ -8,12 +8,17 @@
 //
 // Ownership: Impl owns the ZeroMQ context and socket, the scheduler, the bundle store, the
 // journal (job_journal.h; its jobs resumed at bind(), master_journal.cpp), the jobs (each with
-// its JobAssembler) and the frame writer (frame_writer_queue.h). The journal is written on the
-// loop's thread, synchronously (docs/master.md, "The journal").
+// its JobAssembler) and the frame writer (frame_writer_queue.h). The journal's changes are
+// committed on its writer thread (journal_writer.h) and what follows each runs on the loop once
+// it is back (docs/master.md, "The journal"); a result's decode and spool file are written by
+// the result intake (result_intake.h) before the loop books it.
 // Thread contract: every member on the thread that runs the loop (MasterServer::run), except
 // what a frame write uses on the writer thread: the job's assembler (writeFrame, see
 // job_assembler.h), the job's `cancelled` flag (atomic), options.beforeFrameWrite and log()
-// (locked). The socket thread only routes messages: a complete frame's slabs are taken out of
+// (locked); and what a result's intake uses on the intake thread: the job's assembler
+// (decode, const), the journal's paths (computed on the loop), options.beforeResultIntake; and
+// the journal itself, on its writer thread from the loop's first change on (its paths,
+// resultPath/resultsFolder, are pure and stay usable on the loop). The socket thread only routes messages: a complete frame's slabs are taken out of
 // the assembler and handed to the writer, whose finished writes the loop drains every turn
 // (polling every 5 ms while any are pending); a job that ends with writes pending ends (its
 // shaders' cleanup, its watchers' final status) when the last of them comes back; run()
@@ -39,10 +44,13 @@
 #include "frame_writer_queue.h"
 #include "job_assembler.h"
 #include "job_journal.h"
+#include "journal_writer.h"
 #include "master_server.h"
+#include "result_intake.h"
 #include "scheduler.h"
 #include "slab_cut_file.h"
 #include "slab_plan_task.h"
+#include "slab_result_file.h"
 #include "slabfarm/proto/wire_codec.h"
 #include "slabfarm/text.h"
 #include "wire_traffic.h"
@@ -64,6 +72,20 @@ struct JobRecord {
   // Set when the job is cancelled: queued writes are skipped, the Proc phase sees it.
   std::shared_ptr<std::atomic<bool>> cancelled = std::make_shared<std::atomic<bool>>(false);
   std::map<int32_t, FrameTail> tails;  // frames being rendered: their slabs' end times
+};
+
+// What the result intake (result_intake.h) made of one worker's result, for the loop to book.
+struct IntakeDone {
+  std::string worker;
+  SlabKey key;
+  uint32_t attempt = 0;
+  uint32_t y0 = 0, y1 = 0;
+  Status refused;      // not OK: the result does not fit the job (the slab failed on that worker)
+  Status spoolFailed;  // not OK: its spool file could not be written (the frame fails)
+  SlabDelivery slab;   // decoded, its rows left in `file`, when both are OK
+  std::filesystem::path file;  // its spool file
+  SlabResultFileInfo info;
+  uint64_t payloadBytes = 0, wireBytes = 0;  // for wire_traffic.h, counted when it is booked
 };
 
 // A submit checked: the job's record and what the scheduler gets (MasterServer::Impl::prepareJob).
@@ -97,6 +119,9 @@ struct MasterServer::Impl {
   // are refused (a client cannot fill the spool with blobs no manifest asked for).
   std::map<Sha256, uint64_t> wantedBlobs;
   std::unique_ptr<JobJournal> journal;  // <spool>/journal.sqlite (job_journal.h)
+  // Its one writer thread from the loop's first change on (journal_writer.h); bind()'s resume
+  // uses the journal directly before.
+  std::unique_ptr<JournalWriter> journalWriter;
   std::map<std::string, JobRecord> jobs;
   // Jobs that ended before this run, as the journal kept them: what `status` and `watch`
   // answer for them (master_queries.cpp). Filled at bind(), read-only after.
@@ -112,6 +137,12 @@ struct MasterServer::Impl {
   WireCounters counters;
   mutable std::mutex logMutex;  // log() is called from the writer thread too
   FrameWriterQueue writer;      // after `jobs`: destroyed (joined) before the assemblers
+  ResultIntake<IntakeDone> intake{options.resultIntakeCapacity};  // likewise
+  // Workers with results at the intake (how many), the attempts there (a repeat is dropped),
+  // and the credits of work requests held back until those results are booked.
+  std::map<std::string, uint32_t> resultsAtIntake;
+  std::set<std::pair<SlabKey, uint32_t>> attemptsAtIntake;
+  std::map<std::string, uint32_t> heldCredits;
 
   explicit Impl(MasterOptions o) : options(std::move(o)), scheduler(clock, SchedulerConfig{options.deadAfter}) {}
 
@@ -132,7 +163,8 @@ struct MasterServer::Impl {
   }
 
   // The loop (master_server.cpp).
-  Status drainMessages();  // what arrived, up to 256 messages; an error only for the socket's own
+  Status drainMessages();
+  void stopAll();          // what run() does when it returns  // what arrived, up to 256 messages; an error only for the socket's own
   void handle(const std::string& route, proto::WireMessage&& m);
 
   // Workers (master_workers.cpp).
@@ -142,6 +174,9 @@ struct MasterServer::Impl {
   void onHeartbeat(const std::string& route);
   void onResultFrom(const std::string& route, proto::WireMessage&& m);
   void onResult(const std::string& worker, proto::WireMessage&& m);
+  void drainIntake();  // results decoded and spooled: booked with the scheduler (never blocks)
+  void onIntakeDone(IntakeDone&& d);
+  void resultBooked(const std::string& worker);  // lets its held work request through
   void sendAssignments();
   void sendCancel(const CancelSlab& c);
   void heartbeats();
@@ -169,6 +204,7 @@ struct MasterServer::Impl {
   void writeFrame(const FrameComplete& f);  // hands the frame to the writer
   void drainWrites();                       // the writer's finished frames (never blocks)
   void onFrameWritten(FrameWritten&& w);
+  void writeBack(const std::string& job);   // a write is over (journaled): the job may end
   void stopWrites();                        // at the end of run(): waits for the write in flight
   void notifyWatchers(const std::string& job, const std::string& message);
   void finishJob(const std::string& job);

@@ -31,6 +31,7 @@ Result<std::unique_ptr<MasterServer>> MasterServer::bind(MasterOptions options) 
   if (!journal.ok()) return journal.status().withContext("master");
   impl->journal = std::move(journal).value();
   if (Status st = impl->resumeFromJournal(); !st.isOk()) return st.withContext("master");
+  impl->journalWriter = std::make_unique<JournalWriter>(*impl->journal, impl->options.beforeJournalWrite);
   if (proto::WireStatus st = proto::configureSocket(impl->socket, impl->limits); !st.ok())
     return Status::ioError("master: " + st.error().message);
   std::string address = impl->options.bind;
@@ -53,34 +54,50 @@ Status MasterServer::run(const std::atomic<bool>& stop) {
     zmq::pollitem_t items[] = {{m.socket.handle(), 0, ZMQ_POLLIN, 0}};
     // While frames are at the writer, a short poll picks up their ends within 5 ms (the writer
     // cannot wake a poll on a socket it may not touch).
-    // Likewise for cuts by cost being planned on the thread pool.
-    const auto timeout = std::chrono::milliseconds(m.writer.pending() > 0 || !m.planning.empty() ? 5 : 100);
+    // Likewise for results at the intake, journal commits and cuts by cost being planned.
+    const auto timeout = std::chrono::milliseconds(
+        m.writer.pending() > 0 || m.intake.pending() > 0 || m.journalWriter->pending() > 0 || !m.planning.empty() ? 5 : 100);
     try {
-      zmq::poll(items, 1, timeout);
+      // A full intake: no message is read (backpressure, result_intake.h) until a result is back.
+      if (m.intake.full()) m.intake.waitForFinished(timeout);
+      else zmq::poll(items, 1, timeout);
     } catch (const zmq::error_t& e) {
       if (e.num() == EINTR) continue;
-      m.stopWrites();
+      m.stopAll();
       return Status::ioError(std::string("master: poll: ") + e.what());
     }
     if (Status st = m.drainMessages(); !st.isOk()) {  // then tend the schedule
-      m.stopWrites();
+      m.stopAll();
       return st;
     }
     m.drainPlans();  // jobs whose cut by cost is done: booked, their clients told the id
     m.scheduler.tick();
+    m.drainIntake();  // results decoded and spooled: booked
+    m.journalWriter->drain();  // changes committed: replies, held work requests, "wrote"
     m.drainWrites();  // frames written: frameWritten / frameFailed, perhaps the job's end
     // Events may lead to more events (a cancel's slab cancels, a job's end): until none are left.
     for (int round = 0; round < 4; ++round) m.processEvents();
     m.sendAssignments();
     m.heartbeats();
   }
-  m.stopWrites();
-  m.processEvents();  // the jobs those last writes ended
+  m.stopAll();
   return Status::ok();
 }
 
+// The end of run(): results not booked yet were never acknowledged (dropped); the write in
+// flight finishes; every journal change handed over commits, and what follows each runs (the
+// jobs those last writes ended; their ends are written on this thread now).
+void MasterServer::Impl::stopAll() {
+  intake.stop();
+  stopWrites();
+  journalWriter->stop();
+  journalWriter->drain();
+  processEvents();
+  journalWriter->drain();
+}
+
 Status MasterServer::Impl::drainMessages() {
-  for (int n = 0; n < 256; ++n) {
+  for (int n = 0; n < 256 && !intake.full(); ++n) {
     std::optional<proto::Received> r = proto::recvFrom(socket, limits, zmq::recv_flags::dontwait);
     if (!r) break;
     if (r->socketError) return Status::ioError("master: " + r->message.error().message);

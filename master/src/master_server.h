@@ -14,6 +14,7 @@
 
 #include <atomic>
 #include <chrono>
+#include <cstddef>
 #include <cstdint>
 #include <filesystem>
 #include <functional>
@@ -42,9 +43,17 @@ struct MasterOptions {
   uint32_t minSlabRows = 8;                     // a cost cut's thinnest slab (the frame allowing)
   uint64_t maxSlabBytes = uint64_t(512) << 20;  // a cost cut's slab holds at most this in
                                                 // stored sub-pixels on its worker
+  // Results held at the intake (decode + spool file) at most; while full the loop stops
+  // reading its socket (result_intake.h).
+  std::size_t resultIntakeCapacity = 64;
   // Tests only: called on the frame writer thread before each frame's write (a test holds it
   // there to check the loop keeps serving while a frame is written).
   std::function<void(const std::string& job, int32_t frame)> beforeFrameWrite;
+  // Tests only: called on the result intake thread before each result's decode and spool
+  // write (a test holds it there to check the loop keeps serving meanwhile).
+  std::function<void(const std::string& job, int32_t frame)> beforeResultIntake;
+  // Tests only: called on the journal's writer thread before each change is written.
+  std::function<void()> beforeJournalWrite;
   std::function<void(const std::string&)> log;
 };
 

@@ -82,62 +82,74 @@ struct FakeFile {
   std::string name, bytes;
 };
 
-// Serves assignments until `slabs` results were sent: renders each with core (the demo, or
-// `scene`), as a worker would, attaching `files` to the first result; `assigned` gets each
-// assignment.
-void fakeWorker(Peer& worker, int slabs, const std::vector<FakeFile>& files = {}, const Scene& scene = makeDemoScene(),
-                std::vector<v1::SlabAssignment>* assigned = nullptr) {
+void sayHello(Peer& worker) {
   WireMessage hello;
   hello.envelope.mutable_hello()->set_worker_id("fake");
   hello.envelope.mutable_hello()->set_threads(1);
   hello.envelope.mutable_hello()->set_max_slabs_in_flight(1);
   worker.send(std::move(hello));
-  RenderSettings settings;
+}
+
+void askForWork(Peer& worker) {
+  WireMessage ask;
+  ask.envelope.mutable_work_request()->set_credits(1);
+  worker.send(std::move(ask));
+}
+
+// The result of assignment `as` as a worker would send it: rendered with core (the renderer is
+// of `scene`, made from the first assignment's settings), `files` attached.
+WireMessage renderedResult(std::unique_ptr<FrameRenderer>& renderer, const v1::SlabAssignment& as,
+                           const std::vector<FakeFile>& files = {}, const Scene& scene = makeDemoScene()) {
+  if (!renderer) {
+    Result<RenderSettings> read = jobSettingsFromWire(as.settings());
+    EXPECT_TRUE(read.ok()) << read.status().message();
+    renderer = FrameRenderer::create(scene, read.value()).value();
+  }
+  if (renderer->frame() != as.frame()) {
+    EXPECT_TRUE(renderer->setFrame(as.frame()).isOk());
+  }
+  Result<SlabResult> r = renderer->renderSlab(as.y0(), as.y1());
+  EXPECT_TRUE(r.ok()) << r.status().message();
+  WireMessage result;
+  v1::SlabResultHeader* h = result.envelope.mutable_result();
+  h->set_job_id(as.job_id());
+  h->set_frame(as.frame());
+  h->set_slab_index(as.slab_index());
+  h->set_y0(as.y0());
+  h->set_y1(as.y1());
+  h->set_attempt(as.attempt());
+  h->set_ok(true);
+  h->set_perspective(true);
+  const auto& layers = renderer->layers().layers();
+  for (size_t li = 0; li < layers.size(); ++li) {
+    if (!slabCarriesLayer(layers[li])) continue;
+    v1::EncodedLayer* l = h->add_layers();
+    l->set_registry_index(uint32_t(li));
+    addLayer(l, r.value().layers[li], result.payload);
+  }
+  addLayer(h->mutable_composite(), r.value().composite, result.payload);
+  for (const FakeFile& f : files) {
+    v1::ShaderFile* sf = h->add_files();
+    sf->set_relative_name(f.name);
+    sf->set_size(f.bytes.size());
+    result.payload.emplace_back(f.bytes.data(), f.bytes.size());
+  }
+  return result;
+}
+
+// Serves assignments until `slabs` results were sent: renders each with core (the demo, or
+// `scene`), as a worker would, attaching `files` to the first result; `assigned` gets each
+// assignment.
+void fakeWorker(Peer& worker, int slabs, const std::vector<FakeFile>& files = {}, const Scene& scene = makeDemoScene(),
+                std::vector<v1::SlabAssignment>* assigned = nullptr) {
+  sayHello(worker);
   std::unique_ptr<FrameRenderer> renderer;
   for (int k = 0; k < slabs; ++k) {
-    WireMessage ask;
-    ask.envelope.mutable_work_request()->set_credits(1);
-    worker.send(std::move(ask));
+    askForWork(worker);
     std::optional<WireMessage> a = worker.next(v1::Envelope::kAssignment);
     ASSERT_TRUE(a) << "no assignment " << k;
-    const v1::SlabAssignment& as = a->envelope.assignment();
-    if (assigned) assigned->push_back(as);
-    if (!renderer) {
-      Result<RenderSettings> read = jobSettingsFromWire(as.settings());
-      ASSERT_TRUE(read.ok()) << read.status().message();
-      settings = read.value();
-      renderer = FrameRenderer::create(scene, settings).value();
-    }
-    if (renderer->frame() != as.frame()) {
-      ASSERT_TRUE(renderer->setFrame(as.frame()).isOk());
-    }
-    Result<SlabResult> r = renderer->renderSlab(as.y0(), as.y1());
-    ASSERT_TRUE(r.ok()) << r.status().message();
-    WireMessage result;
-    v1::SlabResultHeader* h = result.envelope.mutable_result();
-    h->set_job_id(as.job_id());
-    h->set_frame(as.frame());
-    h->set_slab_index(as.slab_index());
-    h->set_y0(as.y0());
-    h->set_y1(as.y1());
-    h->set_attempt(as.attempt());
-    h->set_ok(true);
-    h->set_perspective(true);
-    const auto& layers = renderer->layers().layers();
-    for (size_t li = 0; li < layers.size(); ++li) {
-      if (!slabCarriesLayer(layers[li])) continue;
-      v1::EncodedLayer* l = h->add_layers();
-      l->set_registry_index(uint32_t(li));
-      addLayer(l, r.value().layers[li], result.payload);
-    }
-    addLayer(h->mutable_composite(), r.value().composite, result.payload);
-    for (const FakeFile& f : k == 0 ? files : std::vector<FakeFile>{}) {
-      v1::ShaderFile* sf = h->add_files();
-      sf->set_relative_name(f.name);
-      sf->set_size(f.bytes.size());
-      result.payload.emplace_back(f.bytes.data(), f.bytes.size());
-    }
-    worker.send(std::move(result));
+    if (assigned) assigned->push_back(a->envelope.assignment());
+    worker.send(renderedResult(renderer, a->envelope.assignment(), k == 0 ? files : std::vector<FakeFile>{}, scene));
   }
 }
 
@@ -389,17 +401,30 @@ TEST(MasterServer, AWorkersRefusalIsReported) {
   EXPECT_NE(s.error().find("this worker has no glow.so"), std::string::npos) << s.error();
 }
 
-// Frame writes held on the writer thread until the test releases them (MasterOptions::
-// beforeFrameWrite), and the master's log lines.
+// Frame writes (MasterOptions::beforeFrameWrite) or results at the intake
+// (beforeResultIntake) held on their thread until the test releases them, and the master's
+// log lines.
 class HeldWrites {
  public:
   void hook(MasterOptions& o) {
-    o.beforeFrameWrite = [this](const std::string&, int32_t) {
-      std::unique_lock<std::mutex> lock(mutex_);
-      ++entered_;
-      changed_.notify_all();
-      changed_.wait(lock, [this] { return released_; });
-    };
+    o.beforeFrameWrite = [this](const std::string&, int32_t) { hold(); };
+    logTo(o);
+  }
+  void hookJournal(MasterOptions& o) {
+    o.beforeJournalWrite = [this] { hold(); };
+    logTo(o);
+  }
+  void hookIntake(MasterOptions& o) {
+    o.beforeResultIntake = [this](const std::string&, int32_t) { hold(); };
+    logTo(o);
+  }
+  void hold() {
+    std::unique_lock<std::mutex> lock(mutex_);
+    ++entered_;
+    changed_.notify_all();
+    changed_.wait(lock, [this] { return released_; });
+  }
+  void logTo(MasterOptions& o) {
     o.log = [this](const std::string& line) {
       std::lock_guard<std::mutex> lock(mutex_);
       log_.push_back(line);
@@ -445,6 +470,15 @@ std::chrono::milliseconds roundTrip(Peer& peer, WireMessage&& ask, v1::Envelope:
   return std::chrono::duration_cast<std::chrono::milliseconds>(std::chrono::steady_clock::now() - t0);
 }
 
+// A status request is answered within 200 ms (`during` says while what).
+void expectStatusAnsweredSoon(Peer& client, const std::string& job, const std::string& during) {
+  WireMessage ask;
+  ask.envelope.mutable_status_request()->set_job_id(job);
+  const auto t = roundTrip(client, std::move(ask), v1::Envelope::kStatus);
+  EXPECT_GE(t.count(), 0) << "no status reply while " << during;
+  EXPECT_LE(t, 200ms);
+}
+
 // "Never deaf": while a frame is being written (held on the writer thread), status and workers
 // requests are answered within 200 ms and the master keeps heartbeating the worker; once the
 // write is released the job ends with the same PSD as in-process.
@@ -466,11 +500,7 @@ TEST(MasterServer, AnswersRequestsAndHeartbeatsWhileAFrameIsWritten) {
   ASSERT_TRUE(held.waitEntered(10s)) << "the frame write never started";
   for (int i = 0; i < 10; ++i) {
     SCOPED_TRACE(i);
-    WireMessage ask;
-    ask.envelope.mutable_status_request()->set_job_id(job);
-    const auto t = roundTrip(client, std::move(ask), v1::Envelope::kStatus);
-    EXPECT_GE(t.count(), 0) << "no status reply while the frame is written";
-    EXPECT_LE(t, 200ms);
+    expectStatusAnsweredSoon(client, job, "the frame is written");
     WireMessage workers;
     workers.envelope.mutable_list_workers();
     const auto w = roundTrip(client, std::move(workers), v1::Envelope::kWorkers);
@@ -702,6 +732,118 @@ TEST(MasterServer, AJobCutByCostIsResumedWithItsCut) {
   EXPECT_EQ(readFile(dir / "farm_0001.psd"), readFile(dir / "local_0001.psd"));
   EXPECT_EQ(readFile(dir / "farm_0002.psd"), readFile(dir / "local_0002.psd"));
   EXPECT_FALSE(fs::exists(dir / "spool" / "results" / "j1"));  // the cut went with the job's results
+}
+
+// Submits kJob; then, as a worker, takes the first slab and sends its rendered result.
+std::string submitAndSendTheFirstResult(Peer& client, Peer& worker, const fs::path& out,
+                                        std::unique_ptr<FrameRenderer>& renderer) {
+  const std::string job = uploadAndSubmit(client, out);
+  sayHello(worker);
+  askForWork(worker);
+  std::optional<WireMessage> first = worker.next(v1::Envelope::kAssignment);
+  EXPECT_TRUE(first) << "no first assignment";
+  if (first) worker.send(renderedResult(renderer, first->envelope.assignment()));
+  return job;
+}
+
+// Results off the loop: while a worker's result is decoded and written to the spool (held on
+// the intake thread), status is answered within 200 ms, the result is not booked and the
+// worker gets no more work (its next assignment is its acknowledgement); once released, the
+// result's spool file exists, the slab counts, the next assignment comes, and the job ends with
+// the in-process PSD.
+TEST(MasterServer, AnswersWhileAResultIsSpooledAndAcknowledgesItOnlyAfter) {
+  const fs::path dir = scratch("intake");
+  HeldWrites held;
+  RunningMaster master(dir / "spool", [&](MasterOptions& o) { held.hookIntake(o); });
+  ReleaseAtEnd releaser{held};
+  Peer client(master.endpoint(), "client");
+  Peer worker(master.endpoint(), "worker");
+  client.socket.set(zmq::sockopt::rcvtimeo, 1000);
+  std::unique_ptr<FrameRenderer> renderer;
+  const std::string job = submitAndSendTheFirstResult(client, worker, dir / "farm.psd", renderer);
+  ASSERT_EQ(job, "j1");
+  askForWork(worker);
+  ASSERT_TRUE(held.waitEntered(10s)) << "the result never reached the intake";
+  for (int i = 0; i < 5; ++i) {
+    SCOPED_TRACE(i);
+    expectStatusAnsweredSoon(client, job, "a result is at the intake");
+  }
+  EXPECT_EQ(statusNow(client, job).slabs_done(), 0u) << "booked before its spool file was written";
+  worker.socket.set(zmq::sockopt::rcvtimeo, 300);
+  EXPECT_FALSE(worker.next(v1::Envelope::kAssignment)) << "more work before the result was spooled";
+  held.release();
+  worker.socket.set(zmq::sockopt::rcvtimeo, 10000);
+  std::optional<WireMessage> second = worker.next(v1::Envelope::kAssignment);
+  ASSERT_TRUE(second) << "no assignment after the result was booked";
+  EXPECT_EQ(statusNow(client, job).slabs_done(), 1u);
+  EXPECT_TRUE(fs::exists(dir / "spool" / "results" / "j1" / "0_0.a1.slab"));
+  worker.send(renderedResult(renderer, second->envelope.assignment()));
+  askForWork(worker);
+  std::optional<WireMessage> third = worker.next(v1::Envelope::kAssignment);
+  ASSERT_TRUE(third);
+  worker.send(renderedResult(renderer, third->envelope.assignment()));
+  const v1::JobStatus s = finalStatus(client, job);
+  EXPECT_EQ(s.state(), v1::JobStatus::DONE) << s.error();
+  ASSERT_TRUE(renderFramesInProcess(makeDemoScene(), jobSettings(), (dir / "local.psd").string()).ok());
+  EXPECT_EQ(readFile(dir / "farm.psd"), readFile(dir / "local.psd"));
+}
+
+// Backpressure: with an intake of one result and that one held, the loop reads no message (a
+// status request waits in ZeroMQ's queue) until the result is back; then it is answered.
+TEST(MasterServer, AFullIntakeStopsTheLoopReadingUntilAResultIsBack) {
+  const fs::path dir = scratch("intakefull");
+  HeldWrites held;
+  RunningMaster master(dir / "spool", [&](MasterOptions& o) {
+    held.hookIntake(o);
+    o.resultIntakeCapacity = 1;
+  });
+  ReleaseAtEnd releaser{held};
+  Peer client(master.endpoint(), "client");
+  Peer worker(master.endpoint(), "worker");
+  std::unique_ptr<FrameRenderer> renderer;
+  const std::string job = submitAndSendTheFirstResult(client, worker, dir / "farm.psd", renderer);
+  ASSERT_EQ(job, "j1");
+  ASSERT_TRUE(held.waitEntered(10s));
+  client.socket.set(zmq::sockopt::rcvtimeo, 300);
+  WireMessage ask;
+  ask.envelope.mutable_status_request()->set_job_id(job);
+  client.send(std::move(ask));
+  EXPECT_FALSE(client.next(v1::Envelope::kStatus)) << "the loop read a message with its intake full";
+  held.release();
+  client.socket.set(zmq::sockopt::rcvtimeo, 5000);
+  std::optional<WireMessage> late = client.next(v1::Envelope::kStatus);
+  ASSERT_TRUE(late) << "the status request was not answered once the intake had room";
+  ASSERT_EQ(late->envelope.status().jobs_size(), 1);
+}
+
+// The journal off the loop: while its writer thread holds the submit's row, status is answered
+// within 200 ms and the client has no job id yet (a job a client was told of is journaled);
+// once released, the id comes (and the log says the job was submitted).
+TEST(MasterServer, AnswersWhileTheJournalCommitsAndRepliesToASubmitOnlyAfter) {
+  const fs::path dir = scratch("journalheld");
+  HeldWrites held;
+  RunningMaster master(dir / "spool", [&](MasterOptions& o) { held.hookJournal(o); });
+  ReleaseAtEnd releaser{held};
+  Peer client(master.endpoint(), "client");
+  Peer other(master.endpoint(), "other");
+  other.socket.set(zmq::sockopt::rcvtimeo, 1000);
+  std::string job;
+  std::atomic<bool> answered{false};
+  std::thread submitter([&] {
+    job = uploadAndSubmit(client, dir / "farm.psd");
+    answered = true;
+  });
+  ASSERT_TRUE(held.waitEntered(10s)) << "the submit's row never reached the journal's thread";
+  for (int i = 0; i < 5; ++i) {
+    SCOPED_TRACE(i);
+    expectStatusAnsweredSoon(other, "j1", "the journal commits the submit");
+  }
+  EXPECT_FALSE(answered.load()) << "the client had its id before the row committed";
+  EXPECT_EQ(held.logged("job j1 submitted"), -1);
+  held.release();
+  submitter.join();
+  EXPECT_EQ(job, "j1");
+  EXPECT_GE(held.logged("job j1 submitted"), 0);
 }
 
 TEST(MasterServer, HostileInputLeavesItServing) {
