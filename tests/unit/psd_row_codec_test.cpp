@@ -125,11 +125,11 @@ TEST(RowCompression, FallsBackToRawForLongRows) {
 
 TEST(EncodeRow, BigEndianSamples) {
   const uint16_t s16[2] = {0x0102, 0xA0B0};
-  EncodedRows raw{PsdCompression::kRaw, {}, {}};
+  EncodedRows raw{PsdCompression::kRaw, {}, {}, {}, 0, 0};
   encodePsdRow(s16, 2, 16, PsdCompression::kRaw, raw);
   EXPECT_EQ(raw.bytes, (std::vector<uint8_t>{1, 2, 0xA0, 0xB0}));
   const float f = 1.0f;  // 0x3F800000
-  EncodedRows rle{PsdCompression::kRle, {}, {}};
+  EncodedRows rle{PsdCompression::kRle, {}, {}, {}, 0, 0};
   encodePsdRow(&f, 1, 32, PsdCompression::kRle, rle);
   std::vector<uint8_t> out(4);
   ASSERT_EQ(rle.rowLengths.size(), 1u);
