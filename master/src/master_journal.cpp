@@ -125,7 +125,11 @@ void MasterServer::Impl::journalEndedStatus(const std::string& job) {
   if (!s) return;
   v1::JobStatus kept = statusMessage(*s);
   kept.clear_master_run();
-  if (Status st = journal->keepEnded(job, kept, JobJournal::kEndedJobsKept); !st.isOk()) log("journal: " + st.message());
+  // On the journal's thread, after the job's end queued before it (one writer, in order).
+  journalWriter->submit([job, kept](JobJournal& j) { return j.keepEnded(job, kept, JobJournal::kEndedJobsKept); },
+                        [this](const Status& st) {
+                          if (!st.isOk()) log("journal: " + st.message());
+                        });
 }
 
 }  // namespace slabfarm::master

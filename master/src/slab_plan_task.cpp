@@ -14,11 +14,34 @@ namespace slabfarm::master {
 
 namespace fs = std::filesystem;
 
-Result<PlannedSlabs> planSlabsByCost(const SlabPlanRequest& request) {
+namespace {
+
+// A manifest job's scene as files in `folder`: each blob hard-linked under its name (copied
+// where the spool's file system refuses a link); the names were checked when the manifest was.
+Result<fs::path> linkSceneFiles(const std::vector<SceneFileBlob>& files, const fs::path& folder) {
+  for (const SceneFileBlob& f : files) {
+    const fs::path to = folder / f.name;
+    std::error_code ec;
+    fs::create_directories(to.parent_path(), ec);
+    fs::create_hard_link(f.blob, to, ec);
+    if (ec && !fs::copy_file(f.blob, to, ec))
+      return Status::ioError(f.blob.string() + ": cannot link or copy it as " + f.name + ": " + ec.message());
+  }
+  return folder / files.front().name;
+}
+
+Result<fs::path> sceneOf(const SlabPlanRequest& request) {
+  if (!request.sceneFiles.empty()) return linkSceneFiles(request.sceneFiles, request.scratch / "scene");
   std::ifstream in(request.bundleFile, std::ios::binary);
   if (!in) return Status::ioError(request.bundleFile.string() + ": cannot read the scene bundle");
   const std::vector<uint8_t> bytes{std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
-  Result<fs::path> scene = unpackSceneBundle(bytes, request.bundleHash, request.scratch / "scene");
+  return unpackSceneBundle(bytes, request.bundleHash, request.scratch / "scene");
+}
+
+}  // namespace
+
+Result<PlannedSlabs> planSlabsByCost(const SlabPlanRequest& request) {
+  Result<fs::path> scene = sceneOf(request);
   if (!scene.ok()) return scene.status();
   RowCostProbeOptions probe;
   probe.scale = request.probeScale;

@@ -15,6 +15,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <memory>
+#include <string>
 #include <vector>
 
 #include "job_spec.h"
@@ -26,8 +27,18 @@
 
 namespace slabfarm::master {
 
+// A manifest job's file (bundle_manifest.h): its name in the scene's folder and the blob in
+// the spool that holds its bytes (hashed when it was stored).
+struct SceneFileBlob {
+  std::string name;
+  std::filesystem::path blob;
+};
+
 struct SlabPlanRequest {
-  std::filesystem::path bundleFile;  // the job's complete bundle in the spool
+  // The scene: a manifest job's files (the scene file first), linked from their blobs into the
+  // scratch folder; or, when empty, an older client's complete archive in the spool.
+  std::vector<SceneFileBlob> sceneFiles;
+  std::filesystem::path bundleFile;
   Sha256 bundleHash{};
   RenderSettings settings;           // the job's, with the master's shader path
   std::filesystem::path scratch;     // removed when the task ends
