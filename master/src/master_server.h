@@ -43,6 +43,10 @@ struct MasterOptions {
   uint32_t minSlabRows = 8;                     // a cost cut's thinnest slab (the frame allowing)
   uint64_t maxSlabBytes = uint64_t(512) << 20;  // a cost cut's slab holds at most this in
                                                 // stored sub-pixels on its worker
+  // A cost cut's slab result (its encoded rows, raw at most) is at most this: what the master
+  // holds per result in flight (ZeroMQ's receive, the intake) does not grow with the frame's
+  // size or its layers.
+  uint64_t maxResultBytes = uint64_t(96) << 20;
   // Results held at the intake (decode + spool file) at most; while full the loop stops
   // reading its socket (result_intake.h).
   std::size_t resultIntakeCapacity = 64;

@@ -53,6 +53,9 @@ Result<PlannedSlabs> planSlabsByCost(const SlabPlanRequest& request) {
   if (request.maxSlabBytes > 0 && costs.value().storedBytesPerRow > 0)
     limits.maxRows = uint32_t(std::clamp<uint64_t>(request.maxSlabBytes / costs.value().storedBytesPerRow, 1,
                                                    std::numeric_limits<uint32_t>::max()));
+  if (request.maxResultBytes > 0 && costs.value().resultBytesPerRow > 0)
+    limits.maxRows = std::min(limits.maxRows, uint32_t(std::clamp<uint64_t>(request.maxResultBytes / costs.value().resultBytesPerRow, 1,
+                                                                             std::numeric_limits<uint32_t>::max())));
   limits.minRows = std::min(limits.minRows, limits.maxRows);
   Result<std::vector<SlabSpec>> slabs = planSlabs(costs.value().perRow, limits);
   if (!slabs.ok()) return slabs.status();

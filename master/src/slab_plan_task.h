@@ -46,6 +46,7 @@ struct SlabPlanRequest {
   double probeSeconds = 0;           // RowCostProbeOptions::maxSeconds
   SlabPlanLimits limits;             // targetSlabs and minRows; maxRows from maxSlabBytes
   uint64_t maxSlabBytes = 0;         // a slab's stored sub-pixels at most (0: no bound)
+  uint64_t maxResultBytes = 0;       // a slab's result message at most (0: no bound)
 };
 
 struct PlannedSlabs {

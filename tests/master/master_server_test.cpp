@@ -696,6 +696,19 @@ TEST(MasterServer, AProbeOverItsTimeLeavesEqualSlabs) {
   EXPECT_EQ(statusNow(farm.client, "j1").slabs_total(), 4u);
 }
 
+// The cut's slabs stay within MasterOptions::maxResultBytes of result each (the master holds
+// results whole while it receives and spools them): a cap below one row's result gives
+// one-row slabs, still cut by cost.
+TEST(MasterServer, ACutByCostKeepsEachResultWithinItsCap) {
+  const fs::path dir = scratch("result_cap");
+  const SkyAndWallJob job = skyAndWallJob(dir);
+  CostCutFarm farm(dir / "spool", [](MasterOptions& o) { o.maxResultBytes = 1; });
+  ASSERT_TRUE(farm.alive);
+  ASSERT_EQ(uploadAndSubmit(farm.client, dir / "farm.psd", false, job.settings, job.bundle), "j1");
+  EXPECT_GE(farm.log.logged("1 frames of 64 slabs, cut by cost (probe "), 0);
+  EXPECT_EQ(statusNow(farm.client, "j1").slabs_total(), 64u);
+}
+
 // A job cut by cost survives a restart with its cut (slab_cut_file.h): stopped with frame 1
 // written and one slab of frame 2 accepted, the master started again on its spool (no worker
 // alive, so a new probe could not cut the same way) asks for the one missing slab only, with

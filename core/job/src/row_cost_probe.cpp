@@ -9,6 +9,7 @@
 
 #include "slabfarm/frame_renderer.h"
 #include "slabfarm/scene.h"
+#include "slabfarm/slab_result.h"
 
 namespace slabfarm {
 
@@ -55,6 +56,9 @@ Result<RowCosts> probeRowCosts(const fs::path& sceneFile, const RenderSettings& 
   costs.perRow.assign(settings.height, 0.0);
   // Sub-pixel storage grows with the width: the probe's per-row bytes scaled to the frame's.
   costs.storedBytesPerRow = renderer.storedBytesPerRow() * settings.width / probe.width;
+  uint64_t carried = 1;  // the composite
+  for (const RegisteredLayer& layer : renderer.layers().layers()) carried += slabCarriesLayer(layer) ? 1 : 0;
+  costs.resultBytesPerRow = carried * 4 * uint64_t(settings.width) * uint64_t(settings.depth / 8);
   // Thread CPU seconds of rows [y0, y1) of the probe.
   auto timed = [&renderer](uint32_t y0, uint32_t y1) -> Result<double> {
     const double t0 = threadCpuSeconds();

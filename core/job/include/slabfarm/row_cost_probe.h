@@ -29,6 +29,9 @@ struct RowCostProbeOptions {
 struct RowCosts {
   std::vector<double> perRow;        // one per full-resolution row: estimated thread-seconds
   uint64_t storedBytesPerRow = 0;    // what a full-resolution slab holds per row (FrameRenderer)
+  // A full-resolution row's encoded result at most (raw samples: width x 4 channels x depth/8
+  // for every layer a slab carries and the composite): what the master receives per row.
+  uint64_t resultBytesPerRow = 0;
   double seconds = 0;                // the probe's own wall time, set-up included
 };
 
