@@ -183,7 +183,7 @@ void MasterServer::Impl::onBlobRequest(const std::string& route, const v1::BlobC
   send(route, std::move(m));
 }
 
-Status MasterServer::Impl::checkManifestBundle(const v1::BundleRef& ref) const {
+Result<std::vector<SceneFileBlob>> MasterServer::Impl::checkManifestBundle(const v1::BundleRef& ref) const {
   const std::optional<Sha256> hash = sha256FromBytes(ref.manifest_sha256());
   const std::optional<Sha256> archive = sha256FromBytes(ref.sha256());
   if (!hash || !archive) return Status::invalidArgument("submit: the bundle's manifest_sha256 or sha256 is not 32 bytes");
@@ -205,7 +205,9 @@ Status MasterServer::Impl::checkManifestBundle(const v1::BundleRef& ref) const {
   if (missing > 0)
     return Status::invalidArgument("submit: " + std::to_string(missing) + " of the manifest's " +
                                    std::to_string(files.size()) + " blobs were not uploaded");
-  return Status::ok();
+  std::vector<SceneFileBlob> sceneFiles;
+  for (const ManifestFile& f : files) sceneFiles.push_back({f.name, blobs->path(f.sha256)});
+  return sceneFiles;
 }
 
 }  // namespace slabfarm::master

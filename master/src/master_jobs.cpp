@@ -52,8 +52,11 @@ Status nameJobShaders(const JobAssembler& assembler, const RenderSettings& setti
 // A submit checked and turned into the job's record and its scheduling spec: the same for a
 // new submit and for a job the journal brings back (master_journal.cpp).
 Result<PreparedJob> MasterServer::Impl::prepareJob(const v1::JobSubmit& s) const {
+  std::vector<SceneFileBlob> sceneFiles;
   if (!s.bundle().manifest_sha256().empty()) {
-    if (Status st = checkManifestBundle(s.bundle()); !st.isOk()) return st;
+    Result<std::vector<SceneFileBlob>> checked = checkManifestBundle(s.bundle());
+    if (!checked.ok()) return checked.status();
+    sceneFiles = std::move(checked).value();
   } else {
     const std::optional<Sha256> hash = sha256FromBytes(s.bundle().sha256());
     if (!hash || !bundles->has(*hash))
@@ -87,6 +90,7 @@ Result<PreparedJob> MasterServer::Impl::prepareJob(const v1::JobSubmit& s) const
   p.record.assembler = std::move(assembler).value();
   p.record.atSubmit = counters;
   p.record.submitted = std::chrono::steady_clock::now();
+  p.sceneFiles = std::move(sceneFiles);
   return p;
 }
 

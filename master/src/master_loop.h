@@ -94,6 +94,9 @@ struct PreparedJob {
   JobSpec spec;
   bool planByCost = false;  // spec's slabs are equal stand-ins until the cut by cost replaces them
   bool cutByCost = false;   // ... and they were replaced (kept in the spool: slab_cut_file.h)
+  // A manifest job's files and the blobs holding them, as the submit's check read them (what
+  // the cut's probe links into its folder); empty for an older client's archive.
+  std::vector<SceneFileBlob> sceneFiles;
 };
 
 // A submit whose cut by cost runs on the thread pool (master_planning.cpp): booked, and its
@@ -188,7 +191,8 @@ struct MasterServer::Impl {
   void onBlobChunk(const std::string& route, proto::WireMessage&& m);
   void onBlobRequest(const std::string& route, const v1::BlobChunkRequest& r, uint64_t request);
   // A manifest job's bundle checked at submit: its manifest and every blob there.
-  Status checkManifestBundle(const v1::BundleRef& ref) const;
+  // The job's files and their blobs once the manifest checks out.
+  Result<std::vector<SceneFileBlob>> checkManifestBundle(const v1::BundleRef& ref) const;
   // The archive an older worker asks for, packed from a job's manifest's blobs into `bundles`.
   Status packArchive(const Sha256& archive, const Sha256& manifest);
 

@@ -8,7 +8,6 @@
 #include <filesystem>
 
 #include "master_loop.h"
-#include "slabfarm/bundle_manifest.h"
 #include "slabfarm/job_settings_wire.h"
 
 namespace slabfarm::master {
@@ -32,13 +31,7 @@ void MasterServer::Impl::startPlanning(const std::string& route, const v1::JobSu
   SlabPlanRequest r;
   r.bundleHash = *sha256FromBytes(s.bundle().sha256());  // prepareJob checked it
   r.bundleFile = bundles->path(r.bundleHash);
-  if (const std::optional<Sha256> manifestHash = sha256FromBytes(s.bundle().manifest_sha256())) {
-    // A manifest job: prepareJob checked the manifest and that every blob it lists is stored.
-    Result<std::vector<uint8_t>> bytes = blobs->readAll(*manifestHash, maxManifestBytes());
-    Result<BundleManifest> manifest = bytes.ok() ? decodeManifest(bytes.value()) : Result<BundleManifest>(bytes.status());
-    if (!manifest.ok()) return book(route, s, request, std::move(p), ", equal: not cut by cost: " + manifest.status().message());
-    for (const ManifestFile& f : manifest.value().files) r.sceneFiles.push_back({f.name, blobs->path(f.sha256)});
-  }
+  r.sceneFiles = p.sceneFiles;  // a manifest job's, as prepareJob checked them
   r.settings = std::move(settings).value();
   r.settings.shaderPath = options.shaderPath;  // the master's own shaders, as its assembler loads them
   r.scratch = planningFolder() / std::to_string(++plansStarted);
