@@ -6,7 +6,10 @@
 // place (then the folder is fsynced), so a stored file survives a master crash and is never
 // half there; it is served in chunks on request (readChunk: the worker asks for the next chunk
 // when it has room, the credit-based flow of docs/protocol.md).
-// Ownership: owns nothing but paths. Thread contract: one thread (the master's loop).
+// Ownership: owns nothing but paths. Thread contract: putChunk from one thread at a time (the
+// master's off-loop lane, off_loop_lane.h, which also runs every upload in arrival order); the
+// const members from any thread, concurrently with it — a file appears only complete, by
+// rename, and is never changed after, so a reader sees it whole or not at all (has() false).
 #pragma once
 
 #include <cstdint>

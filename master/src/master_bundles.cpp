@@ -5,7 +5,10 @@
 // older clients, chunks served to older workers — packed from the manifest's blobs when the
 // archive asked for is a manifest job's.
 #include <algorithm>
+#include <functional>
+#include <memory>
 #include <set>
+#include <span>
 
 #include "master_loop.h"
 #include "slabfarm/bundle_manifest.h"
@@ -31,6 +34,39 @@ Result<ServedChunk> readServedChunk(const ContentStore& store, const Sha256& has
   return ServedChunk{std::move(bytes).value(), total.value()};
 }
 
+// On the lane: one uploaded chunk into `store`; `beforeVerify` (tests) runs before the chunk
+// that completes the file, whose whole hash putChunk checks then.
+Result<bool> putUploadedChunk(ContentStore& store, const Sha256& hash, uint64_t offset, uint64_t total,
+                              const zmq::message_t& data, const std::function<void()>& beforeVerify) {
+  if (beforeVerify && offset + data.size() == total) beforeVerify();
+  return store.putChunk(hash, offset, total, data.data(), data.size());
+}
+
+// What an offered manifest asks for: the entries whose blobs the master lacks (each blob once).
+struct OfferAnswer {
+  size_t files = 0;
+  std::vector<std::pair<uint32_t, ManifestFile>> wanted;  // entry index, its file
+};
+
+// On the lane: an offered manifest checked (its hash, its rules) and stored, and the blobs it
+// lists that the store lacks. A manifest is at most maxManifestBytes (about 4 MiB: the loop
+// checked the size), so this is milliseconds; it runs here for the manifest's fsynced store and
+// to keep the offer in order with the client's chunks and submits.
+Result<OfferAnswer> checkOffer(ContentStore& blobs, const Sha256& hash, std::span<const uint8_t> bytes) {
+  if (const Sha256 actual = sha256Of(bytes); actual != hash)
+    return Status::invalidArgument("the manifest hashes to " + shortHex(actual) + ".., not " + shortHex(hash) + "..");
+  Result<BundleManifest> manifest = decodeManifest(bytes);
+  if (!manifest.ok()) return manifest.status();
+  if (Result<bool> st = blobs.putChunk(hash, 0, bytes.size(), bytes.data(), bytes.size()); !st.ok()) return st.status();
+  OfferAnswer answer;
+  const std::vector<ManifestFile>& files = manifest.value().files;
+  answer.files = files.size();
+  std::set<Sha256> listed;
+  for (size_t i = 0; i < files.size(); ++i)
+    if (listed.insert(files[i].sha256).second && !blobs.has(files[i].sha256)) answer.wanted.emplace_back(uint32_t(i), files[i]);
+  return answer;
+}
+
 }  // namespace
 
 // ---- archives (older clients and workers)
@@ -38,15 +74,43 @@ Result<ServedChunk> readServedChunk(const ContentStore& store, const Sha256& has
 void MasterServer::Impl::onBundleRequest(const std::string& route, const v1::BundleChunkRequest& r, uint64_t request) {
   const std::optional<Sha256> hash = sha256FromBytes(r.sha256());
   if (hash && !bundles->has(*hash)) {
-    // An older worker, a manifest job: the archive its BundleRef names, packed once.
+    // An older worker, a manifest job: the archive its BundleRef names, packed once on the lane;
+    // the request is answered when it is there.
     for (const auto& [id, job] : jobs) {
       const std::optional<Sha256> manifest = sha256FromBytes(job.bundle.manifest_sha256());
       if (job.bundle.sha256() != r.sha256() || !manifest) continue;
-      if (Status st = packArchive(*hash, *manifest); !st.isOk())
-        log("bundle request from " + proto::routingIdText(route) + ": " + st.message());
-      break;
+      return startPacking(*hash, *manifest, ArchiveRequest{route, r, request});
     }
   }
+  serveBundleChunk(route, r, request);
+}
+
+// Requests for the same archive while it is packed wait for the one packing.
+void MasterServer::Impl::startPacking(const Sha256& archive, const Sha256& manifest, ArchiveRequest&& waiting) {
+  std::vector<ArchiveRequest>& waiters = archivesPacking[archive];
+  waiters.push_back(std::move(waiting));
+  if (waiters.size() > 1) return;
+  const bool queued = lane.submit([this, archive, manifest]() -> OffLoopLane::Then {
+    if (options.beforeArchivePack) options.beforeArchivePack();
+    const Status packed = packArchive(archive, manifest);
+    return [this, archive, packed] {
+      std::vector<ArchiveRequest> answered = std::move(archivesPacking[archive]);
+      archivesPacking.erase(archive);
+      for (const ArchiveRequest& a : answered) {
+        if (!packed.isOk()) log("bundle request from " + proto::routingIdText(a.route) + ": " + packed.message());
+        serveBundleChunk(a.route, a.request, a.requestId);  // refused there when the pack failed
+      }
+    };
+  });
+  if (!queued) {  // stopping
+    archivesPacking.erase(archive);
+    log("bundle " + shortHex(archive) + "..: not packed: the master is stopping");
+  }
+}
+
+// A chunk of a stored archive (1 MiB at most: read on the loop, see docs/master.md "What runs where").
+void MasterServer::Impl::serveBundleChunk(const std::string& route, const v1::BundleChunkRequest& r, uint64_t request) {
+  const std::optional<Sha256> hash = sha256FromBytes(r.sha256());
   if (!hash || !bundles->has(*hash)) {
     sendError(route, v1::ErrorReply::BAD_MESSAGE, "bundle request for a bundle this master does not have", request);
     return;
@@ -71,11 +135,19 @@ void MasterServer::Impl::onBundleChunk(const std::string& route, proto::WireMess
     sendError(route, v1::ErrorReply::BAD_MESSAGE, "bundle chunk: sha256 is not 32 bytes", m.envelope.request_id());
     return;
   }
-  const zmq::message_t& data = m.payload.at(0);  // the codec checked the layout
-  if (Result<bool> st = bundles->putChunk(*hash, c.offset(), c.total_size(), data.data(), data.size()); !st.ok()) {
-    log("bundle upload from " + proto::routingIdText(route) + ": " + st.status().message());
-    sendError(route, v1::ErrorReply::BAD_MESSAGE, st.status().message(), m.envelope.request_id());
-  }
+  // The write (and the last chunk's hash of the whole file) on the lane; the frames (move-only)
+  // travel behind a pointer, as std::function needs a copyable closure.
+  auto message = std::make_shared<proto::WireMessage>(std::move(m));
+  (void)lane.submit([this, route, hash = *hash, message]() -> OffLoopLane::Then {
+    const v1::BundleChunk& chunk = message->envelope.bundle_chunk();
+    const Status st = putUploadedChunk(*bundles, hash, chunk.offset(), chunk.total_size(), message->payload.at(0),
+                                       options.beforeBlobVerify).status();  // the codec checked the layout
+    return [this, route, st, request = message->envelope.request_id()] {
+      if (st.isOk()) return;
+      log("bundle upload from " + proto::routingIdText(route) + ": " + st.message());
+      sendError(route, v1::ErrorReply::BAD_MESSAGE, st.message(), request);
+    };
+  });
 }
 
 Status MasterServer::Impl::packArchive(const Sha256& archive, const Sha256& manifestHash) {
@@ -113,31 +185,34 @@ void MasterServer::Impl::onBundleOffer(const std::string& route, proto::WireMess
   };
   const std::optional<Sha256> hash = sha256FromBytes(m.envelope.bundle_offer().manifest_sha256());
   if (!hash) return refuse("manifest_sha256 is not 32 bytes");
-  const zmq::message_t& frame = m.payload.at(0);  // the codec checked the layout
-  const std::span<const uint8_t> bytes(static_cast<const uint8_t*>(frame.data()), frame.size());
-  if (bytes.size() > maxManifestBytes()) return refuse("a manifest of " + std::to_string(bytes.size()) + " bytes, above the limit");
-  if (const Sha256 actual = sha256Of(bytes); actual != *hash)
-    return refuse("the manifest hashes to " + shortHex(actual) + ".., not " + shortHex(*hash) + "..");
-  Result<BundleManifest> manifest = decodeManifest(bytes);
-  if (!manifest.ok()) return refuse(manifest.status().message());
-  if (Result<bool> st = blobs->putChunk(*hash, 0, bytes.size(), bytes.data(), bytes.size()); !st.ok())
-    return refuse(st.status().message());
-  proto::WireMessage reply;
-  reply.envelope.set_request_id(request);
-  v1::BlobsWanted* w = reply.envelope.mutable_blobs_wanted();
-  w->set_manifest_sha256(bytesOf(*hash));
-  std::set<Sha256> listed;
-  uint64_t wantedBytes = 0;
-  const std::vector<ManifestFile>& files = manifest.value().files;
-  for (size_t i = 0; i < files.size(); ++i) {
-    if (!listed.insert(files[i].sha256).second || blobs->has(files[i].sha256)) continue;
-    wantedBlobs[files[i].sha256] = files[i].size;
-    w->add_entries(uint32_t(i));
-    wantedBytes += files[i].size;
-  }
-  log("manifest " + shortHex(*hash) + "..: " + std::to_string(files.size()) + " files, " +
-      std::to_string(w->entries_size()) + " blobs (" + std::to_string(wantedBytes) + " bytes) wanted");
-  send(route, std::move(reply));
+  if (m.payload.at(0).size() > maxManifestBytes())  // the codec checked the layout
+    return refuse("a manifest of " + std::to_string(m.payload.at(0).size()) + " bytes, above the limit");
+  auto message = std::make_shared<proto::WireMessage>(std::move(m));
+  (void)lane.submit([this, route, request, hash = *hash, message]() -> OffLoopLane::Then {
+    const zmq::message_t& frame = message->payload.at(0);
+    auto answer = std::make_shared<Result<OfferAnswer>>(
+        checkOffer(*blobs, hash, std::span<const uint8_t>(static_cast<const uint8_t*>(frame.data()), frame.size())));
+    return [this, route, request, hash, answer] {
+      if (!answer->ok()) {
+        log("bundle offer from " + proto::routingIdText(route) + ": " + answer->status().message());
+        return sendError(route, v1::ErrorReply::BAD_MESSAGE, "bundle offer: " + answer->status().message(), request);
+      }
+      // Wanted from now on: the client's chunks come after this reply.
+      proto::WireMessage reply;
+      reply.envelope.set_request_id(request);
+      v1::BlobsWanted* w = reply.envelope.mutable_blobs_wanted();
+      w->set_manifest_sha256(bytesOf(hash));
+      uint64_t wantedBytes = 0;
+      for (const auto& [entry, file] : answer->value().wanted) {
+        wantedBlobs[file.sha256] = file.size;
+        w->add_entries(entry);
+        wantedBytes += file.size;
+      }
+      log("manifest " + shortHex(hash) + "..: " + std::to_string(answer->value().files) + " files, " +
+          std::to_string(w->entries_size()) + " blobs (" + std::to_string(wantedBytes) + " bytes) wanted");
+      send(route, std::move(reply));
+    };
+  });
 }
 
 // The master answers chunks only when it refuses one.
@@ -156,13 +231,21 @@ void MasterServer::Impl::onBlobChunk(const std::string& route, proto::WireMessag
   if (wanted->second != c.total_size())
     return refuse("blob " + shortHex(*hash) + "..: total_size " + std::to_string(c.total_size()) +
                   ", its manifest says " + std::to_string(wanted->second));
-  const zmq::message_t& data = m.payload.at(0);  // the codec checked the layout
-  Result<bool> stored = blobs->putChunk(*hash, c.offset(), c.total_size(), data.data(), data.size());
-  if (!stored.ok()) return refuse(stored.status().message());
-  if (stored.value()) {
-    wantedBlobs.erase(wanted);
-    log("blob " + shortHex(*hash) + "..: stored, " + std::to_string(c.total_size()) + " bytes");
-  }
+  // The write (and the last chunk's hash of the whole blob) on the lane, as for archives.
+  auto message = std::make_shared<proto::WireMessage>(std::move(m));
+  (void)lane.submit([this, route, request, hash = *hash, message]() -> OffLoopLane::Then {
+    const v1::BlobChunk& chunk = message->envelope.blob_chunk();
+    auto stored = std::make_shared<Result<bool>>(
+        putUploadedChunk(*blobs, hash, chunk.offset(), chunk.total_size(), message->payload.at(0), options.beforeBlobVerify));
+    return [this, route, request, hash, stored, total = chunk.total_size()] {
+      if (!stored->ok()) {
+        log("blob upload from " + proto::routingIdText(route) + ": " + stored->status().message());
+        return sendError(route, v1::ErrorReply::BAD_MESSAGE, stored->status().message(), request);
+      }
+      if (!stored->value() || !wantedBlobs.erase(hash)) return;
+      log("blob " + shortHex(hash) + "..: stored, " + std::to_string(total) + " bytes");
+    };
+  });
 }
 
 void MasterServer::Impl::onBlobRequest(const std::string& route, const v1::BlobChunkRequest& r, uint64_t request) {

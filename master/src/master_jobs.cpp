@@ -88,16 +88,28 @@ Result<PreparedJob> MasterServer::Impl::prepareJob(const v1::JobSubmit& s) const
   p.planByCost = rows == 0;
   p.spec.frames = framesOf(settings, rows > 0 ? rows : kStandInSlabRows);
   p.record.assembler = std::move(assembler).value();
-  p.record.atSubmit = counters;
   p.record.submitted = std::chrono::steady_clock::now();
   p.sceneFiles = std::move(sceneFiles);
   return p;
 }
 
+// The check reads files, loads and hashes shaders: on the lane (off_loop_lane.h), behind the
+// client's uploads that came before the submit.
 void MasterServer::Impl::onSubmit(const std::string& route, const v1::JobSubmit& s, uint64_t request) {
+  auto submit = std::make_shared<const v1::JobSubmit>(s);
+  const bool queued = lane.submit([this, route, request, submit]() -> OffLoopLane::Then {
+    if (options.beforeSubmitCheck) options.beforeSubmitCheck();
+    auto prepared = std::make_shared<Result<PreparedJob>>(prepareJob(*submit));
+    return [this, route, request, submit, prepared] { onSubmitChecked(route, *submit, request, std::move(*prepared)); };
+  });
+  if (!queued) sendError(route, v1::ErrorReply::REFUSED, "submit: the master is stopping", request);
+}
+
+void MasterServer::Impl::onSubmitChecked(const std::string& route, const v1::JobSubmit& s, uint64_t request,
+                                         Result<PreparedJob>&& prepared) {
   auto refuse = [&](const std::string& why) { sendError(route, v1::ErrorReply::REFUSED, why, request); };
-  Result<PreparedJob> prepared = prepareJob(s);
   if (!prepared.ok()) return refuse(prepared.status().message());
+  prepared.value().record.atSubmit = counters;  // the loop's own: read here, not on the lane
   if (prepared.value().planByCost) return startPlanning(route, s, request, std::move(prepared).value());
   book(route, s, request, std::move(prepared).value(), "");
 }
@@ -107,17 +119,21 @@ void MasterServer::Impl::book(const std::string& route, const v1::JobSubmit& s, 
   auto refuse = [&](const std::string& why) { sendError(route, v1::ErrorReply::REFUSED, why, request); };
   Result<std::string> id = scheduler.submit(p.spec);
   if (!id.ok()) return refuse(id.status().message());
-  // Before the journal's row: a restart finds the cut of every job it resumes (a failure costs
-  // only the re-render of unfinished frames' kept slabs after a restart).
-  if (p.cutByCost)
-    if (Status st = writeSlabCut(journal->resultsFolder() / id.value() / "cut", p.spec.frames[0].slabs); !st.isOk())
-      log("job " + id.value() + ": the cut by cost is not kept for a restart: " + st.message());
+  // The cut's file (fsynced) before the journal's row, in the same change on the journal's
+  // thread: a restart finds the cut of every job it resumes (a failure costs only the re-render
+  // of unfinished frames' kept slabs after a restart).
+  std::vector<SlabSpec> cut = p.cutByCost ? p.spec.frames[0].slabs : std::vector<SlabSpec>{};
   jobs[id.value()] = std::move(p.record);
   const std::string what = std::to_string(p.spec.frames.size()) + " frames of " +
                            std::to_string(p.spec.frames.empty() ? 0 : p.spec.frames[0].slabs.size()) + " slabs" + how;
   // Journaled before the client hears the id: a job a client was told of survives a crash. The
   // job is scheduled meanwhile; its slabs' rows commit after its own (one writer, in order).
-  journalWriter->submit([job = id.value(), s](JobJournal& j) { return j.addJob(job, s); },
+  journalWriter->submit([this, job = id.value(), s, cut = std::move(cut)](JobJournal& j) {
+                          if (!cut.empty())
+                            if (Status st = writeSlabCut(j.resultsFolder() / job / "cut", cut); !st.isOk())
+                              log("job " + job + ": the cut by cost is not kept for a restart: " + st.message());
+                          return j.addJob(job, s);
+                        },
                         [this, job = id.value(), route, request, what](const Status& st) {
                           if (!st.isOk()) {
                             log("job " + job + " refused: " + st.message());

@@ -24,6 +24,9 @@
 // shaders' cleanup, its watchers' final status) when the last of them comes back; run()
 // returns only after the write in flight finished (the queued ones are dropped, logged).
 // A cut by cost's SlabPlanTask works on copies of its own on a pool helper; the loop polls it.
+// Uploads' chunks, manifests offered, submits' checks and archives packed run on the off-loop
+// lane (off_loop_lane.h) in arrival order, on copies and on the stores' thread-safe readers;
+// their outcomes come back to the loop as continuations (docs/master.md, "What runs where").
 #pragma once
 
 #include <atomic>
@@ -46,6 +49,7 @@
 #include "job_journal.h"
 #include "journal_writer.h"
 #include "master_server.h"
+#include "off_loop_lane.h"
 #include "result_intake.h"
 #include "scheduler.h"
 #include "slab_cut_file.h"
@@ -146,6 +150,16 @@ struct MasterServer::Impl {
   std::map<std::string, uint32_t> resultsAtIntake;
   std::set<std::pair<SlabKey, uint32_t>> attemptsAtIntake;
   std::map<std::string, uint32_t> heldCredits;
+  // Clients' heavy steps, in arrival order (off_loop_lane.h); after what its steps use.
+  static constexpr std::size_t kLaneCapacity = 16;
+  OffLoopLane lane{kLaneCapacity};
+  // Older workers' archive requests waiting for the archive being packed on the lane.
+  struct ArchiveRequest {
+    std::string route;
+    v1::BundleChunkRequest request;
+    uint64_t requestId = 0;
+  };
+  std::map<Sha256, std::vector<ArchiveRequest>> archivesPacking;
 
   explicit Impl(MasterOptions o) : options(std::move(o)), scheduler(clock, SchedulerConfig{options.deadAfter}) {}
 
@@ -193,12 +207,18 @@ struct MasterServer::Impl {
   // A manifest job's bundle checked at submit: its manifest and every blob there.
   // The job's files and their blobs once the manifest checks out.
   Result<std::vector<SceneFileBlob>> checkManifestBundle(const v1::BundleRef& ref) const;
-  // The archive an older worker asks for, packed from a job's manifest's blobs into `bundles`.
+  // The archive an older worker asks for, packed from a job's manifest's blobs into `bundles`
+  // (on the lane: it touches only the stores and log()).
   Status packArchive(const Sha256& archive, const Sha256& manifest);
+  void startPacking(const Sha256& archive, const Sha256& manifest, ArchiveRequest&& waiting);
+  void serveBundleChunk(const std::string& route, const v1::BundleChunkRequest& r, uint64_t request);
 
   // Jobs (master_jobs.cpp).
+  // Thread contract: runs on the lane for a submit (on the loop before it serves, for a resume):
+  // it reads only `s`, options, and the stores' thread-safe readers.
   Result<PreparedJob> prepareJob(const v1::JobSubmit& s) const;
-  void onSubmit(const std::string& route, const v1::JobSubmit& s, uint64_t request);
+  void onSubmit(const std::string& route, const v1::JobSubmit& s, uint64_t request);  // checked on the lane
+  void onSubmitChecked(const std::string& route, const v1::JobSubmit& s, uint64_t request, Result<PreparedJob>&& prepared);
   // Schedules and journals a prepared job, then tells the client its id.
   void book(const std::string& route, const v1::JobSubmit& s, uint64_t request, PreparedJob&& p,
             const std::string& how);

@@ -56,10 +56,14 @@ Status MasterServer::run(const std::atomic<bool>& stop) {
     // cannot wake a poll on a socket it may not touch).
     // Likewise for results at the intake, journal commits and cuts by cost being planned.
     const auto timeout = std::chrono::milliseconds(
-        m.writer.pending() > 0 || m.intake.pending() > 0 || m.journalWriter->pending() > 0 || !m.planning.empty() ? 5 : 100);
+        m.writer.pending() > 0 || m.intake.pending() > 0 || m.journalWriter->pending() > 0 || !m.planning.empty() ||
+                m.lane.pending() > 0
+            ? 5
+            : 100);
     try {
       // A full intake: no message is read (backpressure, result_intake.h) until a result is back.
       if (m.intake.full()) m.intake.waitForFinished(timeout);
+      else if (m.lane.full()) m.lane.waitForFinished(timeout);  // likewise for a full off-loop lane
       else zmq::poll(items, 1, timeout);
     } catch (const zmq::error_t& e) {
       if (e.num() == EINTR) continue;
@@ -70,6 +74,7 @@ Status MasterServer::run(const std::atomic<bool>& stop) {
       m.stopAll();
       return st;
     }
+    m.lane.drain();  // clients' steps done off the loop: replies, submits checked, archives packed
     m.drainPlans();  // jobs whose cut by cost is done: booked, their clients told the id
     m.scheduler.tick();
     m.drainIntake();  // results decoded and spooled: booked
@@ -84,11 +89,13 @@ Status MasterServer::run(const std::atomic<bool>& stop) {
   return Status::ok();
 }
 
-// The end of run(): results not booked yet were never acknowledged (dropped); the write in
+// The end of run(): results not booked yet were never acknowledged (dropped), nor were the
+// clients' steps on the lane (the one running finishes; its answer is dropped); the write in
 // flight finishes; every journal change handed over commits, and what follows each runs (the
 // jobs those last writes ended; their ends are written on this thread now).
 void MasterServer::Impl::stopAll() {
   intake.stop();
+  lane.stop();
   stopWrites();
   journalWriter->stop();
   journalWriter->drain();
@@ -97,7 +104,7 @@ void MasterServer::Impl::stopAll() {
 }
 
 Status MasterServer::Impl::drainMessages() {
-  for (int n = 0; n < 256 && !intake.full(); ++n) {
+  for (int n = 0; n < 256 && !intake.full() && !lane.full(); ++n) {
     std::optional<proto::Received> r = proto::recvFrom(socket, limits, zmq::recv_flags::dontwait);
     if (!r) break;
     if (r->socketError) return Status::ioError("master: " + r->message.error().message);

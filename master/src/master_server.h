@@ -58,6 +58,12 @@ struct MasterOptions {
   std::function<void(const std::string& job, int32_t frame)> beforeResultIntake;
   // Tests only: called on the journal's writer thread before each change is written.
   std::function<void()> beforeJournalWrite;
+  // Tests only: called on the off-loop lane (off_loop_lane.h, a pool helper) before a submit's
+  // check (prepareJob), before the chunk that completes an upload (a blob or an archive: its
+  // hash is checked then), and before an archive is packed from blobs for an older worker.
+  std::function<void()> beforeSubmitCheck;
+  std::function<void()> beforeBlobVerify;
+  std::function<void()> beforeArchivePack;
   std::function<void(const std::string&)> log;
 };
 

@@ -24,6 +24,7 @@
 #include "slabfarm/scene.h"
 #include "slabfarm/scene_bundle.h"
 #include "slabfarm/sha256.h"
+#include "held_hooks.h"
 #include "running_master.h"
 
 namespace slabfarm::master {
@@ -399,84 +400,6 @@ TEST(MasterServer, AWorkersRefusalIsReported) {
   const v1::JobStatus s = finalStatus(client, job);
   // No alive worker can take the job: it waits (and says why) or fails naming the refusal.
   EXPECT_NE(s.error().find("this worker has no glow.so"), std::string::npos) << s.error();
-}
-
-// Frame writes (MasterOptions::beforeFrameWrite) or results at the intake
-// (beforeResultIntake) held on their thread until the test releases them, and the master's
-// log lines.
-class HeldWrites {
- public:
-  void hook(MasterOptions& o) {
-    o.beforeFrameWrite = [this](const std::string&, int32_t) { hold(); };
-    logTo(o);
-  }
-  void hookJournal(MasterOptions& o) {
-    o.beforeJournalWrite = [this] { hold(); };
-    logTo(o);
-  }
-  void hookIntake(MasterOptions& o) {
-    o.beforeResultIntake = [this](const std::string&, int32_t) { hold(); };
-    logTo(o);
-  }
-  void hold() {
-    std::unique_lock<std::mutex> lock(mutex_);
-    ++entered_;
-    changed_.notify_all();
-    changed_.wait(lock, [this] { return released_; });
-  }
-  void logTo(MasterOptions& o) {
-    o.log = [this](const std::string& line) {
-      std::lock_guard<std::mutex> lock(mutex_);
-      log_.push_back(line);
-    };
-  }
-  bool waitEntered(std::chrono::milliseconds timeout) {
-    std::unique_lock<std::mutex> lock(mutex_);
-    return changed_.wait_for(lock, timeout, [this] { return entered_ > 0; });
-  }
-  void release() {
-    std::lock_guard<std::mutex> lock(mutex_);
-    released_ = true;
-    changed_.notify_all();
-  }
-  // The index of the first log line containing `text`, or -1.
-  int logged(const std::string& text) const {
-    std::lock_guard<std::mutex> lock(mutex_);
-    for (size_t i = 0; i < log_.size(); ++i)
-      if (log_[i].find(text) != std::string::npos) return int(i);
-    return -1;
-  }
-
- private:
-  mutable std::mutex mutex_;
-  std::condition_variable changed_;
-  int entered_ = 0;
-  bool released_ = false;
-  std::vector<std::string> log_;
-};
-
-// Declared after the master: releases the held write before the master's stop waits for it,
-// whatever assertion ended the test.
-struct ReleaseAtEnd {
-  HeldWrites& held;
-  ~ReleaseAtEnd() { held.release(); }
-};
-
-// The round trip of one request, or -1 ms when no reply of that body came within 1 s.
-std::chrono::milliseconds roundTrip(Peer& peer, WireMessage&& ask, v1::Envelope::BodyCase body) {
-  const auto t0 = std::chrono::steady_clock::now();
-  peer.send(std::move(ask));
-  if (!peer.next(body)) return -1ms;
-  return std::chrono::duration_cast<std::chrono::milliseconds>(std::chrono::steady_clock::now() - t0);
-}
-
-// A status request is answered within 200 ms (`during` says while what).
-void expectStatusAnsweredSoon(Peer& client, const std::string& job, const std::string& during) {
-  WireMessage ask;
-  ask.envelope.mutable_status_request()->set_job_id(job);
-  const auto t = roundTrip(client, std::move(ask), v1::Envelope::kStatus);
-  EXPECT_GE(t.count(), 0) << "no status reply while " << during;
-  EXPECT_LE(t, 200ms);
 }
 
 // "Never deaf": while a frame is being written (held on the writer thread), status and workers
