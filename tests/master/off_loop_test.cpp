@@ -88,9 +88,20 @@ std::string submitAnswer(Peer& client) {
   return "";
 }
 
-// A client and a worker that said hello, on a master whose heartbeat is 100 ms.
-struct Farm {
-  explicit Farm(const std::string& endpoint) : client(endpoint, "client"), worker(endpoint, "worker") {
+// A master with one lane step held (`which`, MasterOptions) and a 100 ms heartbeat, a client,
+// and a worker that said hello; the scene uploaded by upload(). Members in order: the hold is
+// released before the master stops, whatever assertion ended the test.
+struct HeldFarm {
+  HeldFarm(const std::string& name, std::function<void()> MasterOptions::*which)
+      : dir(scratch(name)),
+        scene(triangleScene(dir / "scene")),
+        master(dir / "spool",
+               [this, which](MasterOptions& o) {
+                 held.hookLane(o, which);
+                 o.heartbeat = 100ms;
+               }),
+        client(master.endpoint(), "client"),
+        worker(master.endpoint(), "worker") {
     client.socket.set(zmq::sockopt::rcvtimeo, 1000);
     worker.socket.set(zmq::sockopt::rcvtimeo, 1000);
     WireMessage hello;
@@ -99,84 +110,69 @@ struct Farm {
     hello.envelope.mutable_hello()->set_max_slabs_in_flight(1);
     worker.send(std::move(hello));
   }
+  void upload() {
+    offer(client, scene);
+    sendBlobs(client, scene);
+  }
+
+  const fs::path dir;
+  const SceneManifest scene;
+  HeldWrites held;
+  RunningMaster master;
+  ReleaseAtEnd releaser{held};
   Peer client, worker;
 };
 
-std::function<void(MasterOptions&)> holding(HeldWrites& held, std::function<void()> MasterOptions::*which) {
-  return [&held, which](MasterOptions& o) {
-    held.hookLane(o, which);
-    o.heartbeat = 100ms;
-  };
-}
-
 TEST(OffLoop, AnswersWhileASubmitIsCheckedAndGivesItsIdOnlyAfter) {
-  const fs::path dir = scratch("offloop_submit");
-  const SceneManifest scene = triangleScene(dir / "scene");
-  HeldWrites held;
-  RunningMaster master(dir / "spool", holding(held, &MasterOptions::beforeSubmitCheck));
-  ReleaseAtEnd releaser{held};
-  Farm farm(master.endpoint());
-  offer(farm.client, scene);
-  sendBlobs(farm.client, scene);
-  sendSubmit(farm.client, scene, dir / "out.psd");
-  ASSERT_TRUE(held.waitEntered(10s)) << "the submit's check never started";
+  HeldFarm farm("offloop_submit", &MasterOptions::beforeSubmitCheck);
+  farm.upload();
+  sendSubmit(farm.client, farm.scene, farm.dir / "out.psd");
+  ASSERT_TRUE(farm.held.waitEntered(10s)) << "the submit's check never started";
   expectServingWhileHeld(farm.client, farm.worker, "a submit is checked");
   farm.client.socket.set(zmq::sockopt::rcvtimeo, 300);
   EXPECT_EQ(submitAnswer(farm.client), "") << "answered before its check ran";
-  held.release();
+  farm.held.release();
   farm.client.socket.set(zmq::sockopt::rcvtimeo, 10000);
   EXPECT_EQ(submitAnswer(farm.client), "j1");
 }
 
 TEST(OffLoop, ASubmitRacingItsLastBlobWaitsForItAndIsAccepted) {
-  const fs::path dir = scratch("offloop_blob");
-  const SceneManifest scene = triangleScene(dir / "scene");
-  HeldWrites held;
-  RunningMaster master(dir / "spool", holding(held, &MasterOptions::beforeBlobVerify));
-  ReleaseAtEnd releaser{held};
-  Farm farm(master.endpoint());
-  offer(farm.client, scene);
-  sendBlobs(farm.client, scene);
-  ASSERT_TRUE(held.waitEntered(10s)) << "the blob's verification never started";
-  sendSubmit(farm.client, scene, dir / "out.psd");
+  HeldFarm farm("offloop_blob", &MasterOptions::beforeBlobVerify);
+  farm.upload();
+  ASSERT_TRUE(farm.held.waitEntered(10s)) << "the blob's verification never started";
+  sendSubmit(farm.client, farm.scene, farm.dir / "out.psd");
   // The same client's status requests are answered: the loop has read the submit behind them.
   expectServingWhileHeld(farm.client, farm.worker, "a blob is verified");
   farm.client.socket.set(zmq::sockopt::rcvtimeo, 300);
   EXPECT_EQ(submitAnswer(farm.client), "") << "the submit was answered before its blob was stored";
-  EXPECT_EQ(held.logged(": stored, "), -1);
-  held.release();
+  EXPECT_EQ(farm.held.logged(": stored, "), -1);
+  farm.held.release();
   farm.client.socket.set(zmq::sockopt::rcvtimeo, 10000);
   EXPECT_EQ(submitAnswer(farm.client), "j1");
-  EXPECT_LT(held.logged(": stored, "), held.logged("job j1 submitted"));
+  EXPECT_LT(farm.held.logged(": stored, "), farm.held.logged("job j1 submitted"));
 }
 
 TEST(OffLoop, AnswersWhileAnArchiveIsPackedForAnOlderWorkerThenServesIt) {
-  const fs::path dir = scratch("offloop_pack");
-  const SceneManifest scene = triangleScene(dir / "scene");
-  HeldWrites held;
-  RunningMaster master(dir / "spool", holding(held, &MasterOptions::beforeArchivePack));
-  ReleaseAtEnd releaser{held};
-  Farm farm(master.endpoint());
-  offer(farm.client, scene);
-  sendBlobs(farm.client, scene);
-  sendSubmit(farm.client, scene, dir / "out.psd");
+  HeldFarm farm("offloop_pack", &MasterOptions::beforeArchivePack);
+  farm.upload();
+  sendSubmit(farm.client, farm.scene, farm.dir / "out.psd");
   farm.client.socket.set(zmq::sockopt::rcvtimeo, 10000);
   ASSERT_EQ(submitAnswer(farm.client), "j1");
   farm.client.socket.set(zmq::sockopt::rcvtimeo, 1000);
-  Peer old(master.endpoint(), "old-worker");
+  Peer old(farm.master.endpoint(), "old-worker");
   auto ask = [&](uint64_t offset) {
     WireMessage m;
-    m.envelope.mutable_bundle_request()->set_sha256(bytesOf(scene.archiveSha256));
+    m.envelope.mutable_bundle_request()->set_sha256(bytesOf(farm.scene.archiveSha256));
     m.envelope.mutable_bundle_request()->set_offset(offset);
     m.envelope.mutable_bundle_request()->set_length(1u << 20);
     old.send(std::move(m));
   };
   ask(0);
-  ASSERT_TRUE(held.waitEntered(10s)) << "the archive's packing never started";
+  ASSERT_TRUE(farm.held.waitEntered(10s)) << "the archive's packing never started";
   expectServingWhileHeld(farm.client, farm.worker, "an archive is packed");
   old.socket.set(zmq::sockopt::rcvtimeo, 300);
   EXPECT_FALSE(old.next(v1::Envelope::kBundleChunk)) << "a chunk of an archive not packed yet";
-  held.release();
+  farm.held.release();
   old.socket.set(zmq::sockopt::rcvtimeo, 10000);
   std::string bytes;
   for (;;) {
@@ -186,7 +182,7 @@ TEST(OffLoop, AnswersWhileAnArchiveIsPackedForAnOlderWorkerThenServesIt) {
     if (bytes.size() >= chunk->envelope.bundle_chunk().total_size()) break;
     ask(bytes.size());
   }
-  Result<SceneBundle> packed = makeSceneBundle(scene.paths.front());
+  Result<SceneBundle> packed = makeSceneBundle(farm.scene.paths.front());
   ASSERT_TRUE(packed.ok()) << packed.status().message();
   EXPECT_EQ(bytes, std::string(packed.value().bytes.begin(), packed.value().bytes.end()));
 }
