@@ -9,7 +9,8 @@
 // Ownership: owns the ZeroMQ context and socket, the scheduler, the stores and the jobs.
 // Thread contract: bind() and run() on one thread, run() once; `stop` may be set from any
 // thread. run() returns once the frame write in flight (if any) finished; options.log is
-// called from the loop's and the writer's threads, never from both at once.
+// called from the loop's, the writer's and the off-loop lane's threads, never from two at once;
+// the before* hooks on the thread each names.
 #pragma once
 
 #include <atomic>
