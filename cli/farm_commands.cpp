@@ -25,6 +25,7 @@
 #include "commands.h"
 #include "demo_scene_file.h"
 #include "farm_client.h"
+#include "limit_flags.h"
 #include "master_server.h"
 #include "progress_display.h"
 #include "slabfarm/render_job.h"
@@ -77,6 +78,8 @@ struct MasterCommand {
   std::vector<std::string> shaderPath;
   uint32_t slabRows = 0;  // 0: cut by cost (docs/slab-planning.md)
   uint32_t probeScale = 8;
+  std::shared_ptr<master::MasterLimits> limits =
+      std::make_shared<master::MasterLimits>(master::defaultMasterLimits(machineMemoryBytes()));
 };
 
 int runMaster(const MasterCommand& o) {
@@ -86,6 +89,7 @@ int runMaster(const MasterCommand& o) {
   mo.shaderPath = o.shaderPath;
   mo.defaultSlabRows = o.slabRows;
   mo.probeScale = o.probeScale;
+  mo.limits = *o.limits;
   mo.log = logLine;
   std::error_code ec;
   fs::create_directories(mo.spool, ec);
@@ -369,6 +373,7 @@ void addFarmCommands(CLI::App& app, CommandRun& run) {
         ->check(CLI::Range(1u, 64u))
         ->type_name("N")
         ->capture_default_str();
+    addMasterLimitFlags(*cmd, o->limits);
     cmd->footer("Stops on SIGINT or SIGTERM. Exit codes: 0 stopped, 1 could not bind or serve, 2 bad usage.");
     cmd->callback([o, &run] { run = [o] { return runMaster(*o); }; });
   }

@@ -22,6 +22,8 @@
 #include "slabfarm/demo_scene.h"
 #include "slabfarm/frame_renderer.h"
 #include "slabfarm/in_process_render.h"
+#include "slabfarm/job_limits.h"
+#include "slabfarm/machine_memory.h"
 #include "slabfarm/render_job.h"
 #include "slabfarm/render_settings.h"
 #include "slabfarm/render_settings_doc.h"
@@ -117,6 +119,9 @@ Result<RenderJob> jobFromOptions(const Options& o) {
   job.settings.shaderPath.insert(job.settings.shaderPath.begin(), o.shaderPath.begin(), o.shaderPath.end());
   if (Status st = applyWorkerCount(o, job); !st.isOk()) return st;
   if (Status st = validateRenderSettings(job.settings); !st.isOk()) return st;
+  // The limits a master on this machine applies by default, before the scene is read
+  // (docs/limits.md).
+  if (Status st = checkJobLimits(job.settings, defaultJobLimits(machineMemoryBytes())); !st.isOk()) return st;
   return job;
 }
 

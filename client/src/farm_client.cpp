@@ -187,6 +187,29 @@ struct FarmClient::Impl {
     return Status::ok();
   }
 
+  // Asks the master whether it takes a job of these settings (JobSubmit.check_only;
+  // docs/limits.md) before the scene is read or uploaded, so a job over its limits costs
+  // nothing. Only LIMIT_EXCEEDED refuses: an older master refuses any check (the bundle is
+  // missing), and then the submit itself gets the real answer.
+  Status checkSubmit(const RenderSettings& settings) {
+    proto::WireMessage m;
+    v1::JobSubmit* s = m.envelope.mutable_submit();
+    setJobSubmitSettings(*s, settings);
+    s->set_check_only(true);
+    Result<uint64_t> id = send(std::move(m));
+    if (!id.ok()) return id.status();
+    const Clock::time_point until = Clock::now() + timeout;
+    for (;;) {
+      std::optional<proto::WireMessage> r = receive(until);
+      if (!r) return noAnswer();
+      const v1::Envelope& e = r->envelope;
+      if (e.request_id() != id.value()) continue;
+      if (e.body_case() == v1::Envelope::kSubmitted) return Status::ok();
+      if (e.body_case() == v1::Envelope::kError)
+        return e.error().code() == v1::ErrorReply::LIMIT_EXCEEDED ? fail(e.error().message()) : Status::ok();
+    }
+  }
+
   Result<proto::WireMessage> request(proto::WireMessage&& message, v1::Envelope::BodyCase expected) {
     Result<uint64_t> id = send(std::move(message));
     if (!id.ok()) return id.status();
@@ -257,6 +280,7 @@ Result<Submitted> FarmClient::submit(const RenderJob& job, const std::filesystem
     return Status::invalidArgument("output '" + outputPattern +
                                    "': must be an absolute path (a path on the master's disk)");
   }
+  if (Status st = impl_->checkSubmit(job.settings); !st.isOk()) return st;  // before the scene is read
   Result<SceneManifest> made = makeSceneManifest(scenePath);
   if (!made.ok()) return made.status();
   const SceneManifest& scene = made.value();

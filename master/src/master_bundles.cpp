@@ -118,7 +118,8 @@ void MasterServer::Impl::onBundleOffer(const std::string& route, proto::WireMess
   if (bytes.size() > maxManifestBytes()) return refuse("a manifest of " + std::to_string(bytes.size()) + " bytes, above the limit");
   if (const Sha256 actual = sha256Of(bytes); actual != *hash)
     return refuse("the manifest hashes to " + shortHex(actual) + ".., not " + shortHex(*hash) + "..");
-  Result<BundleManifest> manifest = decodeManifest(bytes);
+  // A scene over --max-bundle-bytes is refused here, before any of its blobs is asked for.
+  Result<BundleManifest> manifest = decodeManifest(bytes, BundleLimits{.maxBytes = options.limits.maxBundleBytes});
   if (!manifest.ok()) return refuse(manifest.status().message());
   if (Result<bool> st = blobs->putChunk(*hash, 0, bytes.size(), bytes.data(), bytes.size()); !st.ok())
     return refuse(st.status().message());

@@ -5,6 +5,7 @@
 #include <filesystem>
 
 #include "master_loop.h"
+#include "submit_limits.h"
 #include "slabfarm/job_settings_wire.h"
 #include "slabfarm/sha256.h"
 
@@ -52,6 +53,7 @@ Status nameJobShaders(const JobAssembler& assembler, const RenderSettings& setti
 // A submit checked and turned into the job's record and its scheduling spec: the same for a
 // new submit and for a job the journal brings back (master_journal.cpp).
 Result<PreparedJob> MasterServer::Impl::prepareJob(const v1::JobSubmit& s) const {
+  if (Status st = checkSubmitLimits(s, options.limits); !st.isOk()) return st;  // before anything is read
   std::vector<SceneFileBlob> sceneFiles;
   if (!s.bundle().manifest_sha256().empty()) {
     Result<std::vector<SceneFileBlob>> checked = checkManifestBundle(s.bundle());
@@ -95,6 +97,7 @@ Result<PreparedJob> MasterServer::Impl::prepareJob(const v1::JobSubmit& s) const
 }
 
 void MasterServer::Impl::onSubmit(const std::string& route, const v1::JobSubmit& s, uint64_t request) {
+  if (s.check_only()) return answerSubmitCheck(route, s, request);
   auto refuse = [&](const std::string& why) { sendError(route, v1::ErrorReply::REFUSED, why, request); };
   Result<PreparedJob> prepared = prepareJob(s);
   if (!prepared.ok()) return refuse(prepared.status().message());

@@ -199,6 +199,8 @@ struct MasterServer::Impl {
   // Jobs (master_jobs.cpp).
   Result<PreparedJob> prepareJob(const v1::JobSubmit& s) const;
   void onSubmit(const std::string& route, const v1::JobSubmit& s, uint64_t request);
+  // A check_only submit: its sizes against the limits, no job made (submit_check.cpp).
+  void answerSubmitCheck(const std::string& route, const v1::JobSubmit& s, uint64_t request);
   // Schedules and journals a prepared job, then tells the client its id.
   void book(const std::string& route, const v1::JobSubmit& s, uint64_t request, PreparedJob&& p,
             const std::string& how);

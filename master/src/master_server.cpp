@@ -5,24 +5,19 @@
 #include <cerrno>
 
 #include "master_loop.h"
+#include "submit_limits.h"
 
 namespace slabfarm::master {
-namespace {
-
-constexpr uint64_t kMaxBundleBytes = uint64_t(4) << 30;
-
-}  // namespace
-
 MasterServer::MasterServer(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
 MasterServer::~MasterServer() = default;
 
 Result<std::unique_ptr<MasterServer>> MasterServer::bind(MasterOptions options) {
   if (options.spool.empty()) return Status::invalidArgument("master: no spool folder");
   auto impl = std::make_unique<Impl>(std::move(options));
-  Result<ContentStore> store = ContentStore::open(impl->options.spool / "bundles", kMaxBundleBytes, ".bundle", "bundle");
+  Result<ContentStore> store = ContentStore::open(impl->options.spool / "bundles", impl->options.limits.maxBundleBytes, ".bundle", "bundle");
   if (!store.ok()) return store.status();
   impl->bundles = std::move(store).value();
-  Result<ContentStore> blobs = ContentStore::open(impl->options.spool / "blobs", kMaxBundleBytes, "", "blob");
+  Result<ContentStore> blobs = ContentStore::open(impl->options.spool / "blobs", impl->options.limits.maxBundleBytes, "", "blob");
   if (!blobs.ok()) return blobs.status();
   impl->blobs = std::move(blobs).value();
   std::error_code ignored;
@@ -32,6 +27,7 @@ Result<std::unique_ptr<MasterServer>> MasterServer::bind(MasterOptions options) 
   impl->journal = std::move(journal).value();
   if (Status st = impl->resumeFromJournal(); !st.isOk()) return st.withContext("master");
   impl->journalWriter = std::make_unique<JournalWriter>(*impl->journal, impl->options.beforeJournalWrite);
+  impl->limits = wireLimitsOf(impl->options.limits);
   if (proto::WireStatus st = proto::configureSocket(impl->socket, impl->limits); !st.ok())
     return Status::ioError("master: " + st.error().message);
   std::string address = impl->options.bind;

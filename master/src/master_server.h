@@ -22,6 +22,7 @@
 #include <string>
 #include <vector>
 
+#include "master_limits.h"
 #include "slabfarm/status.h"
 
 namespace slabfarm::master {
@@ -59,6 +60,8 @@ struct MasterOptions {
   // Tests only: called on the journal's writer thread before each change is written.
   std::function<void()> beforeJournalWrite;
   std::function<void(const std::string&)> log;
+  // What jobs and messages may make the master allocate (docs/limits.md).
+  MasterLimits limits = defaultMasterLimits(machineMemoryBytes());
 };
 
 class MasterServer {

@@ -3,6 +3,9 @@
 
 #include <set>
 
+#include "slabfarm/machine_memory.h"
+#include "worker_limits.h"
+
 namespace slabfarm::worker {
 
 Result<SceneFetch> SceneFetch::start(const Sha256& manifestHash, uint64_t manifestSize, BlobCache& cache,
@@ -45,7 +48,8 @@ Status SceneFetch::startNext() {
   while (next_ < wanted_.size() && wanted_[next_].size == 0) fetched_.push_back({wanted_[next_++].sha256, {}});
   if (next_ >= wanted_.size()) return Status::ok();
   const ManifestFile& file = wanted_[next_++];
-  Result<BundleFetch> fetch = BundleFetch::start(file.sha256, file.size, BundleLimits{}, options_);
+  static const BundleLimits kLimits = fetchLimits(machineMemoryBytes());  // held whole while it arrives
+  Result<BundleFetch> fetch = BundleFetch::start(file.sha256, file.size, kLimits, options_);
   if (!fetch.ok()) return fetch.status();
   current_.emplace(std::move(fetch).value());
   currentHash_ = file.sha256;

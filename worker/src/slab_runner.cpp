@@ -3,6 +3,8 @@
 
 #include <algorithm>
 
+#include "worker_limits.h"
+#include "slabfarm/machine_memory.h"
 #include "slabfarm/relative_name.h"
 #include "slabfarm/scene.h"
 
@@ -134,6 +136,8 @@ Result<SlabOutput> SlabRunner::run(const SlabTask& task, const std::function<boo
   if (Status s = checkOutputFileName(task.outputFileName); !s.isOk()) return fail(s);
   if (!(task.y0 < task.y1 && task.y1 <= task.settings.height))
     return fail(Status::invalidArgument("rows must satisfy y0 < y1 <= height " + std::to_string(task.settings.height)));
+  static const uint64_t kMemory = machineMemoryBytes();
+  if (Status s = checkSlabLimits(task.settings, task.y1 - task.y0, kMemory); !s.isOk()) return fail(s);
   if (task.stagingRoot.empty()) return fail(Status::invalidArgument("no staging folder root"));
   if (cancelled && cancelled()) return fail(Status::cancelled("cancelled before the slab"));
 

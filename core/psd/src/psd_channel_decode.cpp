@@ -9,6 +9,7 @@
 #include <cstring>
 #include <limits>
 
+#include "slabfarm/machine_memory.h"
 #include "slabfarm/psd_row_codec.h"
 
 namespace slabfarm {
@@ -229,10 +230,21 @@ void finishPsdPlane(PsdPlane& plane, int depth, const std::vector<uint8_t>& scra
   }
 }
 
+bool checkPsdPlaneMemory(PsdByteCursor& cursor, uint64_t width, uint64_t height, int depth, uint64_t planes) {
+  static const uint64_t kMaxDecodedBytes = machineMemoryBytes() / 2;
+  const uint64_t sampleBytes = std::max(1, depth / 8);  // depth 1 unpacks to a byte a pixel
+  const uint64_t decodedPlane = width * height * sampleBytes;  // sides of at most 300000 (the header's check)
+  if (decodedPlane == 0 || planes <= kMaxDecodedBytes / decodedPlane) return true;
+  return cursor.fail(std::to_string(planes) + " plane(s) of " + std::to_string(width) + " x " + std::to_string(height) +
+                     " at depth " + std::to_string(depth) + " exceed half of this machine's memory (" +
+                     byteCountText(kMaxDecodedBytes) + ") decoded");
+}
+
 bool decodePsdChannelPayload(PsdByteCursor payload, uint16_t compression, int depth, bool psb,
                              PsdPlane& plane) {
   uint64_t width = plane.width(), height = plane.height();
   if (!checkPsdChannelPayload(payload, compression, width, height, depth, psb)) return false;
+  if (!checkPsdPlaneMemory(payload, width, height, depth, 1)) return false;
   uint64_t rowBytes = psdRowBytes(width, depth);
   std::vector<uint8_t> scratch;
   uint8_t* out = preparePsdPlane(plane, depth, scratch);

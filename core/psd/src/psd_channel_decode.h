@@ -25,6 +25,12 @@ uint64_t psdRowBytes(uint64_t width, int depth);
 bool checkPsdChannelPayload(PsdByteCursor payload, uint16_t compression, uint64_t width,
                             uint64_t height, int depth, bool psb);
 
+// Whether `planes` decoded planes of width x height at `depth` fit in memory before they are
+// allocated: the checks above bound a plane by the file's bytes, but ZIP data may still claim
+// about 1000 times its size; at most half of this machine's memory (docs/limits.md). Fails the
+// cursor with the sizes when not.
+bool checkPsdPlaneMemory(PsdByteCursor& cursor, uint64_t width, uint64_t height, int depth, uint64_t planes);
+
 // Reads `rows` RLE byte counts (2 bytes each, 4 in PSB); checks each row can unpack to
 // rowBytes (PackBits expands at most 128 times) and returns their sum via total.
 bool readPsdRleCounts(PsdByteCursor& cursor, uint64_t rows, uint64_t rowBytes, bool psb,

@@ -89,7 +89,8 @@ Result<std::vector<PsdPlane>> decodePsdComposite(const PsdFile& file) {
       planes[k].rect = PixelRect{0, 0, int32_t(info.width), int32_t(info.height)};
     }
     uint16_t compression = info.compositeCompression;
-    if (!checkPsdChannelPayload(c, compression, info.width, tallRows, info.depth, info.psb())) {
+    if (!checkPsdChannelPayload(c, compression, info.width, tallRows, info.depth, info.psb()) ||
+        !checkPsdPlaneMemory(c, info.width, info.height, info.depth, info.channels)) {
       return state.status();
     }
     if (compression == kPsdRaw || compression == kPsdRle) {
