@@ -107,8 +107,13 @@ TEST(FarmClient, SubmitOffersTheManifestUploadsTheWantedBlobsInOrderThenTheJob) 
   ASSERT_TRUE(s.ok()) << s.status().message();
   EXPECT_EQ(s.value().jobId, "j1");
 
-  const std::vector<testing::Recorded> got = master.received();
-  ASSERT_EQ(got.size(), 5u) << "the offer, the .mtl's three chunks and the submit";
+  std::vector<testing::Recorded> got = master.received();
+  ASSERT_EQ(got.size(), 6u) << "the check, the offer, the .mtl's three chunks and the submit";
+  // First the settings alone, checked against the master's limits before the scene is read.
+  ASSERT_TRUE(got[0].envelope.has_submit());
+  EXPECT_TRUE(got[0].envelope.submit().check_only());
+  EXPECT_FALSE(got[0].envelope.submit().has_bundle());
+  got.erase(got.begin());
   ASSERT_TRUE(got[0].envelope.has_bundle_offer());
   ASSERT_EQ(got[0].payload.size(), 1u);
   const std::string& manifestBytes = got[0].payload[0];
@@ -159,7 +164,11 @@ TEST(FarmClient, SubmitOffersTheManifestUploadsTheWantedBlobsInOrderThenTheJob) 
 
 TEST(FarmClient, SubmitRefusesARelativeOutputAndAnUnreadableScene) {
   TempDir dir;
-  FakeMaster master([](const proto::WireMessage&) { return std::vector<proto::WireMessage>{}; });
+  FakeMaster master([](const proto::WireMessage& m) {
+    std::vector<proto::WireMessage> out(m.envelope.has_submit() ? 1 : 0);
+    if (!out.empty()) out[0].envelope.mutable_submitted();  // the check passes
+    return out;
+  });
   FarmClient client = connected(master.endpoint());
   Result<Submitted> rel = client.submit(RenderJob{}, writeScene(dir), "out/shot.psd");
   ASSERT_FALSE(rel.ok());
@@ -167,13 +176,62 @@ TEST(FarmClient, SubmitRefusesARelativeOutputAndAnUnreadableScene) {
   Result<Submitted> missing = client.submit(RenderJob{}, dir.path() / "nope.gltf", "/out/a.psd");
   ASSERT_FALSE(missing.ok());
   EXPECT_NE(missing.status().message().find("nope.gltf"), std::string::npos) << missing.status().message();
-  EXPECT_TRUE(master.received().empty()) << "nothing is sent for a job refused here";
+  const std::vector<testing::Recorded> got = master.received();
+  ASSERT_EQ(got.size(), 1u) << "only the check is sent for a job refused here";
+  EXPECT_TRUE(got[0].envelope.submit().check_only());
+}
+
+// The check's answers (docs/limits.md): LIMIT_EXCEEDED ends the submit before the scene is read
+// or offered; any other refusal (an older master reading it as a submit without its bundle)
+// lets the submit go on.
+TEST(FarmClient, ACheckOverTheMastersLimitsEndsTheSubmitBeforeTheSceneIsOffered) {
+  TempDir dir;
+  FakeMaster master([](const proto::WireMessage& m) {
+    std::vector<proto::WireMessage> out;
+    if (m.envelope.has_submit()) {
+      proto::WireMessage r;
+      r.envelope.mutable_error()->set_code(v1::ErrorReply::LIMIT_EXCEEDED);
+      r.envelope.mutable_error()->set_message("size 300000x300000: a frame exceeds max-frame-bytes (8 GiB)");
+      out.push_back(std::move(r));
+    }
+    return out;
+  });
+  FarmClient client = connected(master.endpoint());
+  Result<Submitted> s = client.submit(RenderJob{}, writeScene(dir), "/out/a.psd");
+  ASSERT_FALSE(s.ok());
+  EXPECT_EQ(s.status().message(),
+            "master " + master.endpoint() + ": size 300000x300000: a frame exceeds max-frame-bytes (8 GiB)");
+  EXPECT_EQ(master.received().size(), 1u) << "the check only: no offer, no blob";
+}
+
+TEST(FarmClient, AnOlderMastersRefusalOfTheCheckLetsTheSubmitGoOn) {
+  TempDir dir;
+  FakeMaster master([](const proto::WireMessage& m) {
+    std::vector<proto::WireMessage> out;
+    if (m.envelope.has_bundle_offer()) out.push_back(blobsWanted(m, {}));
+    if (m.envelope.has_submit()) {
+      proto::WireMessage r;
+      if (m.envelope.submit().check_only()) {  // what a master before the field answers
+        r.envelope.mutable_error()->set_code(v1::ErrorReply::REFUSED);
+        r.envelope.mutable_error()->set_message("submit: the scene bundle was not uploaded");
+      } else {
+        r.envelope.mutable_submitted()->set_job_id("j7");
+      }
+      out.push_back(std::move(r));
+    }
+    return out;
+  });
+  FarmClient client = connected(master.endpoint());
+  Result<Submitted> s = client.submit(RenderJob{}, writeScene(dir), "/out/a.psd");
+  ASSERT_TRUE(s.ok()) << s.status().message();
+  EXPECT_EQ(s.value().jobId, "j7");
 }
 
 TEST(FarmClient, AChunkRefusedByTheMasterFailsTheSubmit) {
   TempDir dir;
   FakeMaster master([](const proto::WireMessage& m) {
     std::vector<proto::WireMessage> out;
+    if (m.envelope.has_submit() && m.envelope.submit().check_only()) out.emplace_back().envelope.mutable_submitted();
     if (m.envelope.has_bundle_offer()) out.push_back(blobsWanted(m, {0, 1}));
     if (m.envelope.has_blob_chunk() && m.envelope.blob_chunk().offset() > 0)
       out.push_back(errorReply("bundle 1a2b3c4d: chunk at 1048576: disk full"));
