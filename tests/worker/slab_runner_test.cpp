@@ -197,6 +197,13 @@ TEST_F(SlabRunnerTest, BadTaskFieldsAreRefused) {
   t = task_;
   t.y1 = 25;
   EXPECT_NE(runner_->run(t).status().message().find("rows must satisfy y0 < y1 <= height 24"), std::string::npos);
+  // A slab over half of the worker's memory, refused before its renderer is made (worker_limits.h).
+  t = task_;
+  t.settings.width = t.settings.height = 300000;
+  t.settings.subpixels = 8;
+  t.y0 = 0;
+  t.y1 = 300000;
+  EXPECT_NE(runner_->run(t).status().message().find("over half of this worker's memory"), std::string::npos);
   t = task_;
   t.scenePath = dir_ / "nothing.gltf";
   Result<SlabOutput> scene = runner_->run(t);
