@@ -88,7 +88,7 @@ std::string byteCountText(uint64_t bytes) {
   for (int i = 0; i < 4; ++i) {
     const int shift = 40 - 10 * i;
     const uint64_t unit = uint64_t(1) << shift;
-    // "12341884 KiB" says less than "12637089792 bytes, 11.8 GiB": short numbers only.
+    // "12341884 KiB" says less than "12638089216 bytes, 11.8 GiB": short numbers only.
     if (bytes >= unit && bytes % unit == 0 && (bytes >> shift) < 10240) return std::to_string(bytes >> shift) + " " + kUnits[i];
   }
   for (int i = 0; i < 4; ++i) {

@@ -36,8 +36,8 @@ uint64_t frameBytes(const RenderSettings& settings);
 uint64_t subpixelRowBytes(const RenderSettings& settings);
 
 // OK, or the first limit the settings exceed, as one line naming the settings and the limit:
-// "size 300000x300000, depth 8, 17 layers + composite: a frame of 6480000000000 bytes exceeds
-// max-frame-bytes (12 GiB)".
+// "size 300000x300000, depth 8, 16 layers + composite: a frame of 6120000000000 bytes exceeds
+// max-frame-bytes (12638089216 bytes, 11.8 GiB)".
 Status checkJobLimits(const RenderSettings& settings, const JobLimits& limits);
 
 }  // namespace slabfarm
