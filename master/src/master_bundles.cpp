@@ -52,10 +52,12 @@ struct OfferAnswer {
 // lists that the store lacks. A manifest is at most maxManifestBytes (about 4 MiB: the loop
 // checked the size), so this is milliseconds; it runs here for the manifest's fsynced store and
 // to keep the offer in order with the client's chunks and submits.
-Result<OfferAnswer> checkOffer(ContentStore& blobs, const Sha256& hash, std::span<const uint8_t> bytes) {
+Result<OfferAnswer> checkOffer(ContentStore& blobs, const Sha256& hash, std::span<const uint8_t> bytes,
+                                const BundleLimits& limits) {
   if (const Sha256 actual = sha256Of(bytes); actual != hash)
     return Status::invalidArgument("the manifest hashes to " + shortHex(actual) + ".., not " + shortHex(hash) + "..");
-  Result<BundleManifest> manifest = decodeManifest(bytes);
+  // A scene over --max-bundle-bytes is refused here, before any of its blobs is asked for.
+  Result<BundleManifest> manifest = decodeManifest(bytes, limits);
   if (!manifest.ok()) return manifest.status();
   if (Result<bool> st = blobs.putChunk(hash, 0, bytes.size(), bytes.data(), bytes.size()); !st.ok()) return st.status();
   OfferAnswer answer;
@@ -191,7 +193,8 @@ void MasterServer::Impl::onBundleOffer(const std::string& route, proto::WireMess
   (void)lane.submit([this, route, request, hash = *hash, message]() -> OffLoopLane::Then {
     const zmq::message_t& frame = message->payload.at(0);
     auto answer = std::make_shared<Result<OfferAnswer>>(
-        checkOffer(*blobs, hash, std::span<const uint8_t>(static_cast<const uint8_t*>(frame.data()), frame.size())));
+        checkOffer(*blobs, hash, std::span<const uint8_t>(static_cast<const uint8_t*>(frame.data()), frame.size()),
+                   BundleLimits{.maxBytes = options.limits.maxBundleBytes}));
     return [this, route, request, hash, answer] {
       if (!answer->ok()) {
         log("bundle offer from " + proto::routingIdText(route) + ": " + answer->status().message());

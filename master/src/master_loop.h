@@ -219,6 +219,8 @@ struct MasterServer::Impl {
   Result<PreparedJob> prepareJob(const v1::JobSubmit& s) const;
   void onSubmit(const std::string& route, const v1::JobSubmit& s, uint64_t request);  // checked on the lane
   void onSubmitChecked(const std::string& route, const v1::JobSubmit& s, uint64_t request, Result<PreparedJob>&& prepared);
+  // A check_only submit: its sizes against the limits, no job made (submit_check.cpp).
+  void answerSubmitCheck(const std::string& route, const v1::JobSubmit& s, uint64_t request);
   // Schedules and journals a prepared job, then tells the client its id.
   void book(const std::string& route, const v1::JobSubmit& s, uint64_t request, PreparedJob&& p,
             const std::string& how);

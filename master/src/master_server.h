@@ -23,6 +23,7 @@
 #include <string>
 #include <vector>
 
+#include "master_limits.h"
 #include "slabfarm/status.h"
 
 namespace slabfarm::master {
@@ -66,6 +67,8 @@ struct MasterOptions {
   std::function<void()> beforeBlobVerify;
   std::function<void()> beforeArchivePack;
   std::function<void(const std::string&)> log;
+  // What jobs and messages may make the master allocate (docs/limits.md).
+  MasterLimits limits = defaultMasterLimits(machineMemoryBytes());
 };
 
 class MasterServer {
