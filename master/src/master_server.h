@@ -41,6 +41,9 @@ struct MasterOptions {
   // (`submit` allows 10 s); a probe over it leaves the job in equal slabs.
   double probeSeconds = 5;
   uint32_t minSlabRows = 8;                     // a cost cut's thinnest slab (the frame allowing)
+  // A cost cut's share of the frame left for batches of smaller slabs at its end, which the
+  // pull balances (SlabPlanLimits::tailShare; 0: one equal-cost slab per slot).
+  double slabTailShare = 0.1;
   uint64_t maxSlabBytes = uint64_t(512) << 20;  // a cost cut's slab holds at most this in
                                                 // stored sub-pixels on its worker
   // A cost cut's slab result (its encoded rows, raw at most) is at most this: what the master

@@ -20,6 +20,26 @@ uint32_t slabCount(uint64_t rows, const SlabPlanLimits& l) {
 
 }  // namespace
 
+std::vector<double> guidedShares(uint32_t slots, double tailShare, uint32_t rows, uint32_t minRows) {
+  slots = std::max<uint32_t>(slots, 1);
+  const std::vector<double> equal(slots, 1.0 / slots);
+  if (!(tailShare > 0 && tailShare < 1) || rows == 0) return equal;
+  // A small slab under minRows rows at flat cost would be widened by the row limits anyway.
+  const double floorShare = double(std::max<uint32_t>(minRows, 1)) / rows;
+  auto roomFor = [&](size_t slabs) { return uint64_t(slabs) * std::max<uint32_t>(minRows, 1) <= rows; };
+  std::vector<double> shares(slots, (1 - tailShare) / slots);
+  double left = tailShare;
+  for (uint32_t batch = 1; batch < kMaxTailBatches; ++batch) {
+    const double half = left / 2 / slots;
+    if (half < floorShare || !roomFor(shares.size() + 2 * size_t(slots))) break;
+    shares.insert(shares.end(), slots, half);
+    left /= 2;
+  }
+  if (left / slots < floorShare || !roomFor(shares.size() + slots)) return equal;
+  shares.insert(shares.end(), slots, left / slots);
+  return shares;
+}
+
 Result<std::vector<SlabSpec>> planSlabs(std::span<const double> rowCosts, const SlabPlanLimits& limits) {
   if (rowCosts.empty()) return Status::invalidArgument("slab plan: no rows");
   if (limits.targetSlabs == 0 || limits.minRows == 0 || limits.maxRows == 0)
@@ -27,6 +47,8 @@ Result<std::vector<SlabSpec>> planSlabs(std::span<const double> rowCosts, const 
   if (limits.minRows > limits.maxRows)
     return Status::invalidArgument("slab plan: minRows " + std::to_string(limits.minRows) + " > maxRows " +
                                    std::to_string(limits.maxRows));
+  if (!(limits.tailShare >= 0 && limits.tailShare < 1))
+    return Status::invalidArgument("slab plan: tailShare " + std::to_string(limits.tailShare) + " is not in [0, 1)");
   if (rowCosts.size() > std::numeric_limits<uint32_t>::max()) return Status::invalidArgument("slab plan: too many rows");
   const uint32_t rows = uint32_t(rowCosts.size());
   // prefix[r]: the cost of rows [0, r).
@@ -41,19 +63,26 @@ Result<std::vector<SlabSpec>> planSlabs(std::span<const double> rowCosts, const 
   if (!(prefix[rows] > 0) || !std::isfinite(prefix[rows]))  // nothing measured: every row alike
     for (uint32_t r = 0; r <= rows; ++r) prefix[r] = r;
 
-  const uint32_t n = slabCount(rows, limits);
+  const uint32_t count = slabCount(rows, limits);
+  // A count the row limits changed is kept as equal slabs: they have no room for a tail.
+  const std::vector<double> shares = count == limits.targetSlabs
+                                         ? guidedShares(count, limits.tailShare, rows, limits.minRows)
+                                         : std::vector<double>(count, 1.0 / count);
+  const uint32_t n = uint32_t(shares.size());
   const bool minFits = uint64_t(n) * limits.minRows <= rows;
   const uint32_t minRows = minFits ? limits.minRows : 1;
   std::vector<SlabSpec> slabs;
   uint32_t y0 = 0;
+  double sharesSoFar = 0;
   for (uint32_t k = 1; k <= n; ++k) {
+    sharesSoFar += shares[k - 1];
     uint32_t y1 = rows;
     if (k < n) {
       const uint64_t left = n - k;  // slabs after this one
       const uint64_t lo = std::max<uint64_t>(uint64_t(y0) + minRows,
                                              rows > left * limits.maxRows ? rows - left * limits.maxRows : 0);
       const uint64_t hi = std::min<uint64_t>(uint64_t(y0) + limits.maxRows, rows - left * minRows);
-      const double ideal = prefix[rows] * double(k) / double(n);
+      const double ideal = prefix[rows] * sharesSoFar;
       // The first boundary whose cost so far reaches the ideal, or the one before it if nearer.
       uint64_t r = uint64_t(std::lower_bound(prefix.begin(), prefix.end(), ideal) - prefix.begin());
       if (r > 0 && ideal - prefix[r - 1] <= prefix[r] - ideal) r = r - 1;

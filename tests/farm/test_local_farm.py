@@ -86,13 +86,15 @@ def test_the_demo_goes_through_the_farm_and_bad_counts_are_refused(slabfarm_bin,
 
 def test_local_farm_cuts_slabs_by_cost_and_keeps_the_bytes(slabfarm_bin, tmp_path):
     """Without --slab-rows the master cuts each frame by measured cost (docs/slab-planning.md):
-    two workers, two slabs of about equal cost, a tail line per frame, the in-process bytes."""
+    two workers, two big slabs of about equal cost and, in the frame's last 10 % of cost, two
+    small ones the pull balances (180 rows: room for one batch of 8-row slabs), a tail line per
+    frame, the in-process bytes."""
     (tmp_path / "farm").mkdir()
-    args = ["--size", "96x54", "--subpixels", "2", "--layers", "all", "--frames", "0-1"]
+    args = ["--size", "96x180", "--subpixels", "2", "--layers", "all", "--frames", "0-1"]
     ok(run(slabfarm_bin, "render", "--demo", "-o", tmp_path / "d.psd", *args))
     proc = ok(run(slabfarm_bin, "render", "--demo", "-o", tmp_path / "farm" / "d.psd", *args, "-j", "2"))
-    assert "2 frames of 2 slabs, cut by cost (probe " in proc.stderr, proc.stderr
-    tails = [l for l in proc.stderr.splitlines() if ": 2 slabs, wall " in l and "tail " in l]
+    assert "2 frames of 4 slabs, cut by cost (probe " in proc.stderr, proc.stderr
+    tails = [l for l in proc.stderr.splitlines() if ": 4 slabs, wall " in l and "tail " in l]
     assert len(tails) == 2, proc.stderr
     for frame in ("0000", "0001"):
         assert (tmp_path / f"d_{frame}.psd").read_bytes() == (tmp_path / "farm" / f"d_{frame}.psd").read_bytes()

@@ -103,6 +103,48 @@ TEST(SlabPlanner, BadInputIsRefusedWithOneLine) {
             "slab plan: minRows 5 > maxRows 4");
 }
 
+TEST(SlabPlanner, GuidedSharesLeaveHalvingBatchesOfSmallSlabs) {
+  // One big slab per slot, then batches of half of what is left, the last one the rest.
+  const std::vector<double> shares = guidedShares(2, 0.1, 1080, 8);
+  const std::vector<double> want{0.45, 0.45, 0.025, 0.025, 0.0125, 0.0125, 0.0125, 0.0125};
+  ASSERT_EQ(shares.size(), want.size());
+  for (size_t i = 0; i < want.size(); ++i) EXPECT_NEAR(shares[i], want[i], 1e-12) << i;
+  EXPECT_NEAR(std::accumulate(shares.begin(), shares.end(), 0.0), 1.0, 1e-12);
+  // The demo's 360 rows: a batch of 0.0125 would be under 8 rows, so the rest is one batch.
+  EXPECT_EQ(guidedShares(2, 0.1, 360, 8).size(), 6u);
+  EXPECT_NEAR(guidedShares(2, 0.1, 360, 8).back(), 0.025, 1e-12);
+  // No room for small slabs of minRows: the equal shares.
+  EXPECT_EQ(guidedShares(2, 0.1, 64, 8), (std::vector<double>{0.5, 0.5}));
+  EXPECT_EQ(guidedShares(3, 0.0, 10000, 8), (std::vector<double>(3, 1.0 / 3)));
+  // At most kMaxTailBatches batches after the big slabs, however many rows.
+  EXPECT_EQ(guidedShares(2, 0.1, 1000000, 1).size(), 2 + 2 * size_t(kMaxTailBatches));
+  // Three slots: three big slabs, batches of three.
+  EXPECT_EQ(guidedShares(3, 0.1, 2160, 8).size() % 3, 0u);
+}
+
+TEST(SlabPlanner, ATailShareCutsSmallSlabsAtTheFrameEnd) {
+  const std::vector<double> flat(1600, 1.0);
+  Result<std::vector<SlabSpec>> p = planSlabs(flat, {.targetSlabs = 2, .minRows = 8, .tailShare = 0.1});
+  ASSERT_TRUE(p.ok()) << p.status().message();
+  EXPECT_EQ(heights(p.value()), (std::vector<uint32_t>{720, 720, 40, 40, 20, 20, 10, 10, 10, 10}));
+  expectTiles(p.value(), flat);
+  // With a costly band the shares are of cost, not rows: the big slabs still carry 90 %.
+  std::vector<double> band(1600, 1.0);
+  std::fill(band.begin() + 400, band.begin() + 800, 10.0);
+  Result<std::vector<SlabSpec>> b = planSlabs(band, {.targetSlabs = 2, .minRows = 8, .tailShare = 0.1});
+  ASSERT_TRUE(b.ok());
+  expectTiles(b.value(), band);
+  const double total = std::accumulate(band.begin(), band.end(), 0.0);
+  EXPECT_NEAR(b.value()[0].cost / total, 0.45, 0.01);
+  EXPECT_NEAR(b.value()[1].cost / total, 0.45, 0.01);
+  for (size_t i = 3; i < b.value().size(); ++i) EXPECT_LE(b.value()[i].cost, b.value()[i - 1].cost + 1.0);
+  // A count the row limits raise stays equal: 1600 rows of at most 100 are 16 slabs.
+  Result<std::vector<SlabSpec>> capped = planSlabs(flat, {.targetSlabs = 2, .maxRows = 100, .tailShare = 0.1});
+  ASSERT_TRUE(capped.ok());
+  EXPECT_EQ(heights(capped.value()), std::vector<uint32_t>(16, 100));
+  EXPECT_EQ(planSlabs(flat, {.tailShare = 1.0}).status().message(), "slab plan: tailShare 1.000000 is not in [0, 1)");
+}
+
 TEST(SlabPlanner, SlabsForFarmFollowsThreadsNotWorkers) {
   EXPECT_EQ(slabsForFarm({}), 1u);
   const std::vector<FarmWorker> two{{1, 1}, {1, 1}};
