@@ -3,8 +3,13 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <numeric>
+#include <string>
+
+#include "clock.h"
+#include "scheduler.h"
 
 namespace slabfarm::master {
 namespace {
@@ -143,6 +148,56 @@ TEST(SlabPlanner, ATailShareCutsSmallSlabsAtTheFrameEnd) {
   ASSERT_TRUE(capped.ok());
   EXPECT_EQ(heights(capped.value()), std::vector<uint32_t>(16, 100));
   EXPECT_EQ(planSlabs(flat, {.tailShare = 1.0}).status().message(), "slab plan: tailShare 1.000000 is not in [0, 1)");
+}
+
+// When one frame's last slab ends, rendered by the real scheduler's pull on workers of the given
+// speeds (cost units per second), each taking one slab at a time; no end-of-frame copies.
+double frameEnd(const std::vector<SlabSpec>& slabs, const std::vector<double>& speeds) {
+  FakeClock clock;
+  Scheduler sched(clock, SchedulerConfig{.endOfFrameDuplicates = false});
+  JobSpec spec;
+  spec.frames.push_back(FrameSpec{0, slabs});
+  EXPECT_TRUE(sched.submit(spec).ok());
+  for (size_t w = 0; w < speeds.size(); ++w) {
+    EXPECT_TRUE(sched.hello({"w" + std::to_string(w), 1, 1, {}}).isOk());
+    EXPECT_TRUE(sched.requestWork("w" + std::to_string(w), 1));
+  }
+  struct Running {
+    double end;
+    Assignment a;
+  };
+  std::vector<Running> running;
+  double now = 0;
+  for (;;) {
+    for (Assignment& a : sched.dispatch()) {
+      const double speed = speeds[std::stoul(a.worker.substr(1))];
+      running.push_back({now + slabs[a.slab.slab].cost / speed, std::move(a)});
+    }
+    if (running.empty()) return now;
+    auto first = std::min_element(running.begin(), running.end(),
+                                  [](const Running& x, const Running& y) { return x.end < y.end; });
+    now = first->end;
+    EXPECT_EQ(sched.slabDone(first->a.worker, first->a.slab, first->a.attempt), ReportOutcome::kAccepted);
+    EXPECT_TRUE(sched.requestWork(first->a.worker, 1));
+    running.erase(first);
+  }
+}
+
+TEST(SlabPlanner, TheTailSlabsBalanceASlowerWorkerThroughThePull) {
+  // 1080 rows of flat cost 1; one worker gets 80 % of the other's CPU (a shared machine).
+  const std::vector<double> flat(1080, 1.0);
+  const std::vector<double> speeds{1.0, 0.8};
+  const double balanced = 1080 / 1.8;  // both busy to the end
+  Result<std::vector<SlabSpec>> equal = planSlabs(flat, {.targetSlabs = 2, .minRows = 8});
+  Result<std::vector<SlabSpec>> guided = planSlabs(flat, {.targetSlabs = 2, .minRows = 8, .tailShare = 0.1});
+  ASSERT_TRUE(equal.ok() && guided.ok());
+  // One slab each: the slower worker's half is the frame's end (25 % over balanced).
+  EXPECT_DOUBLE_EQ(frameEnd(equal.value(), speeds), 540 / 0.8);
+  // With the small slabs the faster worker takes more of them: within 2 % of balanced.
+  const double end = frameEnd(guided.value(), speeds);
+  EXPECT_LT(end, balanced * 1.02) << end;
+  // Equal workers lose nothing to the small slabs.
+  EXPECT_NEAR(frameEnd(guided.value(), {1.0, 1.0}), 540, 540 * 0.02);
 }
 
 TEST(SlabPlanner, SlabsForFarmFollowsThreadsNotWorkers) {
