@@ -40,6 +40,7 @@ void MasterServer::Impl::startPlanning(const std::string& route, const v1::JobSu
   r.limits.targetSlabs = slabsForFarm(farm);
   r.limits.minRows = std::max<uint32_t>(options.minSlabRows, 1);
   r.limits.tailShare = options.slabTailShare;
+  r.limits.flatShare = options.slabFlatCostShare;
   r.maxSlabBytes = options.maxSlabBytes;
   r.maxResultBytes = options.maxResultBytes;
   planning.push_back(PlanningJob{route, request, s, std::move(p), SlabPlanTask::start(std::move(r))});

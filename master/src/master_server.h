@@ -44,6 +44,9 @@ struct MasterOptions {
   // A cost cut's share of the frame left for batches of smaller slabs at its end, which the
   // pull balances (SlabPlanLimits::tailShare; 0: one equal-cost slab per slot).
   double slabTailShare = 0.1;
+  // The share of the probe's cost a cost cut spreads evenly over the rows first
+  // (SlabPlanLimits::flatShare): the probe undervalues cheap rows.
+  double slabFlatCostShare = 0.3;
   uint64_t maxSlabBytes = uint64_t(512) << 20;  // a cost cut's slab holds at most this in
                                                 // stored sub-pixels on its worker
   // A cost cut's slab result (its encoded rows, raw at most) is at most this: what the master

@@ -49,6 +49,8 @@ Result<std::vector<SlabSpec>> planSlabs(std::span<const double> rowCosts, const 
                                    std::to_string(limits.maxRows));
   if (!(limits.tailShare >= 0 && limits.tailShare < 1))
     return Status::invalidArgument("slab plan: tailShare " + std::to_string(limits.tailShare) + " is not in [0, 1)");
+  if (!(limits.flatShare >= 0 && limits.flatShare <= 1))
+    return Status::invalidArgument("slab plan: flatShare " + std::to_string(limits.flatShare) + " is not in [0, 1]");
   if (rowCosts.size() > std::numeric_limits<uint32_t>::max()) return Status::invalidArgument("slab plan: too many rows");
   const uint32_t rows = uint32_t(rowCosts.size());
   // prefix[r]: the cost of rows [0, r).
@@ -62,6 +64,10 @@ Result<std::vector<SlabSpec>> planSlabs(std::span<const double> rowCosts, const 
   }
   if (!(prefix[rows] > 0) || !std::isfinite(prefix[rows]))  // nothing measured: every row alike
     for (uint32_t r = 0; r <= rows; ++r) prefix[r] = r;
+  if (limits.flatShare > 0) {  // the same total, flatShare of it spread evenly over the rows
+    const double total = prefix[rows], perRow = total / rows;
+    for (uint32_t r = 0; r <= rows; ++r) prefix[r] = (1 - limits.flatShare) * prefix[r] + limits.flatShare * perRow * r;
+  }
 
   const uint32_t count = slabCount(rows, limits);
   // A count the row limits changed is kept as equal slabs: they have no room for a tail.

@@ -30,6 +30,10 @@ struct SlabPlanLimits {
   // targetSlabs smaller slabs, each batch half of what is left, the last the rest; a batch is
   // made only where its slabs can have minRows at flat cost. 0: equal slabs only.
   double tailShare = 0;
+  // The share of the cost (0..1) spread evenly over the rows before cutting: a hedge against an
+  // estimate that makes cheap rows nearly free (measured: the probe gave the demo's bottom 30 %
+  // of rows ~7 % of the cost, their slabs took 28 % of the time). 0: the costs as given.
+  double flatShare = 0;
 };
 
 // The cost share (summing to 1) of each slab, top to bottom, that planSlabs aims at for
@@ -41,7 +45,8 @@ std::vector<double> guidedShares(uint32_t slots, double tailShare, uint32_t rows
 
 // Slabs tiling rows [0, rowCosts.size()) top to bottom, each with the sum of its rows' costs.
 // The slab count is targetSlabs, raised until no slab exceeds maxRows and lowered until each
-// can have minRows; when it stays targetSlabs the slabs follow guidedShares (with tailShare 0:
+// can have minRows; the costs are first mixed with flat ones by flatShare (a slab's cost is then
+// of the mixed costs); when the count stays targetSlabs the slabs follow guidedShares (with tailShare 0:
 // equal shares), else they are equal. Boundary k sits at the row where the cost so far is
 // nearest the shares of slabs [0, k) of the whole. All-zero costs count as equal costs, so flat costs give equal heights (within a row).
 // Errors: no rows, a cost not finite or negative, minRows or maxRows or targetSlabs 0,

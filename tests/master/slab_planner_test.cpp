@@ -200,6 +200,25 @@ TEST(SlabPlanner, TheTailSlabsBalanceASlowerWorkerThroughThePull) {
   EXPECT_NEAR(frameEnd(guided.value(), {1.0, 1.0}), 540, 540 * 0.02);
 }
 
+TEST(SlabPlanner, AFlatShareSpreadsPartOfTheCostEvenly) {
+  // All the cost in the top half: alone it cuts at the quarter; with half of it spread flat the
+  // top rows cost 1.5 each and the bottom 0.5, so the cost is halved at row 33.
+  std::vector<double> costs(100, 0.0);
+  std::fill(costs.begin(), costs.begin() + 50, 2.0);
+  Result<std::vector<SlabSpec>> plain = planSlabs(costs, {.targetSlabs = 2});
+  Result<std::vector<SlabSpec>> mixed = planSlabs(costs, {.targetSlabs = 2, .flatShare = 0.5});
+  ASSERT_TRUE(plain.ok() && mixed.ok());
+  EXPECT_EQ(heights(plain.value()), (std::vector<uint32_t>{25, 75}));
+  EXPECT_EQ(heights(mixed.value()), (std::vector<uint32_t>{33, 67}));
+  EXPECT_NEAR(mixed.value()[0].cost + mixed.value()[1].cost, 100.0, 1e-9);  // the same total
+  EXPECT_NEAR(mixed.value()[0].cost, 50.0, 1.0);
+  // All flat: equal heights whatever the costs.
+  Result<std::vector<SlabSpec>> flat = planSlabs(costs, {.targetSlabs = 4, .flatShare = 1.0});
+  ASSERT_TRUE(flat.ok());
+  EXPECT_EQ(heights(flat.value()), (std::vector<uint32_t>{25, 25, 25, 25}));
+  EXPECT_EQ(planSlabs(costs, {.flatShare = -0.5}).status().message(), "slab plan: flatShare -0.500000 is not in [0, 1]");
+}
+
 TEST(SlabPlanner, SlabsForFarmFollowsThreadsNotWorkers) {
   EXPECT_EQ(slabsForFarm({}), 1u);
   const std::vector<FarmWorker> two{{1, 1}, {1, 1}};
