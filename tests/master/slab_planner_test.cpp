@@ -3,8 +3,13 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <numeric>
+#include <string>
+
+#include "clock.h"
+#include "scheduler.h"
 
 namespace slabfarm::master {
 namespace {
@@ -101,6 +106,117 @@ TEST(SlabPlanner, BadInputIsRefusedWithOneLine) {
   EXPECT_FALSE(planSlabs(std::vector<double>{1}, {.targetSlabs = 0}).ok());
   EXPECT_EQ(planSlabs(std::vector<double>{1}, {.minRows = 5, .maxRows = 4}).status().message(),
             "slab plan: minRows 5 > maxRows 4");
+}
+
+TEST(SlabPlanner, GuidedSharesLeaveHalvingBatchesOfSmallSlabs) {
+  // One big slab per slot, then batches of half of what is left, the last one the rest.
+  const std::vector<double> shares = guidedShares(2, 0.1, 1080, 8);
+  const std::vector<double> want{0.45, 0.45, 0.025, 0.025, 0.0125, 0.0125, 0.0125, 0.0125};
+  ASSERT_EQ(shares.size(), want.size());
+  for (size_t i = 0; i < want.size(); ++i) EXPECT_NEAR(shares[i], want[i], 1e-12) << i;
+  EXPECT_NEAR(std::accumulate(shares.begin(), shares.end(), 0.0), 1.0, 1e-12);
+  // The demo's 360 rows: a batch of 0.0125 would be under 8 rows, so the rest is one batch.
+  EXPECT_EQ(guidedShares(2, 0.1, 360, 8).size(), 6u);
+  EXPECT_NEAR(guidedShares(2, 0.1, 360, 8).back(), 0.025, 1e-12);
+  // No room for small slabs of minRows: the equal shares.
+  EXPECT_EQ(guidedShares(2, 0.1, 64, 8), (std::vector<double>{0.5, 0.5}));
+  EXPECT_EQ(guidedShares(3, 0.0, 10000, 8), (std::vector<double>(3, 1.0 / 3)));
+  // At most kMaxTailBatches batches after the big slabs, however many rows.
+  EXPECT_EQ(guidedShares(2, 0.1, 1000000, 1).size(), 2 + 2 * size_t(kMaxTailBatches));
+  // Three slots: three big slabs, batches of three.
+  EXPECT_EQ(guidedShares(3, 0.1, 2160, 8).size() % 3, 0u);
+}
+
+TEST(SlabPlanner, ATailShareCutsSmallSlabsAtTheFrameEnd) {
+  const std::vector<double> flat(1600, 1.0);
+  Result<std::vector<SlabSpec>> p = planSlabs(flat, {.targetSlabs = 2, .minRows = 8, .tailShare = 0.1});
+  ASSERT_TRUE(p.ok()) << p.status().message();
+  EXPECT_EQ(heights(p.value()), (std::vector<uint32_t>{720, 720, 40, 40, 20, 20, 10, 10, 10, 10}));
+  expectTiles(p.value(), flat);
+  // With a costly band the shares are of cost, not rows: the big slabs still carry 90 %.
+  std::vector<double> band(1600, 1.0);
+  std::fill(band.begin() + 400, band.begin() + 800, 10.0);
+  Result<std::vector<SlabSpec>> b = planSlabs(band, {.targetSlabs = 2, .minRows = 8, .tailShare = 0.1});
+  ASSERT_TRUE(b.ok());
+  expectTiles(b.value(), band);
+  const double total = std::accumulate(band.begin(), band.end(), 0.0);
+  EXPECT_NEAR(b.value()[0].cost / total, 0.45, 0.01);
+  EXPECT_NEAR(b.value()[1].cost / total, 0.45, 0.01);
+  for (size_t i = 3; i < b.value().size(); ++i) EXPECT_LE(b.value()[i].cost, b.value()[i - 1].cost + 1.0);
+  // A count the row limits raise stays equal: 1600 rows of at most 100 are 16 slabs.
+  Result<std::vector<SlabSpec>> capped = planSlabs(flat, {.targetSlabs = 2, .maxRows = 100, .tailShare = 0.1});
+  ASSERT_TRUE(capped.ok());
+  EXPECT_EQ(heights(capped.value()), std::vector<uint32_t>(16, 100));
+  EXPECT_EQ(planSlabs(flat, {.tailShare = 1.0}).status().message(), "slab plan: tailShare 1.000000 is not in [0, 1)");
+}
+
+// When one frame's last slab ends, rendered by the real scheduler's pull on workers of the given
+// speeds (cost units per second), each taking one slab at a time; no end-of-frame copies.
+double frameEnd(const std::vector<SlabSpec>& slabs, const std::vector<double>& speeds) {
+  FakeClock clock;
+  Scheduler sched(clock, SchedulerConfig{.endOfFrameDuplicates = false});
+  JobSpec spec;
+  spec.frames.push_back(FrameSpec{0, slabs});
+  EXPECT_TRUE(sched.submit(spec).ok());
+  for (size_t w = 0; w < speeds.size(); ++w) {
+    EXPECT_TRUE(sched.hello({"w" + std::to_string(w), 1, 1, {}}).isOk());
+    EXPECT_TRUE(sched.requestWork("w" + std::to_string(w), 1));
+  }
+  struct Running {
+    double end;
+    Assignment a;
+  };
+  std::vector<Running> running;
+  double now = 0;
+  for (;;) {
+    for (Assignment& a : sched.dispatch()) {
+      const double speed = speeds[std::stoul(a.worker.substr(1))];
+      running.push_back({now + slabs[a.slab.slab].cost / speed, std::move(a)});
+    }
+    if (running.empty()) return now;
+    auto first = std::min_element(running.begin(), running.end(),
+                                  [](const Running& x, const Running& y) { return x.end < y.end; });
+    now = first->end;
+    EXPECT_EQ(sched.slabDone(first->a.worker, first->a.slab, first->a.attempt), ReportOutcome::kAccepted);
+    EXPECT_TRUE(sched.requestWork(first->a.worker, 1));
+    running.erase(first);
+  }
+}
+
+TEST(SlabPlanner, TheTailSlabsBalanceASlowerWorkerThroughThePull) {
+  // 1080 rows of flat cost 1; one worker gets 80 % of the other's CPU (a shared machine).
+  const std::vector<double> flat(1080, 1.0);
+  const std::vector<double> speeds{1.0, 0.8};
+  const double balanced = 1080 / 1.8;  // both busy to the end
+  Result<std::vector<SlabSpec>> equal = planSlabs(flat, {.targetSlabs = 2, .minRows = 8});
+  Result<std::vector<SlabSpec>> guided = planSlabs(flat, {.targetSlabs = 2, .minRows = 8, .tailShare = 0.1});
+  ASSERT_TRUE(equal.ok() && guided.ok());
+  // One slab each: the slower worker's half is the frame's end (25 % over balanced).
+  EXPECT_DOUBLE_EQ(frameEnd(equal.value(), speeds), 540 / 0.8);
+  // With the small slabs the faster worker takes more of them: within 2 % of balanced.
+  const double end = frameEnd(guided.value(), speeds);
+  EXPECT_LT(end, balanced * 1.02) << end;
+  // Equal workers lose nothing to the small slabs.
+  EXPECT_NEAR(frameEnd(guided.value(), {1.0, 1.0}), 540, 540 * 0.02);
+}
+
+TEST(SlabPlanner, AFlatShareSpreadsPartOfTheCostEvenly) {
+  // All the cost in the top half: alone it cuts at the quarter; with half of it spread flat the
+  // top rows cost 1.5 each and the bottom 0.5, so the cost is halved at row 33.
+  std::vector<double> costs(100, 0.0);
+  std::fill(costs.begin(), costs.begin() + 50, 2.0);
+  Result<std::vector<SlabSpec>> plain = planSlabs(costs, {.targetSlabs = 2});
+  Result<std::vector<SlabSpec>> mixed = planSlabs(costs, {.targetSlabs = 2, .flatShare = 0.5});
+  ASSERT_TRUE(plain.ok() && mixed.ok());
+  EXPECT_EQ(heights(plain.value()), (std::vector<uint32_t>{25, 75}));
+  EXPECT_EQ(heights(mixed.value()), (std::vector<uint32_t>{33, 67}));
+  EXPECT_NEAR(mixed.value()[0].cost + mixed.value()[1].cost, 100.0, 1e-9);  // the same total
+  EXPECT_NEAR(mixed.value()[0].cost, 50.0, 1.0);
+  // All flat: equal heights whatever the costs.
+  Result<std::vector<SlabSpec>> flat = planSlabs(costs, {.targetSlabs = 4, .flatShare = 1.0});
+  ASSERT_TRUE(flat.ok());
+  EXPECT_EQ(heights(flat.value()), (std::vector<uint32_t>{25, 25, 25, 25}));
+  EXPECT_EQ(planSlabs(costs, {.flatShare = -0.5}).status().message(), "slab plan: flatShare -0.500000 is not in [0, 1]");
 }
 
 TEST(SlabPlanner, SlabsForFarmFollowsThreadsNotWorkers) {
