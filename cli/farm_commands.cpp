@@ -1,5 +1,5 @@
 // The farm's subcommands (docs/commands.md, docs/farm.md):
-//   slabfarm master --bind tcp://*:7450 --spool DIR [--shader-path DIR]...
+//   slabfarm master --bind tcp://*:7450 --spool DIR [--output-root DIR]... [--shader-path DIR]...
 //   slabfarm worker [--master ENDPOINT] [--cache DIR] [--cache-size MIB] [--staging DIR] [--threads N]
 //                   [--shader-path DIR]... [--id ID]
 //   slabfarm submit JOB.toml [--master ENDPOINT] [-o OUT] [--priority N] [--wait]
@@ -75,6 +75,7 @@ struct MasterCommand {
   std::string bind = "tcp://*:7450";
   std::string spool;
   std::vector<std::string> shaderPath;
+  std::vector<std::string> outputRoots;  // empty: <spool>/outputs
   uint32_t slabRows = 0;  // 0: cut by cost (docs/slab-planning.md)
   uint32_t probeScale = 8;
 };
@@ -84,6 +85,7 @@ int runMaster(const MasterCommand& o) {
   mo.bind = o.bind;
   mo.spool = o.spool;
   mo.shaderPath = o.shaderPath;
+  mo.outputRoots.assign(o.outputRoots.begin(), o.outputRoots.end());
   mo.defaultSlabRows = o.slabRows;
   mo.probeScale = o.probeScale;
   mo.log = logLine;
@@ -184,9 +186,9 @@ int runSubmit(const SubmitCommand& o) {
 
   Result<client::FarmClient> farm = connectTo(o.client);
   if (!farm.ok()) return usageError(farm.status().message());
-  // The output is a path on the master's disk; relative ones are taken from here.
-  const std::string absolute = fs::absolute(fs::path(pattern)).lexically_normal().string();
-  Result<client::Submitted> submitted = farm.value().submit(job, job.scene, absolute, o.priority);
+  // A path on the master's disk, as given: absolute under one of its output roots, or relative
+  // to its first root (docs/output-roots.md); the master refuses any other.
+  Result<client::Submitted> submitted = farm.value().submit(job, job.scene, pattern, o.priority);
   if (!submitted.ok()) return reportError(submitted.status());
   for (const std::string& w : submitted.value().warnings) std::fprintf(stderr, "slabfarm: warning: %s\n", w.c_str());
   // What the submit cost (docs/bundles.md): an unchanged scene uploads nothing.
@@ -359,6 +361,11 @@ void addFarmCommands(CLI::App& app, CommandRun& run) {
     cmd->add_option("--shader-path", o->shaderPath, "folder searched first for the jobs' shaders (repeatable; the master runs the Proc phase)")
         ->type_name("DIR")
         ->allow_extra_args(false);
+    cmd->add_option("--output-root", o->outputRoots,
+                    "folder jobs' outputs must resolve under (repeatable, created; relative outputs go under the "
+                    "first; default SPOOL/outputs)")
+        ->type_name("DIR")
+        ->allow_extra_args(false);
     cmd->add_option("--slab-rows", o->slabRows,
                     "pixel rows per slab for jobs with slab_rows = 0 (0: slabs cut by measured cost)")
         ->check(CLI::Range(0u, kMaxSlabRows))
@@ -406,7 +413,9 @@ void addFarmCommands(CLI::App& app, CommandRun& run) {
     cmd->add_option("job", o->job, "TOML job file (docs/render-settings.md) naming its scene and output")
         ->type_name("JOB.toml")
         ->required();
-    o->outputOption = cmd->add_option("-o,--output", o->output, "output pattern, overriding the job's (a path on the master)")
+    o->outputOption = cmd->add_option("-o,--output", o->output,
+                                      "output pattern, overriding the job's: a path on the master, absolute under one of its "
+                                      "--output-root folders or relative to the first")
                           ->type_name("OUT");
     cmd->add_option("--priority", o->priority, "higher runs first")->type_name("N")->capture_default_str();
     cmd->add_flag("--wait", o->wait, "follow the job to its end: exit 0 done, 1 failed or cancelled");

@@ -301,6 +301,10 @@ int renderWithLocalFarm(const RenderJob& job, const fs::path& scene, const std::
   mo.bind = "tcp://127.0.0.1:0";
   mo.spool = temp.path() / "spool";
   mo.shaderPath = job.settings.shaderPath;
+  // The master's one output root is the user's output folder (checked to exist before), so the
+  // frames land where `-o` says, confined like any farm's (docs/output-roots.md).
+  const std::string pattern = fs::absolute(fs::path(outputPattern)).lexically_normal().string();
+  mo.outputRoots = {fs::path(pattern).parent_path()};
   mo.log = [&masterLog](const std::string& line) { masterLog.push(line); };
   Result<std::unique_ptr<master::MasterServer>> bound = master::MasterServer::bind(mo);
   if (!bound.ok()) return reportError(bound.status());
@@ -315,7 +319,6 @@ int renderWithLocalFarm(const RenderJob& job, const fs::path& scene, const std::
   if (!connected.ok()) return reportError(connected.status());
   client::FarmClient& farm = connected.value();
   waitForWorkers(farm, workers);
-  const std::string pattern = fs::absolute(fs::path(outputPattern)).string();
   Result<client::Submitted> submitted = farm.submit(job, scene, pattern, 0);
   for (const std::string& line : masterLog.take())
     if (!terminal) std::fprintf(stderr, "slabfarm: master: %s\n", line.c_str());

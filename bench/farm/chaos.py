@@ -112,7 +112,8 @@ def run_chaos(slabfarm: str, tmp: Path, job: Path, pattern: str, reference: str,
     spool = tmp / "spool"
     # When the master goes: after a random frame of the first half (never before the first).
     kill_after = sorted(rng.sample(range(1, max(2, frames // 2 + 1)), k=min(master_kills, max(1, frames // 2))))
-    master = _Proc([slabfarm, "master", "--bind", "tcp://127.0.0.1:0", "--spool", str(spool)])
+    roots = ["--output-root", str(Path(pattern).parent)]  # where the job's frames go
+    master = _Proc([slabfarm, "master", "--bind", "tcp://127.0.0.1:0", "--spool", str(spool), *roots])
     endpoint = master.first_stdout(60)
     generation = 0
 
@@ -140,7 +141,7 @@ def run_chaos(slabfarm: str, tmp: Path, job: Path, pattern: str, reference: str,
                 logs.append(master.log())
                 written_before += sum(": wrote " in l for _, l in master.lines)
                 log(f"  {time.monotonic() - t0:5.1f} s: master killed after {written} frames; started again")
-                master = _Proc([slabfarm, "master", "--bind", endpoint, "--spool", str(spool)])
+                master = _Proc([slabfarm, "master", "--bind", endpoint, "--spool", str(spool), *roots])
                 if master.first_stdout(60) != endpoint:
                     raise RuntimeError("the restarted master is not on " + endpoint)
             if time.monotonic() >= next_kill:

@@ -58,7 +58,8 @@ def timed(cmd: list[str]) -> tuple[float, str]:
 def requeue_latency(slabfarm: str, tmp: Path, size: str, subpixels: int) -> float:
     """One kill: seconds from SIGKILL of a busy worker to the master's re-queue line."""
     spool, out = tmp / "spool", tmp / "kill.psd"
-    master = subprocess.Popen([slabfarm, "master", "--bind", "tcp://127.0.0.1:0", "--spool", str(spool)],
+    master = subprocess.Popen([slabfarm, "master", "--bind", "tcp://127.0.0.1:0", "--spool", str(spool),
+                               "--output-root", str(tmp)],
                               stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     endpoint = master.stdout.readline().strip()
     lines: list[tuple[float, str]] = []
@@ -150,7 +151,8 @@ def bundle_uploads(slabfarm: str, tmp: Path, size: str, subpixels: int) -> list[
     that does not say), and the job's wire / payload from the master's traffic line (all its
     traffic, the workers' fetches included)."""
     spool = tmp / "spool"
-    master = subprocess.Popen([slabfarm, "master", "--bind", "tcp://127.0.0.1:0", "--spool", str(spool)],
+    master = subprocess.Popen([slabfarm, "master", "--bind", "tcp://127.0.0.1:0", "--spool", str(spool),
+                               "--output-root", str(tmp)],
                               stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     endpoint = master.stdout.readline().strip()
     relay = UpstreamCounter(int(endpoint.rsplit(":", 1)[1]))
@@ -191,7 +193,8 @@ class Farm:
 
     def __init__(self, slabfarm: str, tmp: Path, workers: int = 2):
         self.slabfarm, self.lines = slabfarm, []
-        self.master = subprocess.Popen([slabfarm, "master", "--bind", "tcp://127.0.0.1:0", "--spool", str(tmp / "spool")],
+        self.master = subprocess.Popen([slabfarm, "master", "--bind", "tcp://127.0.0.1:0", "--spool", str(tmp / "spool"),
+                                        "--output-root", str(tmp)],
                                        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
         self.endpoint = self.master.stdout.readline().strip()
         self._follow("master", self.master.stderr)

@@ -63,7 +63,8 @@ def main() -> None:
     a = ap.parse_args()
     with tempfile.TemporaryDirectory(prefix="slabfarm-status-latency-") as d:
         tmp = Path(d)
-        master = subprocess.Popen([a.slabfarm, "master", "--bind", "tcp://127.0.0.1:0", "--spool", str(tmp / "spool")],
+        master = subprocess.Popen([a.slabfarm, "master", "--bind", "tcp://127.0.0.1:0", "--spool", str(tmp / "spool"),
+                                   "--output-root", str(tmp)],
                                   stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
         endpoint = master.stdout.readline().strip()
         threading.Thread(target=lambda: [None for _ in master.stderr], daemon=True).start()  # drain its log

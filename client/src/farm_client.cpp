@@ -253,10 +253,9 @@ Result<FarmClient> FarmClient::connect(const std::string& endpoint, milliseconds
 
 Result<Submitted> FarmClient::submit(const RenderJob& job, const std::filesystem::path& scenePath,
                                      const std::string& outputPattern, int32_t priority) {
-  if (outputPattern.empty() || !std::filesystem::path(outputPattern).is_absolute()) {
-    return Status::invalidArgument("output '" + outputPattern +
-                                   "': must be an absolute path (a path on the master's disk)");
-  }
+  // Absolute (under one of the master's output roots) or relative (to its first root): the
+  // master resolves and checks it (docs/output-roots.md).
+  if (outputPattern.empty()) return Status::invalidArgument("output: empty (give a path under the master's output roots)");
   Result<SceneManifest> made = makeSceneManifest(scenePath);
   if (!made.ok()) return made.status();
   const SceneManifest& scene = made.value();

@@ -78,7 +78,8 @@ class FarmClient {
 
   // Packs the scene at `scenePath`, uploads it, submits the job with `settings` (job.settings;
   // job.scene and job.output are not used: scenePath and outputPattern say where). The output
-  // pattern is a path on the master's disk and must be absolute.
+  // pattern is a path on the master's disk: absolute under one of its output roots, or relative
+  // to its first root (docs/output-roots.md); the master refuses others naming the component.
   Result<Submitted> submit(const RenderJob& job, const std::filesystem::path& scenePath,
                            const std::string& outputPattern, int32_t priority = 0);
   // One job (its id) or every job the master knows (empty id).

@@ -11,11 +11,11 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// A shader file beside the output. The name was checked (one component); writing through
-// AtomicFile (temporary name + rename) replaces whatever is there, a link included, instead of
-// following it.
-Status writeShaderFile(const fs::path& folder, const SlabFile& f) {
-  Result<std::unique_ptr<AtomicFile>> file = AtomicFile::create(folder / f.name);
+// A shader file beside the output, in the job's open folder. The name was checked (one
+// component); writing through AtomicFile (temporary name + rename) replaces whatever is there,
+// a link included, instead of following it.
+Status writeShaderFile(const OutputFolder& folder, const SlabFile& f) {
+  Result<std::unique_ptr<AtomicFile>> file = AtomicFile::create(OutputTarget(folder, f.name));
   if (!file.ok()) return file.status();
   file.value()->write(f.bytes.data(), f.bytes.size());
   return file.value()->commit();
@@ -37,7 +37,7 @@ ProcFrame procFrameFor(int32_t frame, const std::string& path, bool perspective,
 
 }  // namespace
 
-Result<std::unique_ptr<JobAssembler>> JobAssembler::create(RenderSettings settings, std::string outputPattern,
+Result<std::unique_ptr<JobAssembler>> JobAssembler::create(RenderSettings settings, ResolvedOutput output,
                                                            std::vector<std::string> shaderPath) {
   settings.shaderPath = std::move(shaderPath);  // the master's own shaders, never the job's
   std::unique_ptr<JobAssembler> a(new JobAssembler());
@@ -45,12 +45,12 @@ Result<std::unique_ptr<JobAssembler>> JobAssembler::create(RenderSettings settin
   if (!shaders.ok()) return shaders.status();
   a->shaders_ = std::move(shaders).value();
   a->settings_ = std::move(settings);
-  a->pattern_ = std::move(outputPattern);
+  a->output_ = std::move(output);
   return a;
 }
 
-std::string JobAssembler::outputPath(int32_t frame) const {
-  return frameOutputPath(pattern_, frame, settings_.frameLast > settings_.frameFirst);
+std::string JobAssembler::outputName(int32_t frame) const {
+  return frameOutputPath(output_.filePattern, frame, settings_.frameLast > settings_.frameFirst);
 }
 
 Result<SlabDelivery> JobAssembler::decode(const v1::SlabResultHeader& header, const std::vector<zmq::message_t>& payload,
@@ -73,7 +73,7 @@ Result<std::string> JobAssembler::writeFrame(int32_t frame, std::vector<SlabDeli
                                              const std::function<void(const std::string&)>& log) {
   if (slabs.empty()) return Status::invalidArgument("frame " + std::to_string(frame) + ": no slabs kept");
   const std::string path = outputPath(frame);
-  const fs::path folder = fs::path(path).parent_path().empty() ? fs::path(".") : fs::path(path).parent_path();
+  const OutputFolder& folder = *output_.folder;
   bool perspective = true;
   std::vector<SlabResult> results;
   for (SlabDelivery& s : slabs) {
@@ -87,7 +87,8 @@ Result<std::string> JobAssembler::writeFrame(int32_t frame, std::vector<SlabDeli
   if (!processed.ok()) return processed.status().withContext("frame " + std::to_string(frame));
   // The rows are read from the spool as they are written: a spool file gone (the job ended
   // meanwhile) fails the write, naming the frame.
-  if (Status st = slabfarm::writeFrame(registry(), settings_, frame, std::move(results), std::move(processed).value(), path);
+  if (Status st = slabfarm::writeFrame(registry(), settings_, frame, std::move(results), std::move(processed).value(),
+                                     OutputTarget(folder, outputName(frame)));
       !st.isOk())
     return st.message().rfind("frame ", 0) == 0 ? st : st.withContext("frame " + std::to_string(frame));
   return path;

@@ -2,14 +2,15 @@
 // ShaderSet: the same InitLayers as on the workers, for the layer registry and the Proc phase),
 // the slab results accepted for each frame, and the writing of a complete frame: the files the
 // workers' shaders wrote go beside the output, then the Proc phase, then the PSD (core's
-// writeFrame: temporary name + rename). Results arrive as the wire's header and raw frames;
+// writeFrame: temporary name + rename). Every file is created through the output folder the
+// job holds open beneath its output root (output_root.h), never by path. Results arrive as the wire's header and raw frames;
 // decode() checks them against the job (farm's decodeSlabResult: rows, layers, sizes, file
 // names) before anything is kept.
 //
 // The kept slabs' rows are references into their spool files (streamSlabRowsFrom): the frame
 // write reads them from there as it writes the PSD/EXR, so a frame's memory does not grow with
 // its layers (docs/master.md, "The socket loop").
-// Ownership: owns its ShaderSet and the kept slabs. Thread contract: the owner's thread (the
+// Ownership: owns its ShaderSet, the kept slabs and the output folder's descriptor. Thread contract: the owner's thread (the
 // master's socket loop) for everything but writeFrame(); writeFrame() runs on the master's
 // frame writer thread (frame_writer_queue.h), one call at a time, concurrently with the
 // owner's decode/keep/takeFrame/dropFrame/outputPath: it touches only the slabs it was given,
@@ -19,6 +20,7 @@
 #pragma once
 
 #include <cstdint>
+#include <filesystem>
 #include <functional>
 #include <map>
 #include <memory>
@@ -27,6 +29,7 @@
 
 #include <zmq.hpp>
 
+#include "output_root.h"
 #include "slabfarm/frame_renderer.h"
 #include "slabfarm/render_settings.h"
 #include "slabfarm/shader_set.h"
@@ -39,14 +42,16 @@ namespace slabfarm::master {
 class JobAssembler {
  public:
   // Loads the job's shaders from `shaderPath` (the master's own) and runs their InitLayers.
-  static Result<std::unique_ptr<JobAssembler>> create(RenderSettings settings, std::string outputPattern,
+  static Result<std::unique_ptr<JobAssembler>> create(RenderSettings settings, ResolvedOutput output,
                                                       std::vector<std::string> shaderPath);
 
   const RenderSettings& settings() const { return settings_; }
   const LayerRegistry& registry() const { return shaders_->registry(); }
   const std::vector<std::unique_ptr<LayerShader>>& shaders() const { return shaders_->shaders(); }
-  const std::string& outputPattern() const { return pattern_; }
-  std::string outputPath(int32_t frame) const;
+  // The output's folder (absolute) and frame `frame`'s file name in it; outputPath: both.
+  const std::filesystem::path& outputFolder() const { return output_.folder->path(); }
+  std::string outputName(int32_t frame) const;
+  std::string outputPath(int32_t frame) const { return (outputFolder() / outputName(frame)).string(); }
 
   // A worker's result as core types, or why it does not fit this job (one line).
   Result<SlabDelivery> decode(const v1::SlabResultHeader& header, const std::vector<zmq::message_t>& payload,
@@ -67,7 +72,7 @@ class JobAssembler {
  private:
   JobAssembler() = default;
   RenderSettings settings_;
-  std::string pattern_;
+  ResolvedOutput output_;
   std::unique_ptr<ShaderSet> shaders_;
   std::map<int32_t, std::vector<SlabDelivery>> frames_;
   SlabFileLimits fileLimits_;

@@ -62,17 +62,15 @@ Result<PreparedJob> MasterServer::Impl::prepareJob(const v1::JobSubmit& s) const
     if (!hash || !bundles->has(*hash))
       return Status::invalidArgument("submit: the scene bundle was not uploaded (send its bundle_chunks first)");
   }
-  if (s.output_pattern().empty() || !fs::path(s.output_pattern()).is_absolute())
-    return Status::invalidArgument("submit: the output pattern must be an absolute path on the master");
   Result<RenderSettings> submitted = jobSubmitSettings(s);
   if (!submitted.ok()) return submitted.status();
   const RenderSettings& settings = submitted.value();
   if (Status st = validateRenderSettings(settings); !st.isOk()) return st;
-  std::error_code ec;
-  const fs::path folder = fs::path(s.output_pattern()).parent_path();
-  if (!fs::is_directory(folder, ec))
-    return Status::invalidArgument("submit: output folder " + folder.string() + " does not exist on the master");
-  Result<std::unique_ptr<JobAssembler>> assembler = JobAssembler::create(settings, s.output_pattern(), options.shaderPath);
+  // Beneath an output root, its folder held open for the job's writes (output_root.h).
+  Result<ResolvedOutput> output = outputRoots->resolve(s.output_pattern(), settings.frameFirst, settings.frameLast);
+  if (!output.ok()) return output.status().withContext("submit");
+  Result<std::unique_ptr<JobAssembler>> assembler =
+      JobAssembler::create(settings, std::move(output).value(), options.shaderPath);
   if (!assembler.ok()) return assembler.status();
   PreparedJob p;
   p.record.bundle = s.bundle();

@@ -64,7 +64,7 @@ Status MasterServer::Impl::resumeFromJournal() {
       }
     }
     // A crash during a frame write leaves the write's temporary beside the outputs.
-    removeAll(strayTemporaries(fs::path(r.submit.output_pattern()).parent_path()), say);
+    removeAll(strayTemporaries(p.record.assembler->outputFolder()), say);
     std::vector<SlabKey> done;
     for (const JournalSlab& s : r.done) {
       const SlabSpec* slab = sameSlab(p.spec, s);

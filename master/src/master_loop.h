@@ -46,6 +46,7 @@
 #include "job_journal.h"
 #include "journal_writer.h"
 #include "master_server.h"
+#include "output_root.h"
 #include "result_intake.h"
 #include "scheduler.h"
 #include "slab_cut_file.h"
@@ -118,6 +119,7 @@ struct MasterServer::Impl {
   Scheduler scheduler{clock};
   std::optional<ContentStore> bundles;  // <spool>/bundles: whole archives (content_store.h)
   std::optional<ContentStore> blobs;    // <spool>/blobs: manifests and the files they list
+  std::optional<OutputRoots> outputRoots;  // where jobs' outputs may go (output_root.h)
   // Blobs an offered manifest lists and the master lacks: hash -> size. Uploads of anything else
   // are refused (a client cannot fill the spool with blobs no manifest asked for).
   std::map<Sha256, uint64_t> wantedBlobs;

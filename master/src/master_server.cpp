@@ -25,6 +25,11 @@ Result<std::unique_ptr<MasterServer>> MasterServer::bind(MasterOptions options) 
   Result<ContentStore> blobs = ContentStore::open(impl->options.spool / "blobs", kMaxBundleBytes, "", "blob");
   if (!blobs.ok()) return blobs.status();
   impl->blobs = std::move(blobs).value();
+  Result<OutputRoots> roots = OutputRoots::open(
+      impl->options.outputRoots.empty() ? std::vector<std::filesystem::path>{defaultOutputRoot(impl->options.spool)}
+                                        : impl->options.outputRoots);
+  if (!roots.ok()) return roots.status().withContext("master");
+  impl->outputRoots = std::move(roots).value();
   std::error_code ignored;
   std::filesystem::remove_all(impl->planningFolder(), ignored);  // a crashed master's probe files
   Result<std::unique_ptr<JobJournal>> journal = JobJournal::open(impl->options.spool);

@@ -29,6 +29,9 @@ namespace slabfarm::master {
 struct MasterOptions {
   std::string bind = "tcp://127.0.0.1:7450";  // tcp://HOST:0 picks a free port
   std::filesystem::path spool;                // bundles and per-job scratch (created)
+  // The folders jobs' outputs must resolve under (created; a relative output goes under the
+  // first). Empty: <spool>/outputs alone (docs/output-roots.md).
+  std::vector<std::filesystem::path> outputRoots;
   std::vector<std::string> shaderPath;        // the master's own shaders (it runs Proc)
   std::chrono::milliseconds heartbeat{1000};
   std::chrono::milliseconds deadAfter{3000};

@@ -131,8 +131,10 @@ class Farm:
         self.endpoint = ""
         self.workers: dict[str, Daemon] = {}
 
-    def start_master(self) -> Daemon:
-        self.master = Daemon(self.bin, "master", "--bind", "tcp://127.0.0.1:0", "--spool", self.tmp / "spool")
+    def start_master(self, *roots) -> Daemon:
+        """The master, its output roots `roots` (default: the test's folder, where its jobs write)."""
+        given = [a for r in (roots or (self.tmp,)) for a in ("--output-root", r)]
+        self.master = Daemon(self.bin, "master", "--bind", "tcp://127.0.0.1:0", "--spool", self.tmp / "spool", *given)
         self.endpoint = self.master.first_stdout_line()
         assert self.endpoint.startswith("tcp://127.0.0.1:"), self.endpoint
         return self.master

@@ -157,13 +157,15 @@ TEST(FarmClient, SubmitOffersTheManifestUploadsTheWantedBlobsInOrderThenTheJob) 
   EXPECT_EQ(back.value().shaders[0].nameOrPath, "idfile");
 }
 
-TEST(FarmClient, SubmitRefusesARelativeOutputAndAnUnreadableScene) {
+// A relative output is the master's to resolve (under its first output root,
+// docs/output-roots.md); an empty one is refused here.
+TEST(FarmClient, SubmitRefusesAnEmptyOutputAndAnUnreadableScene) {
   TempDir dir;
   FakeMaster master([](const proto::WireMessage&) { return std::vector<proto::WireMessage>{}; });
   FarmClient client = connected(master.endpoint());
-  Result<Submitted> rel = client.submit(RenderJob{}, writeScene(dir), "out/shot.psd");
-  ASSERT_FALSE(rel.ok());
-  EXPECT_EQ(rel.status().message(), "output 'out/shot.psd': must be an absolute path (a path on the master's disk)");
+  Result<Submitted> empty = client.submit(RenderJob{}, writeScene(dir), "");
+  ASSERT_FALSE(empty.ok());
+  EXPECT_EQ(empty.status().message(), "output: empty (give a path under the master's output roots)");
   Result<Submitted> missing = client.submit(RenderJob{}, dir.path() / "nope.gltf", "/out/a.psd");
   ASSERT_FALSE(missing.ok());
   EXPECT_NE(missing.status().message().find("nope.gltf"), std::string::npos) << missing.status().message();

@@ -53,7 +53,8 @@ def _resume_and_finish(slabfarm_bin, farm, tmp_path, job, endpoint, waiting, ask
     before = {p: (tmp_path / p).stat().st_mtime_ns for p in said}
 
     time.sleep(0.3)  # a rewrite would show in the mtimes; the status above is sent meanwhile
-    farm.master = Daemon(slabfarm_bin, "master", "--bind", endpoint, "--spool", tmp_path / "spool")
+    farm.master = Daemon(slabfarm_bin, "master", "--bind", endpoint, "--spool", tmp_path / "spool",
+                         "--output-root", tmp_path)
     assert farm.master.first_stdout_line() == endpoint
     farm.master.wait_for(lambda l: "journal: job j1 resumed" in l, what="j1 resumed")
     out, err = asked.communicate(timeout=TIMEOUT)
@@ -82,7 +83,8 @@ def _resume_and_finish(slabfarm_bin, farm, tmp_path, job, endpoint, waiting, ask
     # Stopped and started once more: j1 ended before, and is answered from the journal.
     ok(farm.client("cancel", "j2"))
     assert farm.master.stop() == 0
-    farm.master = Daemon(slabfarm_bin, "master", "--bind", endpoint, "--spool", tmp_path / "spool")
+    farm.master = Daemon(slabfarm_bin, "master", "--bind", endpoint, "--spool", tmp_path / "spool",
+                         "--output-root", tmp_path)
     assert farm.master.first_stdout_line() == endpoint
     kept = json.loads(ok(farm.client("status", "j1", "--json")).stdout)
     assert {k: kept[k] for k in ("state", "frames_done", "frames_total", "outputs")} == \

@@ -369,6 +369,34 @@ TEST(MasterServer, ShaderFilesWithBadNamesAreRefusedAndLinksAreNotFollowed) {
   EXPECT_EQ(readFile(dir / "out" / "farm.ids.txt"), "from the worker");
 }
 
+// The job's output folder is held open from the submit (output_root.h): swapped for a symlink
+// leading out of the root before its frame is written (MasterOptions::beforeFrameWrite), the
+// PSD and the workers' shader file still land in the folder the submit resolved, nothing
+// outside.
+TEST(MasterServer, AnOutputFolderSwappedForASymlinkAfterTheSubmitRedirectsNoWrite) {
+  const fs::path dir = scratch("swap");
+  fs::create_directories(dir / "root" / "out");
+  fs::create_directories(dir / "outside");
+  RunningMaster master(dir / "spool", [&](MasterOptions& o) {
+    o.outputRoots = {dir / "root"};
+    o.beforeFrameWrite = [&](const std::string&, int32_t) {
+      fs::rename(dir / "root" / "out", dir / "root" / "moved");
+      fs::create_directory_symlink(dir / "outside", dir / "root" / "out");
+    };
+  });
+  Peer client(master.endpoint(), "client");
+  Peer worker(master.endpoint(), "worker");
+  const std::string job = uploadAndSubmit(client, "out/farm.psd");  // relative: under the root
+  ASSERT_FALSE(job.empty());
+  fakeWorker(worker, 3, {{"farm.ids.txt", "from the worker"}});
+  const v1::JobStatus s = finalStatus(client, job);
+  EXPECT_EQ(s.state(), v1::JobStatus::DONE) << s.error();
+  EXPECT_TRUE(fs::is_empty(dir / "outside"));
+  ASSERT_TRUE(renderFramesInProcess(makeDemoScene(), jobSettings(), (dir / "local.psd").string()).ok());
+  EXPECT_EQ(readFile(dir / "root" / "moved" / "farm.psd"), readFile(dir / "local.psd"));
+  EXPECT_EQ(readFile(dir / "root" / "moved" / "farm.ids.txt"), "from the worker");
+}
+
 // A worker that cannot take the job (a shader missing) refuses it; with no other worker the job
 // fails with the worker's one-line reason.
 TEST(MasterServer, AWorkersRefusalIsReported) {

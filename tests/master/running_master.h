@@ -39,6 +39,7 @@ class RunningMaster {
     MasterOptions o;
     o.bind = "tcp://127.0.0.1:0";
     o.spool = spool;
+    o.outputRoots = {spool.parent_path()};  // the test's scratch folder: its outputs go beside the spool
     o.defaultSlabRows = 5;
     if (adjust) adjust(o);
     auto m = MasterServer::bind(o);

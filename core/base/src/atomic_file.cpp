@@ -2,6 +2,7 @@
 #include "slabfarm/atomic_file.h"
 
 #include <fcntl.h>
+#include <sys/random.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -12,28 +13,61 @@ namespace slabfarm {
 namespace {
 constexpr size_t kBufferBytes = 4 << 20;
 constexpr uint64_t kWritebackBytes = 32 << 20;  // how often write-back is started early
+
+// A new file ".NAME.tmp-XXXXXX" in dirFd's `folder` (a prefix of the name, empty inside an
+// OutputFolder): O_EXCL and O_NOFOLLOW, so an existing file or a link is never opened. The
+// name keeps mkstemp's shape, which the master's restart looks for (journal_replay.h).
+int createTemporary(int dirFd, const std::string& folder, const std::string& name, std::string& tempName) {
+  static constexpr char kLetters[] = "abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789";
+  for (int attempt = 0; attempt < 100; ++attempt) {
+    uint64_t bits = 0;
+    if (::getrandom(&bits, sizeof bits, 0) != ssize_t(sizeof bits)) bits = uint64_t(::getpid()) * 7919u + uint64_t(attempt);
+    std::string suffix(6, 'a');
+    for (char& c : suffix) {
+      c = kLetters[bits % (sizeof kLetters - 1)];
+      bits /= sizeof kLetters - 1;
+    }
+    tempName = folder + "." + name + ".tmp-" + suffix;
+    const int fd = ::openat(dirFd, tempName.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC, 0600);
+    if (fd >= 0 || errno != EEXIST) return fd;
+  }
+  return -1;
 }
 
-Result<std::unique_ptr<AtomicFile>> AtomicFile::create(const std::filesystem::path& target) {
-  std::filesystem::path dir = target.parent_path();
-  if (dir.empty()) dir = ".";
-  std::string pattern = (dir / ("." + target.filename().string() + ".tmp-XXXXXX")).string();
-  int fd = ::mkstemp(pattern.data());
-  if (fd < 0)
-    return Status::ioError(target.string() + ": cannot create: " + std::strerror(errno));
-  // mkstemp makes 0600 files; outputs are for other users and tools too.
+}  // namespace
+
+Result<std::unique_ptr<AtomicFile>> AtomicFile::create(const OutputTarget& target) {
+  const std::filesystem::path& path = target.path();
+  int dirFd = AT_FDCWD;
+  std::string folder, targetName = path.string();
+  if (target.folder()) {
+    dirFd = ::fcntl(target.folder()->fd(), F_DUPFD_CLOEXEC, 0);
+    if (dirFd < 0) return Status::ioError(path.string() + ": cannot create: " + std::strerror(errno));
+    targetName = path.filename().string();
+  } else {
+    folder = path.parent_path().empty() ? std::string("./") : (path.parent_path() / "").string();
+  }
+  std::string tempName;
+  const int fd = createTemporary(dirFd, folder, path.filename().string(), tempName);
+  if (fd < 0) {
+    const int error = errno;
+    if (dirFd != AT_FDCWD) ::close(dirFd);
+    return Status::ioError(path.string() + ": cannot create: " + std::strerror(error));
+  }
+  // Outputs are for other users and tools too (the umask aside).
   ::fchmod(fd, 0644);
-  return std::unique_ptr<AtomicFile>(new AtomicFile(target, pattern, fd));
+  return std::unique_ptr<AtomicFile>(new AtomicFile(path, dirFd, std::move(tempName), std::move(targetName), fd));
 }
 
-AtomicFile::AtomicFile(std::filesystem::path target, std::filesystem::path temp, int fd)
-    : target_(std::move(target)), temp_(std::move(temp)), fd_(fd) {
+AtomicFile::AtomicFile(std::filesystem::path target, int dirFd, std::string tempName, std::string targetName, int fd)
+    : target_(std::move(target)), dirFd_(dirFd), tempName_(std::move(tempName)), targetName_(std::move(targetName)), fd_(fd) {
   buffer_.reserve(kBufferBytes);
 }
 
 AtomicFile::~AtomicFile() {
   if (fd_ >= 0) ::close(fd_);
-  if (!committed_) ::unlink(temp_.c_str());
+  if (!committed_) ::unlinkat(dirFd_, tempName_.c_str(), 0);
+  if (dirFd_ != AT_FDCWD) ::close(dirFd_);
 }
 
 void AtomicFile::failErrno(const char* what) {
@@ -147,7 +181,7 @@ Status AtomicFile::commit() {
   if (error_.isOk() && ::fsync(fd_) != 0) failErrno("sync failed");
   if (::close(fd_) != 0) failErrno("close failed");
   fd_ = -1;
-  if (error_.isOk() && ::rename(temp_.c_str(), target_.c_str()) != 0)
+  if (error_.isOk() && ::renameat(dirFd_, tempName_.c_str(), dirFd_, targetName_.c_str()) != 0)
     failErrno("cannot rename the temporary file into place");
   committed_ = error_.isOk();
   return error_;

@@ -65,7 +65,8 @@ std::string oneLine(std::string text) {
 
 }  // namespace
 
-Status writeExr(const PsdDocument& doc, const std::vector<ExrLayerChannels>& layout, const std::string& path) {
+Status writeExr(const PsdDocument& doc, const std::vector<ExrLayerChannels>& layout, const OutputTarget& output) {
+  const std::string path = output.path().string();
   auto fail = [&path](const std::string& why) { return Status::invalidArgument(path + ": " + why); };
   if (doc.depth != 32) return fail("an EXR is written from a 32-bit document, not " + std::to_string(doc.depth));
   if (doc.width == 0 || doc.height == 0) return fail("empty canvas");
@@ -87,7 +88,7 @@ Status writeExr(const PsdDocument& doc, const std::vector<ExrLayerChannels>& lay
   }
   if (readers.empty()) return fail("no channels");
 
-  Result<std::unique_ptr<AtomicFile>> file = AtomicFile::create(path);
+  Result<std::unique_ptr<AtomicFile>> file = AtomicFile::create(output);
   if (!file.ok()) return file.status();
   AtomicFile& target = *file.value();
   AtomicFileProxy proxy(target);

@@ -12,7 +12,7 @@ namespace slabfarm {
 
 Status writeFrame(const LayerRegistry& layers, const RenderSettings& settings, int32_t frame,
                   std::vector<SlabResult> slabs, std::vector<EncodedLayerChannels> processed,
-                  const std::string& path) {
+                  const OutputTarget& path) {
   Result<PsdDocument> doc = assembleFrame(layers, settings, std::move(slabs), std::move(processed));
   if (!doc.ok()) return doc.status().withContext("frame " + std::to_string(frame));
   // An EXR frame is the same document (at 32 bits) read out into channels (docs/exr-output.md).

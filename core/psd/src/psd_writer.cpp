@@ -523,9 +523,9 @@ PsdCompression psdChannelCompression(int64_t rowSamples, int depth, bool psb,
   return psdRowCompression(rowSamples, depth, psb, options.oiio24Safe);
 }
 
-Status writePsd(const PsdDocument& document, const std::filesystem::path& path,
+Status writePsd(const PsdDocument& document, const OutputTarget& path,
                 const PsdWriteOptions& options) {
-  const std::string name = path.string();
+  const std::string name = path.path().string();
   if (document.depth != 8 && document.depth != 16 && document.depth != 32)
     return Status::invalidArgument(name + ": depth " + std::to_string(document.depth) +
                                    " is not 8, 16 or 32 bits");

@@ -63,6 +63,7 @@ class ServedMaster {
     MasterOptions o;
     o.bind = "tcp://127.0.0.1:0";
     o.spool = s.dir / "spool";
+    o.outputRoots = {s.dir};  // the frames go beside the spool
     o.heartbeat = s.heartbeat;
     ServedMaster* self = served.get();
     o.log = [self](const std::string& line) {

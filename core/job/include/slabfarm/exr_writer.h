@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "slabfarm/exr_channel_layout.h"
+#include "slabfarm/output_folder.h"
 #include "slabfarm/psd_document.h"
 #include "slabfarm/status.h"
 
@@ -27,6 +28,6 @@ inline constexpr const char* kExrCompression = "zip";
 // Errors: a layer of the layout missing from the document, rows that do not decode, and
 // OpenImageIO's failures, each as "PATH: ...".
 Status writeExr(const PsdDocument& document, const std::vector<ExrLayerChannels>& layout,
-                const std::string& path);
+                const OutputTarget& target);
 
 }  // namespace slabfarm

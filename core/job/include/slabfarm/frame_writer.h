@@ -14,6 +14,7 @@
 
 #include "slabfarm/layer_encoding.h"
 #include "slabfarm/layer_registry.h"
+#include "slabfarm/output_folder.h"
 #include "slabfarm/render_settings.h"
 #include "slabfarm/slab_result.h"
 #include "slabfarm/status.h"
@@ -26,7 +27,7 @@ namespace slabfarm {
 // writer's as it gives them (they name the path).
 Status writeFrame(const LayerRegistry& layers, const RenderSettings& settings, int32_t frame,
                   std::vector<SlabResult> slabs, std::vector<EncodedLayerChannels> processed,
-                  const std::string& path);
+                  const OutputTarget& target);
 
 // The Proc phase's status callback (status, lines written, total), as ShaderSet::processFrame
 // and FrameRenderer::renderProcessedLayers take it.

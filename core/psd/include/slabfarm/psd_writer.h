@@ -12,6 +12,7 @@
 
 #include <filesystem>
 
+#include "slabfarm/output_folder.h"
 #include "slabfarm/psd_document.h"
 #include "slabfarm/status.h"
 
@@ -43,7 +44,7 @@ Result<bool> psdUsesPsb(uint32_t width, uint32_t height, PsdFormat format);
 PsdCompression psdChannelCompression(int64_t rowSamples, int depth, bool psb,
                                      const PsdWriteOptions& options);
 
-Status writePsd(const PsdDocument& document, const std::filesystem::path& path,
+Status writePsd(const PsdDocument& document, const OutputTarget& path,
                 const PsdWriteOptions& options = {});
 
 }  // namespace slabfarm
