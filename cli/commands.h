@@ -20,6 +20,8 @@ void addSampleCommand(CLI::App& app, CommandRun& run);
 void addRenderCommand(CLI::App& app, CommandRun& run);
 // master, worker, submit, status, cancel, workers (farm_commands.cpp).
 void addFarmCommands(CLI::App& app, CommandRun& run);
+// keygen (keygen_command.cpp; docs/keys.md).
+void addKeygenCommand(CLI::App& app, CommandRun& run);
 
 // Prints "slabfarm: error: <message>" on stderr and returns exit code 1.
 int reportError(const Status& status);

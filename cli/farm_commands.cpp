@@ -24,6 +24,7 @@
 
 #include "commands.h"
 #include "demo_scene_file.h"
+#include "hangup_signal.h"
 #include "farm_client.h"
 #include "master_server.h"
 #include "progress_display.h"
@@ -48,10 +49,22 @@ void logLine(const std::string& line) {
   std::fflush(stderr);
 }
 
-// --master and --timeout, shared by the client commands.
+// --key and --master-key (docs/keys.md), for the worker and the client commands; from
+// SLABFARM_KEY and SLABFARM_MASTER_KEY when not given.
+void addPeerKeyOptions(CLI::App* cmd, std::string& key, std::string& masterKey) {
+  cmd->add_option("--key", key, "this peer's CURVE key pair (a slabfarm keygen .key file)")
+      ->envname("SLABFARM_KEY")
+      ->type_name("FILE.key");
+  cmd->add_option("--master-key", masterKey, "the master's public key (its .pub file)")
+      ->envname("SLABFARM_MASTER_KEY")
+      ->type_name("FILE.pub");
+}
+
+// --master, --timeout and the keys, shared by the client commands.
 struct ClientOptions {
   std::string master = client::kDefaultMasterEndpoint;
   double timeoutSeconds = 10;
+  std::string key, masterKey;
 };
 
 void addClientOptions(CLI::App* cmd, ClientOptions& o) {
@@ -63,16 +76,20 @@ void addClientOptions(CLI::App* cmd, ClientOptions& o) {
       ->check(CLI::Range(0.1, 3600.0))
       ->type_name("SECONDS")
       ->capture_default_str();
+  addPeerKeyOptions(cmd, o.key, o.masterKey);
 }
 
 Result<client::FarmClient> connectTo(const ClientOptions& o) {
-  return client::FarmClient::connect(o.master, std::chrono::milliseconds(int64_t(o.timeoutSeconds * 1000)));
+  return client::FarmClient::connect(o.master, std::chrono::milliseconds(int64_t(o.timeoutSeconds * 1000)),
+                                     client::ClientKeyFiles{o.key, o.masterKey});
 }
 
 // --- master ----------------------------------------------------------------------------------
 
 struct MasterCommand {
-  std::string bind = "tcp://*:7450";
+  std::string bind = "tcp://127.0.0.1:7450";  // safe by default: loopback (docs/keys.md)
+  std::string key, authorized;
+  bool insecure = false;
   std::string spool;
   std::vector<std::string> shaderPath;
   uint32_t slabRows = 0;  // 0: cut by cost (docs/slab-planning.md)
@@ -86,6 +103,11 @@ int runMaster(const MasterCommand& o) {
   mo.shaderPath = o.shaderPath;
   mo.defaultSlabRows = o.slabRows;
   mo.probeScale = o.probeScale;
+  mo.keyFile = o.key;
+  mo.authorizedFile = o.authorized;
+  mo.insecure = o.insecure;
+  const HangupSignal hangup;
+  mo.reloadKeys = hangup.flag();
   mo.log = logLine;
   std::error_code ec;
   fs::create_directories(mo.spool, ec);
@@ -111,6 +133,7 @@ struct WorkerCommand {
   uint32_t threads = 0;
   std::vector<std::string> shaderPath;
   int parentPid = 0;  // `render -j N`: end with that process
+  std::string key, masterKey;
 };
 
 // $XDG_CACHE_HOME/slabfarm/bundles, else ~/.cache/slabfarm/bundles, else the temporary folder's.
@@ -135,6 +158,8 @@ int runWorker(const WorkerCommand& o) {
   wo.cacheBytes = o.cacheMiB << 20;
   wo.shaderPath = o.shaderPath;
   wo.threads = o.threads;
+  wo.keyFile = o.key;
+  wo.masterKeyFile = o.masterKey;
   wo.log = logLine;
   // Staging: per process (two workers on one host may render copies of the same slab), fresh,
   // and removed at the end unless the user named it.
@@ -228,7 +253,8 @@ ordered_json jobJson(const client::FarmJobStatus& s) {
                       {"slabs_done", s.slabsDone},
                       {"slabs_total", s.slabsTotal},
                       {"error", s.error},
-                      {"outputs", s.outputs}};
+                      {"outputs", s.outputs},
+                      {"owner", s.owner}};
 }
 
 ordered_json workerJson(const client::FarmWorkerStatus& w) {
@@ -369,7 +395,13 @@ void addFarmCommands(CLI::App& app, CommandRun& run) {
         ->check(CLI::Range(1u, 64u))
         ->type_name("N")
         ->capture_default_str();
-    cmd->footer("Stops on SIGINT or SIGTERM. Exit codes: 0 stopped, 1 could not bind or serve, 2 bad usage.");
+    cmd->add_option("--key", o->key, "the master's CURVE key pair (a slabfarm keygen .key file): traffic encrypted, only --authorized keys let in")
+        ->type_name("FILE.key");
+    cmd->add_option("--authorized", o->authorized, "the keys let in, one 'ROLE Z85KEY NAME' line each (worker, client, admin); read again on SIGHUP")
+        ->type_name("FILE");
+    cmd->add_flag("--insecure", o->insecure, "serve a non-loopback address without keys (anyone who reaches it is an admin)");
+    cmd->footer("Stops on SIGINT or SIGTERM; SIGHUP re-reads --authorized. Without --key it binds only loopback "
+                "(docs/keys.md). Exit codes: 0 stopped, 1 could not bind or serve, 2 bad usage.");
     cmd->callback([o, &run] { run = [o] { return runMaster(*o); }; });
   }
   {
@@ -396,6 +428,7 @@ void addFarmCommands(CLI::App& app, CommandRun& run) {
         ->allow_extra_args(false);
     cmd->add_option("--id", o->id, "worker id (default: HOSTNAME-PID)")->type_name("ID");
     cmd->add_option("--parent-pid", o->parentPid, "end when that process ends (used by render -j)")->group("");
+    addPeerKeyOptions(cmd, o->key, o->masterKey);
     cmd->footer("Stops on SIGINT or SIGTERM (after the slab in progress). Exit codes: 0 stopped, 1 bad options "
                 "(cache, shaders), 2 bad usage.");
     cmd->callback([o, &run] { run = [o] { return runWorker(*o); }; });

@@ -23,6 +23,7 @@
 
 #include "commands.h"
 #include "farm_client.h"
+#include "local_farm_keys.h"
 #include "master_server.h"
 #include "progress_display.h"
 #include "stop_signal.h"
@@ -228,7 +229,7 @@ Result<std::string> selfExecutable() {
 // Starts `workers` worker processes of this binary on `endpoint`, sharing one bundle cache in
 // `temp`, each with its own staging folder and log, the render threads split between them.
 Status spawnWorkers(const RenderJob& job, const std::string& self, const std::string& endpoint,
-                    const fs::path& temp, int workers, WorkerProcesses& children) {
+                    const fs::path& temp, const LocalFarmKeys& keys, int workers, WorkerProcesses& children) {
   // Workers look shaders up by name in their own path (docs/worker.md): a shader given as a
   // file is found through its folder.
   std::vector<std::string> shaderPath = job.settings.shaderPath;
@@ -245,7 +246,8 @@ Status spawnWorkers(const RenderJob& job, const std::string& self, const std::st
                                      "--cache", (temp / "cache").string(),
                                      "--staging", (temp / ("staging-" + id)).string(),
                                      "--threads", std::to_string(threads),
-                                     "--id", id, "--parent-pid", std::to_string(::getpid())};
+                                     "--id", id, "--parent-pid", std::to_string(::getpid()),
+                                     "--key", keys.workerKey.string(), "--master-key", keys.masterPublic.string()};
     for (const std::string& dir : shaderPath) {
       args.push_back("--shader-path");
       args.push_back(dir);
@@ -297,8 +299,13 @@ int renderWithLocalFarm(const RenderJob& job, const fs::path& scene, const std::
   const TempFolder temp = std::move(made).value();
   LogQueue masterLog;
 
+  // Throwaway keys (local_farm_keys.h): other users of the machine reach the port, not a session.
+  Result<LocalFarmKeys> keys = LocalFarmKeys::make(temp.path());
+  if (!keys.ok()) return reportError(keys.status());
   master::MasterOptions mo;
   mo.bind = "tcp://127.0.0.1:0";
+  mo.keyFile = keys.value().masterKey;
+  mo.authorizedFile = keys.value().authorized;
   mo.spool = temp.path() / "spool";
   mo.shaderPath = job.settings.shaderPath;
   mo.log = [&masterLog](const std::string& line) { masterLog.push(line); };
@@ -308,10 +315,11 @@ int renderWithLocalFarm(const RenderJob& job, const fs::path& scene, const std::
   MasterThread master(std::move(bound).value());
 
   WorkerProcesses children;
-  if (Status st = spawnWorkers(job, self.value(), endpoint, temp.path(), workers, children); !st.isOk())
+  if (Status st = spawnWorkers(job, self.value(), endpoint, temp.path(), keys.value(), workers, children); !st.isOk())
     return reportError(st);
 
-  Result<client::FarmClient> connected = client::FarmClient::connect(endpoint);
+  Result<client::FarmClient> connected = client::FarmClient::connect(
+      endpoint, client::kDefaultTimeout, client::ClientKeyFiles{keys.value().clientKey, keys.value().masterPublic});
   if (!connected.ok()) return reportError(connected.status());
   client::FarmClient& farm = connected.value();
   waitForWorkers(farm, workers);

@@ -23,6 +23,7 @@ int main(int argc, char** argv) {
   addSampleCommand(app, run);
   addRenderCommand(app, run);
   addFarmCommands(app, run);
+  addKeygenCommand(app, run);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

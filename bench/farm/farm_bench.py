@@ -55,10 +55,23 @@ def timed(cmd: list[str]) -> tuple[float, str]:
     return dt, proc.stderr
 
 
-def requeue_latency(slabfarm: str, tmp: Path, size: str, subpixels: int) -> float:
-    """One kill: seconds from SIGKILL of a busy worker to the master's re-queue line."""
+def curve_keys(slabfarm: str, tmp: Path) -> tuple[list[str], list[str], list[str]]:
+    """Keys for a keyed farm (docs/keys.md): the master's, the workers' and the client's options."""
+    pubs = {}
+    for who in ("master", "worker", "client"):
+        subprocess.run([slabfarm, "keygen", str(tmp / who)], check=True, capture_output=True)
+        pubs[who] = [l for l in (tmp / f"{who}.pub").read_text().splitlines() if not l.startswith("#")][0]
+    (tmp / "authorized").write_text(f"worker {pubs['worker']} w\nclient {pubs['client']} c\n")
+    peer = lambda who: ["--key", str(tmp / f"{who}.key"), "--master-key", str(tmp / "master.pub")]
+    return ["--key", str(tmp / "master.key"), "--authorized", str(tmp / "authorized")], peer("worker"), peer("client")
+
+
+def requeue_latency(slabfarm: str, tmp: Path, size: str, subpixels: int, keys: bool = False) -> float:
+    """One kill: seconds from SIGKILL of a busy worker to the master's re-queue line; with
+    `keys`, the farm runs with CURVE keys."""
     spool, out = tmp / "spool", tmp / "kill.psd"
-    master = subprocess.Popen([slabfarm, "master", "--bind", "tcp://127.0.0.1:0", "--spool", str(spool)],
+    master_keys, worker_keys, client_keys = curve_keys(slabfarm, tmp) if keys else ([], [], [])
+    master = subprocess.Popen([slabfarm, "master", "--bind", "tcp://127.0.0.1:0", "--spool", str(spool), *master_keys],
                               stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     endpoint = master.stdout.readline().strip()
     lines: list[tuple[float, str]] = []
@@ -69,12 +82,12 @@ def requeue_latency(slabfarm: str, tmp: Path, size: str, subpixels: int) -> floa
     reader = threading.Thread(target=read, daemon=True)
     reader.start()
     workers = [subprocess.Popen([slabfarm, "worker", "--master", endpoint, "--threads", "1",
-                                 "--cache", str(tmp / f"cache{i}"), "--id", f"w{i}"],
+                                 "--cache", str(tmp / f"cache{i}"), "--id", f"w{i}", *worker_keys],
                                 stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL) for i in range(2)]
     job = tmp / "job.toml"
     job.write_text(f'scene = "{MODEL}"\noutput = "{out}"\n[render]\nsize = "{size}"\n'
                    f'subpixels = {subpixels}\nslab_rows = 64\nlayers = "all"\n')
-    submit = subprocess.Popen([slabfarm, "submit", str(job), "--master", endpoint, "--wait"],
+    submit = subprocess.Popen([slabfarm, "submit", str(job), "--master", endpoint, "--wait", *client_keys],
                               stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     try:
         # Wait until both workers are rendering (their first slabs were assigned), then kill one.
@@ -314,7 +327,7 @@ def kill_part(a: argparse.Namespace, tmp: Path) -> None:
     for k in range(a.kills):
         sub = tmp / f"kill{k}"
         sub.mkdir()
-        lat = requeue_latency(a.slabfarm, sub, a.size, a.subpixels)
+        lat = requeue_latency(a.slabfarm, sub, a.size, a.subpixels, a.keys)
         kills.append(lat)
         print(f"kill {k + 1}: re-queue latency {lat:.3f} s", flush=True)
     good = [k for k in kills if k == k]
@@ -344,6 +357,7 @@ def main() -> None:
     ap.add_argument("--slabfarm", default=os.environ.get("SLABFARM_BIN", "build/bin/slabfarm"))
     ap.add_argument("--runs", type=int, default=3)
     ap.add_argument("--kills", type=int, default=5)
+    ap.add_argument("--keys", action="store_true", help="the kill part on a farm with CURVE keys (docs/keys.md)")
     ap.add_argument("--size", default="1920x1080")
     ap.add_argument("--subpixels", type=int, default=4)
     ap.add_argument("--parts", default="wall,kill,tail,bundles", help="what to measure, of: wall, kill, tail, bundles")

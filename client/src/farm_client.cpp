@@ -14,6 +14,7 @@
 #include "resend_schedule.h"
 #include "slabfarm/job_settings_wire.h"
 #include "slabfarm/bundle_manifest.h"
+#include "slabfarm/curve_keys.h"
 #include "slabfarm/proto/wire_codec.h"
 #include "slabfarm/sha256.h"
 #include "slabfarm/v1/farm.pb.h"
@@ -54,6 +55,7 @@ FarmJobStatus jobStatusOf(const v1::JobStatus& m) {
   s.slabsTotal = m.slabs_total();
   s.error = m.error();
   s.outputs.assign(m.outputs().begin(), m.outputs().end());
+  s.owner = m.owner();
   return s;
 }
 
@@ -107,11 +109,15 @@ struct FarmClient::Impl {
   zmq::socket_t socket{context, zmq::socket_type::dealer};
   proto::WireLimits limits;
   uint64_t nextRequestId = 1;
+  bool keyed = false;  // over CURVE: silence may be a refused key (ZAP gives the client no reply)
 
   Status fail(const std::string& message) const {
     return Status::ioError("master " + endpoint + ": " + message);
   }
-  Status noAnswer() const { return fail("no answer in " + secondsText(timeout)); }
+  Status noAnswer(milliseconds waited) const {
+    return fail("no answer in " + secondsText(waited) + (keyed ? ": the master may have refused this key" : ""));
+  }
+  Status noAnswer() const { return noAnswer(timeout); }
 
   // Sends one request; blocking up to the timeout when the socket's queue is full (a bundle
   // upload fills it), so a request is never dropped for want of room.
@@ -230,12 +236,16 @@ FarmClient::~FarmClient() = default;
 
 const std::string& FarmClient::endpoint() const { return impl_->endpoint; }
 
-Result<FarmClient> FarmClient::connect(const std::string& endpoint, milliseconds timeout) {
+Result<FarmClient> FarmClient::connect(const std::string& endpoint, milliseconds timeout, const ClientKeyFiles& keys) {
   auto impl = std::make_unique<Impl>();
   impl->endpoint = endpoint;
   impl->timeout = timeout;
   proto::WireStatus configured = proto::configureSocket(impl->socket, impl->limits);
   if (!configured.ok()) return impl->fail(configured.error().message);
+  Result<CurveClientKeys> curve = readCurveClientKeys(keys.key, keys.masterKey);
+  if (!curve.ok()) return curve.status();
+  if (Status st = setCurveClient(impl->socket, curve.value()); !st.isOk()) return st;
+  impl->keyed = curve.value().enabled();
   try {
     impl->socket.set(zmq::sockopt::sndtimeo, int(std::min<int64_t>(timeout.count(), INT32_MAX)));
     // A master that went away is dialled again after 0.1 s, then after delays doubling up to
@@ -372,7 +382,7 @@ Result<FarmJobStatus> FarmClient::wait(const std::string& jobId,
   for (;;) {
     if (interrupted && interrupted()) return Status::cancelled("interrupted");
     const Clock::time_point now = Clock::now();
-    if (asks.givenUp(now)) return c.fail("no answer in " + secondsText(silence));
+    if (asks.givenUp(now)) return c.noAnswer(silence);
     if ((!asks.waiting() && now >= nextAsk) || asks.resendDue(now)) {
       proto::WireMessage ask;
       ask.envelope.mutable_status_request()->set_job_id(jobId);

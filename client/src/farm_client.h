@@ -35,6 +35,7 @@
 #include <string>
 #include <vector>
 
+#include "client_key_files.h"
 #include "farm_status.h"
 #include "slabfarm/render_job.h"
 #include "slabfarm/status.h"
@@ -67,9 +68,12 @@ struct Submitted {
 class FarmClient {
  public:
   // Creates the socket and connects it (ZeroMQ connects in the background: a master that is
-  // not there shows up as "no answer" on the first call). Errors: a malformed endpoint.
+  // not there shows up as "no answer" on the first call). With `keys`, over CURVE (a master
+  // that refuses the key answers nothing: "no answer ...: the master may have refused this
+  // key"). Errors: a malformed endpoint, unreadable or malformed key files.
   static Result<FarmClient> connect(const std::string& endpoint,
-                                    std::chrono::milliseconds timeout = kDefaultTimeout);
+                                    std::chrono::milliseconds timeout = kDefaultTimeout,
+                                    const ClientKeyFiles& keys = {});
   FarmClient(FarmClient&&) noexcept;
   FarmClient& operator=(FarmClient&&) noexcept;
   ~FarmClient();

@@ -26,6 +26,7 @@ struct FarmJobStatus {
   uint64_t slabsDone = 0, slabsTotal = 0;
   std::string error;                 // one line, when failed (or why a queued job waits)
   std::vector<std::string> outputs;  // the PSDs written so far, on the master's disk
+  std::string owner;                 // the key name that submitted it ("" without keys)
 };
 
 struct FarmShader {

@@ -27,6 +27,11 @@ const char* kSchema =
 const char* kEndedTable =
     "CREATE TABLE IF NOT EXISTS ended_jobs(job TEXT PRIMARY KEY, status BLOB NOT NULL);";
 
+// Added beside schema 1 without a new version, like ended_jobs: a journal of an older master
+// gets the column (its jobs owned by "", which only an admin may touch on a keyed master), and
+// an older master reading this one names its columns and so never sees it.
+const char* kOwnerColumn = "ALTER TABLE jobs ADD COLUMN owner TEXT NOT NULL DEFAULT ''";
+
 // A prepared statement, finalised on scope exit.
 class Statement {
  public:
@@ -139,6 +144,14 @@ Result<std::unique_ptr<JobJournal>> JobJournal::open(const fs::path& spool) {
     if (Status st = j->exec("COMMIT", "creating the schema"); !st.isOk()) return st;
   }
   if (Status st = j->exec(kEndedTable, "creating the ended jobs' table"); !st.isOk()) return st;
+  bool hasOwner = false;
+  {
+    Statement columns(db, "PRAGMA table_info(jobs)");
+    if (!columns.ok()) return j->fail("reading the jobs' columns");
+    while (columns.step() == SQLITE_ROW) hasOwner = hasOwner || columns.columnText(1) == "owner";
+  }
+  if (!hasOwner)
+    if (Status st = j->exec(kOwnerColumn, "adding the jobs' owner column"); !st.isOk()) return st;
   return j;
 }
 
@@ -151,14 +164,14 @@ fs::path JobJournal::resultPath(const SlabKey& key, uint32_t y0, uint32_t attemp
          (std::to_string(key.frame) + "_" + std::to_string(y0) + ".a" + std::to_string(attempt) + ".slab");
 }
 
-Status JobJournal::addJob(const std::string& id, const v1::JobSubmit& submit) {
+Status JobJournal::addJob(const std::string& id, const v1::JobSubmit& submit, const std::string& owner) {
   const std::string step = "insert of job " + id;
   std::string bytes;
   if (!submit.SerializeToString(&bytes)) return Status::ioError(dbPath_.string() + ": " + step + ": cannot serialise");
   const uint64_t number = id.size() > 1 ? std::strtoull(id.c_str() + 1, nullptr, 10) : 0;
-  Statement s(db_, "INSERT INTO jobs(id, number, submit, state) VALUES(?, ?, ?, 'active')");
+  Statement s(db_, "INSERT INTO jobs(id, number, submit, state, owner) VALUES(?, ?, ?, 'active', ?)");
   if (!s.ok()) return fail(step);
-  s.text(1, id).integer(2, int64_t(number)).blob(3, bytes.data(), bytes.size());
+  s.text(1, id).integer(2, int64_t(number)).blob(3, bytes.data(), bytes.size()).text(4, owner);
   if (s.step() != SQLITE_DONE) return fail(step);
   return Status::ok();
 }
@@ -276,7 +289,7 @@ Status JobJournal::keepEnded(const std::string& job, const v1::JobStatus& status
 Result<JournalContents> JobJournal::load() const {
   JournalContents out;
   {
-    Statement s(db_, "SELECT id, number, submit, state, error FROM jobs ORDER BY number");
+    Statement s(db_, "SELECT id, number, submit, state, error, owner FROM jobs ORDER BY number");
     if (!s.ok()) return fail("reading the jobs");
     int rc;
     while ((rc = s.step()) == SQLITE_ROW) {
@@ -289,6 +302,7 @@ Result<JournalContents> JobJournal::load() const {
       if (!st) return Status::corrupt(dbPath_.string() + ": job " + j.id + ": unknown state '" + s.columnText(3) + "'");
       j.state = *st;
       j.error = s.columnText(4);
+      j.owner = s.columnText(5);
       out.jobs.push_back(std::move(j));
     }
     if (rc != SQLITE_DONE) return fail("reading the jobs");

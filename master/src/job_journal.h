@@ -46,6 +46,7 @@ struct JournalJob {
   v1::JobSubmit submit;
   JournalJobState state = JournalJobState::kActive;
   std::string error;
+  std::string owner;  // the submitting key's name (docs/keys.md); "" without keys or from an older journal
 };
 
 struct JournalFrame {
@@ -91,7 +92,8 @@ class JobJournal {
   std::filesystem::path resultPath(const SlabKey& key, uint32_t y0, uint32_t attempt) const;
 
   // A submitted job, before its id is given to the client. REQUIRES: id "jN", not journaled.
-  Status addJob(const std::string& id, const v1::JobSubmit& submit);
+  // `owner`: the key name that submitted it, which a resumed job keeps.
+  Status addJob(const std::string& id, const v1::JobSubmit& submit, const std::string& owner = {});
   // An accepted result: the file (durable), then its row. Call before anything else is sent
   // to the worker, so what a worker saw acknowledged is on disk.
   Status slabDone(const SlabKey& key, uint32_t y0, uint32_t y1, const v1::SlabResultHeader& header,

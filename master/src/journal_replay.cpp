@@ -21,9 +21,14 @@ bool isTemporary(const fs::path& p) {
 
 v1::JobStatus endedStatus(const JournalJob& job, const std::vector<const JournalFrame*>& frames,
                           const JournalContents& journal) {
-  if (auto kept = journal.endedStatus.find(job.id); kept != journal.endedStatus.end()) return kept->second;
+  if (auto kept = journal.endedStatus.find(job.id); kept != journal.endedStatus.end()) {
+    v1::JobStatus s = kept->second;
+    s.set_owner(job.owner);  // the jobs row's: a status kept by an older master has none
+    return s;
+  }
   v1::JobStatus s;
   s.set_job_id(job.id);
+  s.set_owner(job.owner);
   s.set_error(job.error);
   switch (job.state) {
     case JournalJobState::kDone: s.set_state(v1::JobStatus::DONE); break;
@@ -65,7 +70,7 @@ ResumePlan planResume(const JournalContents& journal) {
       continue;
     }
     index[j.id] = plan.jobs.size();
-    plan.jobs.push_back(ResumedJob{j.id, j.submit, {}, {}});
+    plan.jobs.push_back(ResumedJob{j.id, j.submit, {}, {}, j.owner});
   }
   for (const JournalFrame& f : journal.frames) {
     auto it = index.find(f.job);

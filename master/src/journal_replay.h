@@ -26,6 +26,7 @@ struct ResumedJob {
   v1::JobSubmit submit;
   std::map<int32_t, std::string> written;  // frame -> output path
   std::vector<JournalSlab> done;           // accepted slabs of frames not written
+  std::string owner;                       // the submitting key's name: the job keeps it
 };
 
 struct ResumePlan {

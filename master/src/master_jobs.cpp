@@ -98,6 +98,7 @@ void MasterServer::Impl::onSubmit(const std::string& route, const v1::JobSubmit&
   auto refuse = [&](const std::string& why) { sendError(route, v1::ErrorReply::REFUSED, why, request); };
   Result<PreparedJob> prepared = prepareJob(s);
   if (!prepared.ok()) return refuse(prepared.status().message());
+  prepared.value().record.owner = sender.name;  // the submitting key's (docs/keys.md)
   if (prepared.value().planByCost) return startPlanning(route, s, request, std::move(prepared).value());
   book(route, s, request, std::move(prepared).value(), "");
 }
@@ -117,7 +118,7 @@ void MasterServer::Impl::book(const std::string& route, const v1::JobSubmit& s, 
                            std::to_string(p.spec.frames.empty() ? 0 : p.spec.frames[0].slabs.size()) + " slabs" + how;
   // Journaled before the client hears the id: a job a client was told of survives a crash. The
   // job is scheduled meanwhile; its slabs' rows commit after its own (one writer, in order).
-  journalWriter->submit([job = id.value(), s](JobJournal& j) { return j.addJob(job, s); },
+  journalWriter->submit([job = id.value(), s, owner = jobs[id.value()].owner](JobJournal& j) { return j.addJob(job, s, owner); },
                         [this, job = id.value(), route, request, what](const Status& st) {
                           if (!st.isOk()) {
                             log("job " + job + " refused: " + st.message());
@@ -134,6 +135,7 @@ void MasterServer::Impl::book(const std::string& route, const v1::JobSubmit& s, 
 }
 
 void MasterServer::Impl::onJobCancel(const std::string& route, const std::string& job, uint64_t request) {
+  if (refuseUnlessMine(route, job, request)) return;
   if (Status st = scheduler.cancelJob(job); !st.isOk()) {
     sendError(route, v1::ErrorReply::UNKNOWN_JOB, st.message(), request);
     return;
@@ -143,6 +145,7 @@ void MasterServer::Impl::onJobCancel(const std::string& route, const std::string
 }
 
 void MasterServer::Impl::onWatch(const std::string& route, const std::string& job, uint64_t request) {
+  if (refuseUnlessMine(route, job, request)) return;
   auto it = jobs.find(job);
   if (it == jobs.end()) {
     // A job that ended before a restart: its final status, which ends the client's watch.

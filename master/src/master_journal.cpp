@@ -52,6 +52,7 @@ Status MasterServer::Impl::resumeFromJournal() {
       continue;
     }
     PreparedJob& p = prepared.value();
+    p.record.owner = r.owner;
     // A job cut by cost is cut again where the first run did (slab_cut_file.h), so that its
     // kept slabs still match; without the file it gets the equal stand-ins.
     if (p.planByCost) {

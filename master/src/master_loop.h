@@ -38,6 +38,7 @@
 
 #include <zmq.hpp>
 
+#include "authorized_keys.h"
 #include "clock.h"
 #include "content_store.h"
 #include "frame_tail.h"
@@ -54,6 +55,7 @@
 #include "slabfarm/proto/wire_codec.h"
 #include "slabfarm/text.h"
 #include "wire_traffic.h"
+#include "zap_handler.h"
 
 namespace slabfarm::master {
 
@@ -72,6 +74,7 @@ struct JobRecord {
   // Set when the job is cancelled: queued writes are skipped, the Proc phase sees it.
   std::shared_ptr<std::atomic<bool>> cancelled = std::make_shared<std::atomic<bool>>(false);
   std::map<int32_t, FrameTail> tails;  // frames being rendered: their slabs' end times
+  std::string owner;  // the key name that submitted it (docs/keys.md); "" without keys
 };
 
 // What the result intake (result_intake.h) made of one worker's result, for the loop to book.
@@ -114,6 +117,16 @@ struct MasterServer::Impl {
   zmq::context_t context{1};
   zmq::socket_t socket{context, zmq::socket_type::router};
   proto::WireLimits limits;
+  // CURVE (master_access.cpp): the allow-list in force and its ZAP thread, when keyed; the
+  // sender of the message being handled (role and key name: an admin "" without keys).
+  std::shared_ptr<KeyRing> keyRing = std::make_shared<KeyRing>();
+  std::unique_ptr<ZapHandler> zap;  // after `context`: joined before the context closes
+  bool keyed = false;
+  struct Sender {
+    PeerRole role = PeerRole::kAdmin;
+    std::string name;
+  } sender;
+  std::set<std::string> refusalsLogged;  // "route kind": a refusal is logged once per peer and kind
   SteadyClock clock;
   Scheduler scheduler{clock};
   std::optional<ContentStore> bundles;  // <spool>/bundles: whole archives (content_store.h)
@@ -224,6 +237,17 @@ struct MasterServer::Impl {
   void startPlanning(const std::string& route, const v1::JobSubmit& s, uint64_t request, PreparedJob&& p);
   void drainPlans();
   std::filesystem::path planningFolder() const;  // <spool>/planning: the probes' scratch
+
+  // Keys and roles (master_access.cpp): CURVE set up at bind(); each message's sender looked
+  // up from its User-Id and its kind checked against the role (false: refused, answered);
+  // whether the sender may see or touch a job of `owner`.
+  Status setUpKeys();
+  bool admit(const std::string& route, const std::string& userId, const v1::Envelope& e);
+  bool mayTouch(const std::string& owner) const { return sender.role == PeerRole::kAdmin || sender.name == owner; }
+  std::string ownerOf(const std::string& job) const;  // of a live or an ended job
+  // A keyed non-admin asking about a job not its own gets the same answer as for a job that
+  // does not exist (no one learns which ids others have): true when refused (answered).
+  bool refuseUnlessMine(const std::string& route, const std::string& job, uint64_t request);
 
   // Queries (master_queries.cpp).
   void replyStatus(const std::string& route, const std::string& job, uint64_t request);

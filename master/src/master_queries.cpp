@@ -42,8 +42,10 @@ v1::JobStatus MasterServer::Impl::statusMessage(const JobStatus& s) const {
   out.set_slabs_done(s.slabsDone);
   out.set_slabs_total(s.slabsTotal);
   out.set_error(!s.error.empty() ? s.error : s.waiting);
-  if (auto it = jobs.find(s.id); it != jobs.end())
+  if (auto it = jobs.find(s.id); it != jobs.end()) {
     for (const std::string& o : it->second.outputs) out.add_outputs(o);
+    out.set_owner(it->second.owner);
+  }
   out.set_master_run(runId);
   return out;
 }
@@ -57,6 +59,7 @@ void MasterServer::Impl::replyStatus(const std::string& route, const std::string
     out.set_master_run(runId);
     return out;
   };
+  if (!job.empty() && refuseUnlessMine(route, job, request)) return;
   if (job.empty()) {
     std::vector<v1::JobStatus> all;
     for (const auto& [id, kept] : endedBefore) all.push_back(ended(kept));
@@ -64,7 +67,8 @@ void MasterServer::Impl::replyStatus(const std::string& route, const std::string
     std::stable_sort(all.begin(), all.end(), [](const v1::JobStatus& a, const v1::JobStatus& b) {
       return jobNumber(a.job_id()) < jobNumber(b.job_id());
     });
-    for (v1::JobStatus& s : all) *list->add_jobs() = std::move(s);
+    for (v1::JobStatus& s : all)
+      if (mayTouch(s.owner())) *list->add_jobs() = std::move(s);  // a client sees its own jobs
   } else if (std::optional<JobStatus> s = scheduler.jobStatus(job)) {
     *list->add_jobs() = statusMessage(*s);
   } else if (auto kept = endedBefore.find(job); kept != endedBefore.end()) {

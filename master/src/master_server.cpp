@@ -19,6 +19,8 @@ MasterServer::~MasterServer() = default;
 Result<std::unique_ptr<MasterServer>> MasterServer::bind(MasterOptions options) {
   if (options.spool.empty()) return Status::invalidArgument("master: no spool folder");
   auto impl = std::make_unique<Impl>(std::move(options));
+  // Keys first: a master refused on the network (bind_safety.h) touches nothing in its spool.
+  if (Status st = impl->setUpKeys(); !st.isOk()) return st;
   Result<ContentStore> store = ContentStore::open(impl->options.spool / "bundles", kMaxBundleBytes, ".bundle", "bundle");
   if (!store.ok()) return store.status();
   impl->bundles = std::move(store).value();
@@ -106,6 +108,7 @@ Status MasterServer::Impl::drainMessages() {
       continue;
     }
     counters.wire += messageBytes(r->message.value()) + r->routingId.size();
+    if (!admit(r->routingId, r->userId, r->message.value().envelope)) continue;  // refused: answered
     handle(r->routingId, std::move(r->message).value());
   }
   return Status::ok();

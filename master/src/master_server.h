@@ -59,6 +59,14 @@ struct MasterOptions {
   // Tests only: called on the journal's writer thread before each change is written.
   std::function<void()> beforeJournalWrite;
   std::function<void(const std::string&)> log;
+  // CURVE and roles (docs/keys.md). keyFile: the master's secret (a keygen .key); with it,
+  // authorizedFile (`ROLE Z85KEY NAME` lines) is required and only its keys get a session.
+  // Without keys every peer is an admin, and only a local bind is allowed unless `insecure`.
+  std::filesystem::path keyFile;
+  std::filesystem::path authorizedFile;
+  bool insecure = false;
+  // Set (e.g. by a SIGHUP handler) to re-read authorizedFile; the ZAP thread clears it.
+  std::atomic<bool>* reloadKeys = nullptr;
 };
 
 class MasterServer {

@@ -171,7 +171,13 @@ std::optional<Received> recvFrom(zmq::socket_ref socket, const WireLimits& limit
     const bool router = isRouter(socket);
     zmq::message_t part;
     if (!socket.recv(part, flags)) return std::nullopt;  // EAGAIN: nothing, or ZMQ_RCVTIMEO
-    Received received{std::string(), WireError{""}};
+    Received received{std::string(), std::string(), WireError{""}};
+    // The connection's metadata rides on the frames the peer sent: on a DEALER the first; a
+    // ROUTER's routing frame is made by libzmq 4.3.4 without it, so there the next one.
+    auto readUserId = [&received](zmq::message_t& frame) {
+      if (const char* user = zmq_msg_gets(frame.handle(), "User-Id")) received.userId = user;
+    };
+    if (!router) readUserId(part);
     std::vector<zmq::message_t> frames;
     bool more = part.more();
     if (router) {
@@ -191,6 +197,7 @@ std::optional<Received> recvFrom(zmq::socket_ref socket, const WireLimits& limit
       zmq::message_t next;
       if (!socket.recv(next, zmq::recv_flags::none)) break;
       more = next.more();
+      if (count == 0 && router) readUserId(next);  // the first frame after the routing id
       ++count;
       bytes += next.size();
       if (count <= limits.maxFrames && bytes <= limits.maxTotalBytes) {
@@ -207,7 +214,7 @@ std::optional<Received> recvFrom(zmq::socket_ref socket, const WireLimits& limit
     }
     return received;
   } catch (const zmq::error_t& e) {
-    Received failed{std::string(), WireError{std::string("receive: ") + e.what()}};
+    Received failed{std::string(), std::string(), WireError{std::string("receive: ") + e.what()}};
     failed.socketError = true;
     return failed;
   }

@@ -10,6 +10,9 @@ namespace slabfarm::worker {
 Status runWorkerDaemon(const WorkerDaemonOptions& options, const std::atomic<bool>& stop) {
   WorkerDaemonOptions o = options;
   if (Status s = resolveWorkerOptions(o); !s.isOk()) return s;
+  Result<CurveClientKeys> curve = readCurveClientKeys(o.keyFile, o.masterKeyFile);
+  if (!curve.ok()) return curve.status().withContext("worker");
+  o.curve = std::move(curve).value();
   Result<std::unique_ptr<BundleCache>> cache = BundleCache::open(o.cacheDir);
   if (!cache.ok()) return cache.status().withContext("worker: bundle cache");
   Result<std::unique_ptr<BlobCache>> blobs = BlobCache::open(o.cacheDir, o.cacheBytes);

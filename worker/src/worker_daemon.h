@@ -33,6 +33,7 @@
 #include <vector>
 
 #include "blob_cache.h"
+#include "slabfarm/curve_keys.h"
 #include "slabfarm/status.h"
 
 namespace slabfarm::worker {
@@ -49,6 +50,10 @@ struct WorkerDaemonOptions {
   std::chrono::milliseconds deadAfter{3000};     // master silent this long: reconnect
   std::chrono::milliseconds backoffMin{1000}, backoffMax{32000};
   std::function<void(const std::string&)> log;   // one line per event
+  // CURVE (docs/keys.md): this worker's key pair (.key) and the master's public key (.pub),
+  // both or neither; runWorkerDaemon reads them into `curve` before it connects.
+  std::filesystem::path keyFile, masterKeyFile;
+  CurveClientKeys curve;
 };
 
 // Connects and serves until `stop` is set; reconnects with back-off (1 s doubling to 32 s)

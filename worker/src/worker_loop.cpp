@@ -57,7 +57,8 @@ void WorkerLoop::tend(Clock::time_point now) {
     lastHeartbeat_ = now;
     sendHeartbeat();
   }
-  if (now - lastHeard_ > o_.deadAfter) disconnect(now, "silent for " + msText(o_.deadAfter));
+  if (now - lastHeard_ > o_.deadAfter)
+    disconnect(now, "silent for " + msText(o_.deadAfter) + (o_.curve.enabled() ? " (it may have refused this key)" : ""));
 }
 
 Status WorkerLoop::connect(Clock::time_point now) {
@@ -67,6 +68,7 @@ Status WorkerLoop::connect(Clock::time_point now) {
     // The master's ROUTER (ROUTER_HANDOVER) hands a reconnect under the same id over to the new
     // connection instead of ignoring it.
     s.set(zmq::sockopt::routing_id, o_.workerId);
+    if (Status st = setCurveClient(s, o_.curve); !st.isOk()) return st.withContext("worker");
     s.connect(o_.master);
     socket_.emplace(std::move(s));
   } catch (const zmq::error_t& e) {

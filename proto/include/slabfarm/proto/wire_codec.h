@@ -89,6 +89,10 @@ WireStatus send(zmq::socket_ref socket, WireMessage&& message,
 
 struct Received {
   std::string routingId;            // the sender's identity on a ROUTER; empty on other sockets
+  // The connection's ZAP User-Id (a CURVE master's: the sender's key, docs/keys.md); empty
+  // without a ZAP handler. Read per message from the sender's first frame (libzmq 4.3.4 does
+  // not put it on a ROUTER's routing frame).
+  std::string userId;
   WireResult<WireMessage> message;  // the message, or why it was dropped (log it, carry on)
   bool socketError = false;         // the socket itself failed (e.g. context terminated):
                                     // message holds the reason; stop using the socket
