@@ -102,7 +102,7 @@ TEST(JobJournal, AnEndedJobDropsItsResults) {
 
 TEST(JobJournal, AFailedFrameWithoutTheJobsEndIsNotResumed) {
   JournalContents c;
-  c.jobs.push_back({"j5", 5, submitTo("/o.psd"), JournalJobState::kActive, ""});
+  c.jobs.push_back({"j5", 5, submitTo("/o.psd"), JournalJobState::kActive, "", ""});
   c.frames.push_back({"j5", 2, false, "", "disk full"});
   const ResumePlan plan = planResume(c);
   EXPECT_TRUE(plan.jobs.empty());
@@ -167,9 +167,9 @@ TEST(JobJournal, EndedJobsKeepTheirLastStatusBoundedToTheMostRecent) {
 // frame failed before its end was journaled, is answered from its rows.
 TEST(JournalReplay, AnEndedJobWithoutAKeptStatusIsAnsweredFromItsRows) {
   JournalContents c;
-  c.jobs.push_back({"j1", 1, submitTo("/o.#.psd"), JournalJobState::kDone, ""});
-  c.jobs.push_back({"j2", 2, submitTo("/p.psd"), JournalJobState::kCancelled, ""});
-  c.jobs.push_back({"j3", 3, submitTo("/q.psd"), JournalJobState::kActive, ""});
+  c.jobs.push_back({"j1", 1, submitTo("/o.#.psd"), JournalJobState::kDone, "", ""});
+  c.jobs.push_back({"j2", 2, submitTo("/p.psd"), JournalJobState::kCancelled, "", ""});
+  c.jobs.push_back({"j3", 3, submitTo("/q.psd"), JournalJobState::kActive, "", ""});
   c.frames.push_back({"j1", 0, true, "/o.0.psd", ""});
   c.frames.push_back({"j1", 1, true, "/o.1.psd", ""});
   c.frames.push_back({"j3", 4, false, "", "frame 4: disk full"});
