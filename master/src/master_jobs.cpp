@@ -98,9 +98,11 @@ Result<PreparedJob> MasterServer::Impl::prepareJob(const v1::JobSubmit& s) const
 void MasterServer::Impl::onSubmit(const std::string& route, const v1::JobSubmit& s, uint64_t request) {
   if (s.check_only()) return answerSubmitCheck(route, s, request);  // sizes only: cheap
   auto submit = std::make_shared<const v1::JobSubmit>(s);
-  const bool queued = lane.submit([this, route, request, submit]() -> OffLoopLane::Then {
+  // The sender is the loop's per-message state: the owner is read now, not when the check ends.
+  const bool queued = lane.submit([this, route, request, submit, owner = sender.name]() -> OffLoopLane::Then {
     if (options.beforeSubmitCheck) options.beforeSubmitCheck();
     auto prepared = std::make_shared<Result<PreparedJob>>(prepareJob(*submit));
+    if (prepared->ok()) prepared->value().record.owner = owner;  // the submitting key's (docs/keys.md)
     return [this, route, request, submit, prepared] { onSubmitChecked(route, *submit, request, std::move(*prepared)); };
   });
   if (!queued) sendError(route, v1::ErrorReply::REFUSED, "submit: the master is stopping", request);
@@ -129,11 +131,11 @@ void MasterServer::Impl::book(const std::string& route, const v1::JobSubmit& s, 
                            std::to_string(p.spec.frames.empty() ? 0 : p.spec.frames[0].slabs.size()) + " slabs" + how;
   // Journaled before the client hears the id: a job a client was told of survives a crash. The
   // job is scheduled meanwhile; its slabs' rows commit after its own (one writer, in order).
-  journalWriter->submit([this, job = id.value(), s, cut = std::move(cut)](JobJournal& j) {
+  journalWriter->submit([this, job = id.value(), s, owner = jobs[id.value()].owner, cut = std::move(cut)](JobJournal& j) {
                           if (!cut.empty())
                             if (Status st = writeSlabCut(j.resultsFolder() / job / "cut", cut); !st.isOk())
                               log("job " + job + ": the cut by cost is not kept for a restart: " + st.message());
-                          return j.addJob(job, s);
+                          return j.addJob(job, s, owner);
                         },
                         [this, job = id.value(), route, request, what](const Status& st) {
                           if (!st.isOk()) {
@@ -151,6 +153,7 @@ void MasterServer::Impl::book(const std::string& route, const v1::JobSubmit& s, 
 }
 
 void MasterServer::Impl::onJobCancel(const std::string& route, const std::string& job, uint64_t request) {
+  if (refuseUnlessMine(route, job, request)) return;
   if (Status st = scheduler.cancelJob(job); !st.isOk()) {
     sendError(route, v1::ErrorReply::UNKNOWN_JOB, st.message(), request);
     return;
@@ -160,6 +163,7 @@ void MasterServer::Impl::onJobCancel(const std::string& route, const std::string
 }
 
 void MasterServer::Impl::onWatch(const std::string& route, const std::string& job, uint64_t request) {
+  if (refuseUnlessMine(route, job, request)) return;
   auto it = jobs.find(job);
   if (it == jobs.end()) {
     // A job that ended before a restart: its final status, which ends the client's watch.
