@@ -111,6 +111,8 @@ struct WorkerCommand {
   uint32_t threads = 0;
   std::vector<std::string> shaderPath;
   int parentPid = 0;  // `render -j N`: end with that process
+  uint64_t slabMemoryMiB = 0;  // the slab process's memory limit (docs/sandbox.md); 0: the host's memory
+  bool inProcess = false;      // no slab process (measurements only)
 };
 
 // $XDG_CACHE_HOME/slabfarm/bundles, else ~/.cache/slabfarm/bundles, else the temporary folder's.
@@ -135,6 +137,8 @@ int runWorker(const WorkerCommand& o) {
   wo.cacheBytes = o.cacheMiB << 20;
   wo.shaderPath = o.shaderPath;
   wo.threads = o.threads;
+  wo.slabMemoryBytes = o.slabMemoryMiB << 20;
+  wo.sandbox = !o.inProcess;
   wo.log = logLine;
   // Staging: per process (two workers on one host may render copies of the same slab), fresh,
   // and removed at the end unless the user named it.
@@ -395,6 +399,12 @@ void addFarmCommands(CLI::App& app, CommandRun& run) {
         ->type_name("DIR")
         ->allow_extra_args(false);
     cmd->add_option("--id", o->id, "worker id (default: HOSTNAME-PID)")->type_name("ID");
+    cmd->add_option("--slab-memory", o->slabMemoryMiB,
+                    "memory limit of the slab process, MiB (docs/sandbox.md; 0: the host's physical memory)")
+        ->type_name("MIB")
+        ->capture_default_str();
+    cmd->add_flag("--in-process", o->inProcess,
+                  "render slabs in the daemon itself, without the slab process: a crashing shader takes the daemon down (measurements only)");
     cmd->add_option("--parent-pid", o->parentPid, "end when that process ends (used by render -j)")->group("");
     cmd->footer("Stops on SIGINT or SIGTERM (after the slab in progress). Exit codes: 0 stopped, 1 bad options "
                 "(cache, shaders), 2 bad usage.");

@@ -2,7 +2,10 @@
 #include <cstdio>
 #include <iostream>
 
+#include <string_view>
+
 #include "commands.h"
+#include "slab_process.h"
 
 namespace slabfarm::cli {
 
@@ -16,6 +19,9 @@ int reportError(const Status& status) { return reportError(status.message()); }
 
 int main(int argc, char** argv) {
   using namespace slabfarm::cli;
+  // The worker daemon's slab process (docs/sandbox.md): hidden, started by the daemon only.
+  if (argc == 2 && std::string_view(argv[1]) == slabfarm::worker::kSlabProcessCommand)
+    return slabfarm::worker::runSlabProcess();
   CLI::App app{"slabfarm: distributed slab renderer implementing the EIAS Multi-Layers API"};
   app.require_subcommand(1);
   CommandRun run;

@@ -42,7 +42,7 @@ TEST(JobToml, EverySettingReadsBack) {
            {"slab_rows", "32"}, {"frames", "3-24"}, {"fps", "23.976"}, {"shutter", "0.3"},
            {"passes", "8"}, {"ray_depth", "2"}, {"depth", "16"}, {"format", "psb"},
            {"transfer", "linear"}, {"layers", "diffuse,coverage,group_id"}, {"groups", "kind"},
-           {"threads", "3"}, {"seed", "9223372036854775807"},
+           {"threads", "3"}, {"slab_timeout", "45"}, {"seed", "9223372036854775807"},
            {"camera", "Main \"cam\" \\ caméra\t1"}}) {
     Status st = applyRenderSetting(s, name, text);
     ASSERT_TRUE(st.isOk()) << name << ": " << st.message();

@@ -165,7 +165,7 @@ TEST(ApplyRenderSetting, EverySettingReadsItsTextFormBack) {
       {"shutter", "0.5"},    {"passes", "7"},          {"ray_depth", "0"},
       {"depth", "16"},       {"format", "psb"},        {"transfer", "linear"},
       {"layers", "diffuse,uv"}, {"groups", "kind"},    {"threads", "3"},
-      {"seed", "18446744073709551615"},
+      {"slab_timeout", "0"},  {"seed", "18446744073709551615"},
       {"camera", "Camera.001"}};
   ASSERT_EQ(values.size(), renderSettingNames().size());
   RenderSettings s;
@@ -213,6 +213,7 @@ TEST(ApplyRenderSetting, ErrorsAreTheReasonAndLeaveTheSettings) {
   EXPECT_EQ(applyError("ray_depth", "33"), "must be 0..32");
   EXPECT_EQ(applyError("threads", "4294967296"), "must be 0..1024");
   EXPECT_EQ(applyError("threads", "1025"), "must be 0..1024");
+  EXPECT_EQ(applyError("slab_timeout", "604801"), "must be 0..604800");
   EXPECT_EQ(applyError("fps", "abc"), "must be a number");
   EXPECT_EQ(applyError("fps", "24fps"), "must be a number");
   EXPECT_EQ(applyError("fps", "0"), "must be more than 0 and at most 1000");

@@ -53,6 +53,7 @@ TEST(RenderSettings, DefaultsAreValidAndDocumented) {
   EXPECT_EQ(renderSettingText(s, "format"), "auto");
   EXPECT_EQ(renderSettingText(s, "transfer"), "srgb");
   EXPECT_EQ(renderSettingText(s, "threads"), "0");
+  EXPECT_EQ(renderSettingText(s, "slab_timeout"), "600");
   EXPECT_EQ(renderSettingText(s, "seed"), "0");
   EXPECT_EQ(renderSettingText(s, "camera"), "");
 }

@@ -70,7 +70,33 @@ std::optional<ScenePin> pinnedSceneOf(BlobCache& blobs, SlabRenderInput& in, Tas
 
 }  // namespace
 
-TaskOutcome renderSlabTask(BundleCache& cache, BlobCache& blobs, SlabRunner& runner, SlabRenderInput in) {
+TaskOutcome renderTaskOutcome(SlabRunner& runner, const v1::SlabAssignment& assignment, const SlabTask& task,
+                              const std::string& name, const std::function<bool()>& cancelled) {
+  TaskOutcome out;
+  out.slab = true;
+  try {
+    const Clock::time_point t0 = Clock::now();
+    Result<SlabOutput> output = runner.run(task, cancelled);
+    if (!output.ok()) {
+      if (output.status().code() != StatusCode::kCancelled)
+        out.message = encodeSlabFailure(assignment, output.status().message(), false);
+      out.log.push_back(name + ": " + firstLine(output.status().message()));
+      return out;
+    }
+    for (const std::string& w : output.value().warnings) out.log.push_back(name + ": warning: " + firstLine(w));
+    out.log.push_back(name + ": rendered in " + secondsText(Clock::now() - t0));
+    const std::vector<uint32_t> carried = std::move(output.value().carriedLayers);
+    out.message = encodeSlabResult(assignment, deliveryOf(std::move(output).value()), carried);
+  } catch (const std::exception& e) {
+    // Core does not throw; memory can still run out (a slab too large).
+    out.message = encodeSlabFailure(assignment, std::string("worker: ") + e.what(), false);
+    out.log.push_back(name + ": " + e.what());
+  }
+  return out;
+}
+
+TaskOutcome renderSlabTask(BundleCache& cache, BlobCache& blobs, SlabRunner& runner, SlabSandbox* sandbox,
+                           SlabRenderInput in) {
   TaskOutcome out;
   out.slab = true;
   try {
@@ -86,18 +112,11 @@ TaskOutcome renderSlabTask(BundleCache& cache, BlobCache& blobs, SlabRunner& run
     SlabTask task = in.assigned.task;
     task.scenePath = *scene;
     task.stagingRoot = in.stagingRoot;
-    const Clock::time_point t0 = Clock::now();
-    Result<SlabOutput> output = runner.run(task, [cancelled = in.cancelled] { return cancelled->load(); });
-    if (!output.ok()) {
-      if (output.status().code() != StatusCode::kCancelled)
-        out.message = encodeSlabFailure(in.assignment, output.status().message(), false);
-      out.log.push_back(in.name + ": " + firstLine(output.status().message()));
-      return out;
-    }
-    for (const std::string& w : output.value().warnings) out.log.push_back(in.name + ": warning: " + firstLine(w));
-    out.log.push_back(in.name + ": rendered in " + secondsText(Clock::now() - t0));
-    const std::vector<uint32_t> carried = std::move(output.value().carriedLayers);
-    out.message = encodeSlabResult(in.assignment, deliveryOf(std::move(output).value()), carried);
+    TaskOutcome rendered = sandbox != nullptr ? sandbox->render(in.assignment, task, in.name, *in.cancelled)
+                                              : renderTaskOutcome(runner, in.assignment, task, in.name,
+                                                                  [cancelled = in.cancelled] { return cancelled->load(); });
+    for (std::string& line : rendered.log) out.log.push_back(std::move(line));
+    out.message = std::move(rendered.message);
   } catch (const std::exception& e) {
     // Core does not throw; memory can still run out (a bundle or a slab too large).
     out.message = encodeSlabFailure(in.assignment, std::string("worker: ") + e.what(), false);

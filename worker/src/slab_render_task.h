@@ -8,6 +8,7 @@
 // task); the bundle bytes and the rendered rows move into the outcome. Thread contract: runs on
 // the task thread, one at a time (SlabRunner's contract); logs nothing itself (the loop prints
 // the outcome's lines).
+// With a sandbox, the render itself happens in the slab process (docs/sandbox.md).
 #pragma once
 
 #include <atomic>
@@ -21,6 +22,7 @@
 #include "scene_fetch.h"
 #include "slab_assignment.h"
 #include "slab_runner.h"
+#include "slab_sandbox.h"
 #include "slabfarm/v1/farm.pb.h"
 #include "task_thread.h"
 
@@ -41,6 +43,14 @@ struct SlabRenderInput {
 };
 
 // The caches are the archive cache (older masters' bundles) and the blob cache (manifests).
-TaskOutcome renderSlabTask(BundleCache& cache, BlobCache& blobs, SlabRunner& runner, SlabRenderInput input);
+// With a sandbox the slab renders in the slab process (slab_sandbox.h), else by `runner` here.
+TaskOutcome renderSlabTask(BundleCache& cache, BlobCache& blobs, SlabRunner& runner, SlabSandbox* sandbox,
+                           SlabRenderInput input);
+
+// The task rendered by `runner` and the message to send (the result, or a failure; none when
+// cancelled), with the log lines: the render step of renderSlabTask in this process, and what
+// the slab process does with each slab it is sent (slab_process.h).
+TaskOutcome renderTaskOutcome(SlabRunner& runner, const v1::SlabAssignment& assignment, const SlabTask& task,
+                              const std::string& name, const std::function<bool()>& cancelled);
 
 }  // namespace slabfarm::worker

@@ -6,6 +6,20 @@
 #include "worker_options.h"
 
 namespace slabfarm::worker {
+namespace {
+
+// The slab process's settings from the daemon's options; null when the sandbox is off.
+Result<std::unique_ptr<SlabSandbox>> makeSlabSandbox(const WorkerDaemonOptions& o) {
+  if (!o.sandbox) return std::unique_ptr<SlabSandbox>();
+  SlabSandboxOptions so;
+  so.executable = o.slabProcessExecutable;
+  so.shaderDirectories = o.shaderPath;
+  so.threads = o.threads;
+  so.memoryBytes = o.slabMemoryBytes;
+  return SlabSandbox::create(so);
+}
+
+}  // namespace
 
 Status runWorkerDaemon(const WorkerDaemonOptions& options, const std::atomic<bool>& stop) {
   WorkerDaemonOptions o = options;
@@ -19,7 +33,10 @@ Status runWorkerDaemon(const WorkerDaemonOptions& options, const std::atomic<boo
   runnerOptions.threads = o.threads;
   Result<std::unique_ptr<SlabRunner>> runner = SlabRunner::create(runnerOptions);
   if (!runner.ok()) return runner.status().withContext("worker: shaders");
-  WorkerLoop loop(std::move(o), std::move(cache).value(), std::move(blobs).value(), std::move(runner).value(), stop);
+  Result<std::unique_ptr<SlabSandbox>> sandbox = makeSlabSandbox(o);
+  if (!sandbox.ok()) return sandbox.status().withContext("worker");
+  WorkerLoop loop(std::move(o), std::move(cache).value(), std::move(blobs).value(), std::move(runner).value(),
+                  std::move(sandbox).value(), stop);
   return loop.run();
 }
 

@@ -45,6 +45,12 @@ struct WorkerDaemonOptions {
   std::filesystem::path stagingDir;         // per-slab staging root
   std::vector<std::string> shaderPath;      // the worker's own --shader-path folders
   uint32_t threads = 0;                     // render threads (0: all cores)
+  // The slab process (docs/sandbox.md): slabs render in a child of this daemon, so that a
+  // shader that crashes or hangs fails its slab, not the daemon. Off: in this process (tests
+  // and measurements only).
+  bool sandbox = true;
+  uint64_t slabMemoryBytes = 0;                   // its RLIMIT_AS; 0: the host's physical memory
+  std::filesystem::path slabProcessExecutable;    // empty: this binary (/proc/self/exe)
   std::chrono::milliseconds heartbeat{1000};
   std::chrono::milliseconds deadAfter{3000};     // master silent this long: reconnect
   std::chrono::milliseconds backoffMin{1000}, backoffMax{32000};

@@ -25,8 +25,9 @@ constexpr int kMaxMessagesPerWake = 64;
 
 WorkerLoop::WorkerLoop(WorkerDaemonOptions options, std::unique_ptr<BundleCache> cache,
                        std::unique_ptr<BlobCache> blobs, std::unique_ptr<SlabRunner> runner,
-                       const std::atomic<bool>& stop)
-    : o_(std::move(options)), cache_(std::move(cache)), blobs_(std::move(blobs)), runner_(std::move(runner)), stop_(stop),
+                       std::unique_ptr<SlabSandbox> sandbox, const std::atomic<bool>& stop)
+    : o_(std::move(options)), cache_(std::move(cache)), blobs_(std::move(blobs)), runner_(std::move(runner)),
+      sandbox_(std::move(sandbox)), stop_(stop),
       backoff_(o_.backoffMin) {}
 
 Status WorkerLoop::run() {

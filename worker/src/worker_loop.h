@@ -23,6 +23,7 @@
 #include "bundle_cache.h"
 #include "held_slab.h"
 #include "slab_runner.h"
+#include "slab_sandbox.h"
 #include "slabfarm/proto/wire_codec.h"
 #include "slabfarm/status.h"
 #include "task_thread.h"
@@ -36,7 +37,7 @@ class WorkerLoop {
 
   // REQUIRES: options resolved (resolveWorkerOptions).
   WorkerLoop(WorkerDaemonOptions options, std::unique_ptr<BundleCache> cache, std::unique_ptr<BlobCache> blobs,
-             std::unique_ptr<SlabRunner> runner, const std::atomic<bool>& stop);
+             std::unique_ptr<SlabRunner> runner, std::unique_ptr<SlabSandbox> sandbox, const std::atomic<bool>& stop);
 
   // Serves until `stop`; an error only when the first connection cannot be made.
   Status run();
@@ -78,7 +79,8 @@ class WorkerLoop {
   WorkerDaemonOptions o_;
   std::unique_ptr<BundleCache> cache_;  // archives (older masters)
   std::unique_ptr<BlobCache> blobs_;    // manifests and their files, bounded (blob_cache.h)
-  std::unique_ptr<SlabRunner> runner_;
+  std::unique_ptr<SlabRunner> runner_;    // shaders() for the hello; renders when no sandbox
+  std::unique_ptr<SlabSandbox> sandbox_;  // the slab process (docs/sandbox.md); null: in process
   const std::atomic<bool>& stop_;
   std::string isa_;  // Embree's kernels on this CPU, found at the first hello
 

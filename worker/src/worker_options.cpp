@@ -7,6 +7,7 @@
 #include <thread>
 
 #include "duration_text.h"
+#include "slab_memory_limit.h"
 #include "slabfarm/relative_name.h"
 #include "slabfarm/render_settings.h"
 #include "this_host.h"
@@ -29,6 +30,7 @@ Status resolveWorkerOptions(WorkerDaemonOptions& o) {
     return Status::invalidArgument("worker: threads " + std::to_string(o.threads) + ": must be 0.." +
                                    std::to_string(kMaxRenderThreads));
   if (o.threads == 0) o.threads = std::max(1u, std::thread::hardware_concurrency());
+  if (Status s = resolveSlabMemory(o); !s.isOk()) return s;
   if (o.heartbeat.count() <= 0) return Status::invalidArgument("worker: heartbeat " + msText(o.heartbeat) + ": must be > 0");
   if (o.deadAfter <= o.heartbeat)
     return Status::invalidArgument("worker: dead after " + msText(o.deadAfter) + ": must be longer than the heartbeat " +

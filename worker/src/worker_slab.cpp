@@ -191,8 +191,9 @@ void WorkerLoop::startRender() {
                      nullptr, o_.stagingDir, slab_->cancelled};
   if (slab_->fetchLock) in.fetchLock = std::make_shared<FetchLock>(std::move(*slab_->fetchLock));
   slab_->fetchLock.reset();
-  task_.start([cache = cache_.get(), blobs = blobs_.get(), runner = runner_.get(), in = std::move(in)]() mutable {
-    return renderSlabTask(*cache, *blobs, *runner, std::move(in));
+  task_.start([cache = cache_.get(), blobs = blobs_.get(), runner = runner_.get(), sandbox = sandbox_.get(),
+               in = std::move(in)]() mutable {
+    return renderSlabTask(*cache, *blobs, *runner, sandbox, std::move(in));
   });
 }
 
@@ -204,10 +205,10 @@ void WorkerLoop::pumpTasks() {
   if (!jobsToFinish_.empty()) {
     std::set<std::string> jobs = std::move(jobsToFinish_);
     jobsToFinish_.clear();
-    task_.start([runner = runner_.get(), jobs]() -> TaskOutcome {
+    task_.start([runner = runner_.get(), sandbox = sandbox_.get(), jobs]() -> TaskOutcome {
       TaskOutcome out;
       for (const std::string& job : jobs)
-        if (Status s = runner->finishJob(job); !s.isOk()) out.log.push_back(s.message());
+        if (Status s = sandbox ? sandbox->finishJob(job) : runner->finishJob(job); !s.isOk()) out.log.push_back(s.message());
       return out;
     });
     return;

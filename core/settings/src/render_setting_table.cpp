@@ -295,6 +295,9 @@ const RenderSettingDescriptor kTable[] = {
     integerRow<&RenderSettings::threads, 0, kMaxRenderThreads>(
         {.name = "threads", .toml = T::kInteger, .flag = "--threads", .flagValue = "N",
          .doc = "render threads; 0: one per core"}),
+    integerRow<&RenderSettings::slabTimeout, 0, kMaxSlabTimeoutSeconds>(
+        {.name = "slab_timeout", .toml = T::kInteger, .flag = "--slab-timeout", .flagValue = "S",
+         .doc = "farm: seconds a slab may render before its worker kills it and the slab fails (docs/sandbox.md); 0: no limit"}),
     {.name = "seed", .toml = T::kInteger, .flag = "--seed", .flagValue = "N",
      .values = "0..2^64-1, in job files 0..2^63-1 (TOML's integers are signed)",
      .doc = "seed of the sample sequence", .apply = applySeed, .text = seedText,

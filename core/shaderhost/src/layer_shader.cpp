@@ -3,6 +3,7 @@
 #include "slabfarm/layer_shader.h"
 
 #include "slabfarm/current_call.h"
+#include "slabfarm/running_shader.h"
 
 #include <dlfcn.h>
 
@@ -111,8 +112,11 @@ SInt32 hostLayerEnum(UInt32 index, EI_LayerInfoPtr out) {
 
 // A shader's C entry point must not throw, but one written in C++ might; the exception stops
 // here instead of unwinding through the host.
+// The shader's name is recorded for the thread meanwhile (running_shader.h): a crash inside
+// the call names it.
 template <class F>
-bool callShader(F&& f, SInt32& rc) {
+bool callShader(const std::string& name, F&& f, SInt32& rc) {
+  const RunningShader running(name.c_str());
   try {
     rc = f();
     return true;
@@ -219,7 +223,7 @@ Status LayerShader::open() {
 Status LayerShader::readInformation() {
   std::memset(&info_, 0, sizeof info_);  // the API: the host zeroes *info
   SInt32 rc = 0;
-  if (!callShader([&] { return information_(&info_); }, rc))
+  if (!callShader(name_, [&] { return information_(&info_); }, rc))
     return failure("EIShaderInformation threw an exception");
   if (rc != 0) return failure("EIShaderInformation returned " + std::to_string(rc));
   const uint32_t version = info_.apiVersion;
@@ -257,7 +261,7 @@ Status LayerShader::initialize(const ShaderSpec& spec) {
   init.params = params.empty() ? nullptr : params.data();
   init.shaderFileName = fileName_.c_str();
   SInt32 rc = 0;
-  if (!callShader([&] { return initialize_(&init); }, rc))
+  if (!callShader(name_, [&] { return initialize_(&init); }, rc))
     return failure("EIShaderInitialize threw an exception");
   if (rc != 0) return failure("EIShaderInitialize returned " + std::to_string(rc));
   shaderData_ = init.shaderData;
@@ -285,7 +289,7 @@ Status LayerShader::initLayers(LayerRegistry& registry) {
   bool returned;
   {
     CurrentCall<InitLayersCall> current(tCurrentCall, &call);
-    returned = callShader([&] { return initLayers_(&rec); }, rc);
+    returned = callShader(name_, [&] { return initLayers_(&rec); }, rc);
   }
   // A bad record is the more useful message, and fails the call even if the shader went on.
   if (!call.error.empty()) return Status::invalidArgument(call.error);
@@ -305,7 +309,7 @@ static Status entryResult(const LayerShader& shader, const char* entry, bool ret
 Status LayerShader::fillLayers(EIShaderShadeRec& rec) const {
   rec.shaderData = shaderData_;
   SInt32 rc = 0;
-  const bool returned = callShader([&] { return fillLayers_(&rec); }, rc);
+  const bool returned = callShader(name_, [&] { return fillLayers_(&rec); }, rc);
   if (returned && rc == 0) return Status::ok();  // the hot path: no message built
   return entryResult(*this, EI_SYMBOL_SHADER_FILL_LAYERS, returned, rc);
 }
@@ -313,14 +317,14 @@ Status LayerShader::fillLayers(EIShaderShadeRec& rec) const {
 Status LayerShader::slabLayers(EIShaderSlabLayersRec& rec) {
   rec.shaderData = shaderData_;
   SInt32 rc = 0;
-  const bool returned = callShader([&] { return slabLayers_(&rec); }, rc);
+  const bool returned = callShader(name_, [&] { return slabLayers_(&rec); }, rc);
   return entryResult(*this, EI_SYMBOL_SHADER_SLAB_LAYERS, returned, rc);
 }
 
 Status LayerShader::procLayers(EIShaderProcLayersRec& rec) {
   rec.shaderData = shaderData_;
   SInt32 rc = 0;
-  const bool returned = callShader([&] { return procLayers_(&rec); }, rc);
+  const bool returned = callShader(name_, [&] { return procLayers_(&rec); }, rc);
   return entryResult(*this, EI_SYMBOL_SHADER_PROC_LAYERS, returned, rc);
 }
 
@@ -328,7 +332,7 @@ Status LayerShader::cleanup() {
   if (!initialized_) return Status::ok();
   initialized_ = false;
   SInt32 rc = 0;
-  const bool returned = callShader([&] { return cleanup_(shaderData_); }, rc);
+  const bool returned = callShader(name_, [&] { return cleanup_(shaderData_); }, rc);
   return entryResult(*this, EI_SYMBOL_SHADER_CLEANUP, returned, rc);
 }
 

@@ -42,6 +42,9 @@ enum class OutputFormat { kAutomatic, kPsd, kPsb, kExr };
 // automatic (the rows only travel, and PSB's side limit is the larger).
 PsdFormat psdFormatOf(OutputFormat format);
 
+// slab_timeout's default: generous beside a farm slab's seconds (docs/sandbox.md), and its cap.
+inline constexpr uint32_t kDefaultSlabTimeoutSeconds = 600, kMaxSlabTimeoutSeconds = 7 * 24 * 3600;
+
 struct RenderSettings {
   uint32_t width = 640, height = 360;  // pixels, 1..300000 each
   int subpixels = 4;                   // S: S x S sub-pixels per pixel, 1..8
@@ -58,6 +61,9 @@ struct RenderSettings {
   std::vector<LayerContent> layers = defaultLayers();  // standard contents written as layers
   LayerGrouping groups = LayerGrouping::kNone;
   uint32_t threads = 0;                // render threads; 0 = one per core
+  // Farm only: a slab rendering longer is killed on its worker and fails (docs/sandbox.md);
+  // seconds, 0 = no limit. The bytes never depend on it.
+  uint32_t slabTimeout = kDefaultSlabTimeoutSeconds;
   uint64_t seed = 0;                   // of the sample sequence
   std::string camera;                  // camera name; empty = the scene's first camera
   // Layer shaders applied after the standard layers (which are the bundled `standard` shader
