@@ -30,9 +30,9 @@ def shader_dir(slabfarm_bin) -> Path:
 
 
 CASES = {
-    "crash": ("sandbox_crash", {}, {}, r'shader "sandbox_crash" crashed: SIGSEGV \(the slab process may use 768 MiB\)'),
+    "crash": ("sandbox_crash", {}, {}, r'shader "sandbox_crash" crashed: SIGSEGV \(the slab process may use 1536 MiB\)'),
     "hang": ("sandbox_hang", {}, {"slab_timeout": 2}, r"slab exceeded slab_timeout 2s"),
-    "hog": ("sandbox_hog", {"mib": 2048}, {}, r'shader "sandbox_hog" crashed: SIGABRT \(the slab process may use 768 MiB\)'),
+    "hog": ("sandbox_hog", {"mib": 3072}, {}, r'shader "sandbox_hog" crashed: SIGABRT \(the slab process may use 1536 MiB\)'),
 }
 
 
@@ -43,7 +43,7 @@ def test_misbehaving_shaders_fail_their_jobs_by_name_and_the_worker_renders_on(s
     try:
         endpoint = master.first_stdout_line()
         worker = Daemon(slabfarm_bin, "worker", "--master", endpoint, "--id", "w1", "--threads", 1,
-                        "--cache", tmp_path / "cache", "--shader-path", shader_dir, "--slab-memory", 768)
+                        "--cache", tmp_path / "cache", "--shader-path", shader_dir, "--slab-memory", 1536)
         workers.append(worker)
         master.wait_for(lambda l: "worker w1 joined" in l, what="w1 joining")
         scene = rich_scene(tmp_path)

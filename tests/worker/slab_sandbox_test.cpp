@@ -27,7 +27,7 @@ namespace {
 namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
 
-constexpr uint64_t kMemoryLimit = uint64_t{768} << 20;
+constexpr uint64_t kMemoryLimit = uint64_t{1536} << 20;
 
 class SlabSandboxTest : public testing_support::TempDirTest {
  protected:
@@ -183,11 +183,11 @@ TEST_F(SlabSandboxTest, TheMemoryLimitIsInPlaceAndAShaderPastItFailsByName) {
   EXPECT_EQ(soft, std::to_string(kMemoryLimit));
   EXPECT_EQ(hard, std::to_string(kMemoryLimit));
   EXPECT_NE(limitLine(sandbox_->pid(), "Max core file size").find(" 0 "), std::string::npos);
-  // 2 GiB would be fine without the limit (the test machine has it; the hog touches every page).
-  TaskOutcome out = inSandbox(slab("sandbox_hog", 0, 8, 60, {{"mib", "2048"}}));
+  // 3 GiB would be fine without the limit (the test machine has it; the hog touches every page).
+  TaskOutcome out = inSandbox(slab("sandbox_hog", 0, 8, 60, {{"mib", "3072"}}));
   const std::string error = failureOf(out);
   EXPECT_EQ(error, "job job-sandbox_hog, frame 0, rows 0..8: shader \"sandbox_hog\" crashed: SIGABRT (the slab "
-                   "process may use 768 MiB)");
+                   "process may use 1536 MiB)");
 }
 
 }  // namespace

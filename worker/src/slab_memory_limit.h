@@ -12,11 +12,12 @@
 
 namespace slabfarm::worker {
 
-inline constexpr uint64_t kMinSlabMemoryBytes = uint64_t{256} << 20;
+inline constexpr uint64_t kMinSlabMemoryBytes = uint64_t{1024} << 20;
 
 // Fills o.slabMemoryBytes when 0 (the host's memory; stays 0, no limit, when the host does not
 // say). Errors: a limit under kMinSlabMemoryBytes ("worker: slab memory 16 MiB: must be at
-// least 256 MiB": the renderer's threads reserve that much address space alone).
+// least 1024 MiB": the binary's libraries, thread stacks and malloc arenas reserve several
+// hundred MiB of address space before a scene is loaded).
 Status resolveSlabMemory(WorkerDaemonOptions& o);
 
 }  // namespace slabfarm::worker

@@ -78,7 +78,15 @@ Result<std::unique_ptr<SlabSandbox>> SlabSandbox::create(SlabSandboxOptions opti
     ::close(fd);
     return s;
   }
-  return std::unique_ptr<SlabSandbox>(new SlabSandbox(std::move(options), fd, static_cast<SlabCrashRecord*>(page)));
+  std::unique_ptr<SlabSandbox> sandbox(new SlabSandbox(std::move(options), fd, static_cast<SlabCrashRecord*>(page)));
+  // Started now, not at the first slab: the process's start-up (the binary's libraries, about
+  // 0.4 s of CPU) overlaps the daemon's connection and the master's planning instead of
+  // delaying the first slab.
+  if (Status s = sandbox->start(); !s.isOk()) {
+    (void)sandbox->stop();
+    return s.withContext("slab process");
+  }
+  return sandbox;
 }
 
 Status SlabSandbox::start() {

@@ -45,8 +45,8 @@ struct SlabSandboxOptions {
 
 class SlabSandbox {
  public:
-  // Errors: the executable cannot be found, the shared page cannot be made. The process itself
-  // starts with the first slab.
+  // Starts the process. Errors: the executable cannot be found or started, the shared page
+  // cannot be made. After a death it is started again with the next slab.
   static Result<std::unique_ptr<SlabSandbox>> create(SlabSandboxOptions options);
   ~SlabSandbox();
   SlabSandbox(const SlabSandbox&) = delete;
