@@ -29,6 +29,7 @@ endif()
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_SOURCE_DIR}/cmake)
 include(SlabfarmWarnings)
 include(SlabfarmSanitizers)
+include(SlabfarmFuzz)
 include(SlabfarmDependencies)
 include(SlabfarmLibrary)
 

@@ -2,14 +2,14 @@
 BUILD ?= build
 CMAKE_FLAGS ?= -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo $(if $(CI),-DSLABFARM_WERROR=ON)
 
-.PHONY: all setup setup-test configure build test demo bench tsan clean
+.PHONY: all setup setup-test configure build test demo bench tsan fuzz clean
 all: build
 
 setup:
 	scripts/setup
 
-# The test-only tools (GIMP, Krita, Xvfb: docs/editors.md) on top of setup; only `make test`
-# wants them.
+# The test-only tools (GIMP, Krita, Xvfb: docs/editors.md; clang for `make fuzz`) on top of
+# setup; only `make test` and `make fuzz` want them.
 setup-test:
 	scripts/setup --test
 
@@ -19,8 +19,11 @@ configure: setup
 build: configure
 	cmake --build $(BUILD) -j2
 
+# After ctest, a short fuzz run of every target (docs/fuzzing.md): TEST_FUZZ_SECONDS each.
+TEST_FUZZ_SECONDS ?= 10
 test: build setup-test
 	ctest --test-dir $(BUILD) --output-on-failure -j2 --timeout 900
+	$(MAKE) fuzz FUZZ_SECONDS=$(TEST_FUZZ_SECONDS)
 
 demo: build
 	$(BUILD)/bin/slabfarm render --demo -o demo.psd
@@ -65,6 +68,19 @@ tsan: setup
 	if [ -n "$$(ls -A $(TSAN_LOGS))" ]; then cat $(TSAN_LOGS)/*; failed="$$failed (ThreadSanitizer reports above)"; fi; \
 	if [ -n "$$failed" ]; then echo "make tsan: failed:$$failed"; exit 1; fi; \
 	echo "make tsan: clean"
+
+# libFuzzer targets (docs/fuzzing.md): a clang build of their own in $(FUZZ_BUILD) (every library
+# with ASan + UBSan + coverage), then each target for FUZZ_SECONDS on its seeds in
+# tests/fuzz/corpus/<target>/ (FUZZ_TARGETS: some of them; default all). What a fuzzer finds is
+# kept under $(FUZZ_BUILD)/fuzz/<target>/crashes/ and fails the target.
+FUZZ_BUILD ?= build-fuzz
+FUZZ_SECONDS ?= 60
+FUZZ_TARGETS ?=
+fuzz: setup-test
+	cmake -S . -B $(FUZZ_BUILD) -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_C_COMPILER=clang \
+	  -DCMAKE_CXX_COMPILER=clang++ -DSLABFARM_FUZZ=ON $(if $(CI),-DSLABFARM_WERROR=ON)
+	cmake --build $(FUZZ_BUILD) -j2 --target fuzz_targets
+	tests/fuzz/run_fuzz.sh $(FUZZ_BUILD) $(FUZZ_SECONDS) $(FUZZ_TARGETS)
 
 clean:
 	rm -rf $(BUILD)

@@ -24,6 +24,11 @@ foreach(part proto master worker farm farmlib)
   endif()
 endforeach()
 
+# The libFuzzer targets, in a clang build of their own (SLABFARM_FUZZ, docs/fuzzing.md).
+if(SLABFARM_FUZZ)
+  add_subdirectory(fuzz)
+endif()
+
 # psdgen: writes a PSD from a JSON description (tests/tools/psdgen.cpp), for the Python tests.
 add_executable(psdgen ${CMAKE_CURRENT_SOURCE_DIR}/tools/psdgen.cpp)
 target_link_libraries(psdgen PRIVATE slabfarm_psd nlohmann_json::nlohmann_json)
