@@ -4,6 +4,7 @@
 // (jobSettingsToWire, jobSettingsFromWire) as the master forwards them to workers.
 #include <cstdlib>
 
+#include "fuzz_quiet_protobuf.h"
 #include "slabfarm/job_settings_wire.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {

@@ -5,6 +5,7 @@
 // assignment rows 8..11 (the seeds are results of that job: fuzz_seeds.cpp).
 #include "fuzz_frames.h"
 #include "fuzz_job.h"
+#include "fuzz_quiet_protobuf.h"
 #include "slabfarm/slab_result_wire.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {

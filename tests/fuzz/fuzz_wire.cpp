@@ -5,6 +5,7 @@
 #include <cstdlib>
 
 #include "fuzz_frames.h"
+#include "fuzz_quiet_protobuf.h"
 #include "slabfarm/proto/wire_codec.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
