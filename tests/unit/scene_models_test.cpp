@@ -9,6 +9,7 @@
 #include <fstream>
 #include <iostream>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "slabfarm/scene.h"
@@ -164,6 +165,29 @@ TEST(SceneModelsTest, OffHeaderClaimingMoreThanTheFileHoldsIsRefusedAtOnce) {
   ASSERT_FALSE(r.ok());
   EXPECT_EQ(r.status().message(), p.string() + ": OFF header declares 353535235358 vertices and 6 faces, more "
                                                "than a 309-byte file can hold");
+}
+
+// Assimp 5.2 loops for ever on a PLY header without end_header (found by the scene_assimp fuzz
+// target; the input is tests/fuzz/corpus/scene_assimp/regress-ply-no-end-header).
+TEST(SceneModelsTest, PlyHeaderWithoutEndHeaderIsRefusedInsteadOfHanging) {
+  const fs::path dir = fs::temp_directory_path() / ("slabfarm-ply-test-" + std::to_string(getpid()));
+  fs::create_directories(dir);
+  const std::string header = "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
+                             "property float z\nelement face 1\nproperty list uchar int vertex_indices\n";
+  const std::string body = "0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n";
+  // No end_header at all; then one only inside a comment, in a file Assimp knows by its magic.
+  for (auto [name, line] : {std::pair{"no_end.ply", ""}, std::pair{"no_end.dat", "comment end_header\n"}}) {
+    std::ofstream(dir / name) << header << line << body;
+    Result<Scene> r = loadScene(dir / name);
+    ASSERT_FALSE(r.ok()) << name;
+    EXPECT_EQ(r.status().message(), (dir / name).string() +
+                                        ": PLY header has no end_header line in its first 65536 bytes");
+  }
+  std::ofstream(dir / "good.ply") << header << "  end_header\n" << body;
+  Result<Scene> good = loadScene(dir / "good.ply");
+  EXPECT_TRUE(good.ok()) << good.status().message();
+  if (good.ok()) EXPECT_EQ(good.value().meshes.at(0).triangleCount(), 1u);
+  fs::remove_all(dir);
 }
 
 TEST(SceneModelsTest, DuckTextureCameraAndLight) {

@@ -399,8 +399,31 @@ static Status checkOffCounts(const fs::path& file) {
   return Status::ok();
 }
 
+// Assimp 5.2's PLY reader never returns on a header without its `end_header` line: at the end
+// of the file it reads the last line again, for ever (found by the scene_assimp fuzz target,
+// docs/fuzzing.md). A worker would hang on such a scene, so a PLY file (by extension, or by the
+// "ply" magic Assimp also recognises) whose first 64 KiB hold no `end_header` line is refused.
+// Real headers are a few hundred bytes.
+static Status checkPlyHeader(const fs::path& file) {
+  constexpr std::size_t kMaxHeaderBytes = 64 << 10;
+  std::string ext = file.extension().string();
+  for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  std::ifstream in(file, std::ios::binary);
+  std::string head(kMaxHeaderBytes, '\0');
+  in.read(head.data(), std::streamsize(head.size()));
+  head.resize(std::size_t(in.gcount()));
+  if (ext != ".ply" && head.rfind("ply", 0) != 0) return Status::ok();
+  for (std::size_t at = head.find("end_header"); at != std::string::npos; at = head.find("end_header", at + 1)) {
+    std::size_t lineStart = at;  // the keyword may follow blanks, not other text (a comment)
+    while (lineStart > 0 && (head[lineStart - 1] == ' ' || head[lineStart - 1] == '\t')) --lineStart;
+    if (lineStart == 0 || head[lineStart - 1] == '\n' || head[lineStart - 1] == '\r') return Status::ok();
+  }
+  return Status::corrupt("PLY header has no end_header line in its first " + std::to_string(kMaxHeaderBytes) + " bytes");
+}
+
 Result<Scene> importAssimp(const fs::path& file) {
   if (Status s = checkOffCounts(file); !s.isOk()) return s;
+  if (Status s = checkPlyHeader(file); !s.isOk()) return s;
   try {
     // Assimp logs only through DefaultLogger, a null logger unless someone creates one: we
     // never do, so importing prints nothing.
