@@ -185,8 +185,24 @@ TEST(SceneModelsTest, PlyHeaderWithoutEndHeaderIsRefusedInsteadOfHanging) {
   }
   std::ofstream(dir / "good.ply") << header << "  end_header\n" << body;
   Result<Scene> good = loadScene(dir / "good.ply");
-  EXPECT_TRUE(good.ok()) << good.status().message();
-  if (good.ok()) EXPECT_EQ(good.value().meshes.at(0).triangleCount(), 1u);
+  ASSERT_TRUE(good.ok()) << good.status().message();
+  EXPECT_EQ(good.value().meshes.at(0).triangleCount(), 1u);
+  fs::remove_all(dir);
+}
+
+// A face line Assimp's PLY reader cannot parse becomes a face without indices, on which its
+// post-processing dies (SIGBUS; found by the scene_assimp fuzz target, the input is
+// tests/fuzz/corpus/scene_assimp/regress-ply-face-without-indices).
+TEST(SceneModelsTest, FaceWithoutIndicesIsRefusedBeforeAssimpPostProcessing) {
+  const fs::path dir = fs::temp_directory_path() / ("slabfarm-ply-face-test-" + std::to_string(getpid()));
+  fs::create_directories(dir);
+  const fs::path file = dir / "bad_face.ply";
+  std::ofstream(file) << "ply\nformat ascii 1.0\nelement vertex 4\nproperty float x\nproperty float y\n"
+                         "property float z\nelement face 2\nproperty list uint8 int32 vertex_index\nend_header\n"
+                         "0 0 0\n1 0 0\n1 1 0\n0 1 0\n4 0 1 2 3\n]]]]4 3 2 1 0\n";
+  Result<Scene> r = loadScene(file);
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.status().message(), file.string() + ": mesh 0 face 1: no vertex indices");
   fs::remove_all(dir);
 }
 

@@ -421,6 +421,26 @@ static Status checkPlyHeader(const fs::path& file) {
   return Status::corrupt("PLY header has no end_header line in its first " + std::to_string(kMaxHeaderBytes) + " bytes");
 }
 
+// Assimp's validation lets a face without indices through (an ASCII PLY face line it could not
+// parse), and its post-processing (Triangulate + SortByPType + FindDegenerates) then reads
+// outside the mesh: the process dies (found by the scene_assimp fuzz target, docs/fuzzing.md).
+// Every face must have indices, each naming a vertex of its mesh.
+static Status checkFaces(const aiScene& scene) {
+  for (unsigned m = 0; m < scene.mNumMeshes; ++m) {
+    const aiMesh& mesh = *scene.mMeshes[m];
+    for (unsigned f = 0; f < mesh.mNumFaces; ++f) {
+      const aiFace& face = mesh.mFaces[f];
+      const std::string where = "mesh " + std::to_string(m) + " face " + std::to_string(f);
+      if (face.mNumIndices == 0 || face.mIndices == nullptr) return Status::corrupt(where + ": no vertex indices");
+      for (unsigned i = 0; i < face.mNumIndices; ++i)
+        if (face.mIndices[i] >= mesh.mNumVertices)
+          return Status::corrupt(where + ": vertex index " + std::to_string(face.mIndices[i]) + " of a mesh of " +
+                                 std::to_string(mesh.mNumVertices) + " vertices");
+    }
+  }
+  return Status::ok();
+}
+
 Result<Scene> importAssimp(const fs::path& file) {
   if (Status s = checkOffCounts(file); !s.isOk()) return s;
   if (Status s = checkPlyHeader(file); !s.isOk()) return s;
@@ -432,8 +452,13 @@ Result<Scene> importAssimp(const fs::path& file) {
     importer.SetPropertyFloat(AI_CONFIG_PP_GSN_MAX_SMOOTHING_ANGLE, 80.0f);
     importer.SetPropertyBool(AI_CONFIG_PP_FD_REMOVE, true);
     importer.SetPropertyBool(AI_CONFIG_IMPORT_FBX_PRESERVE_PIVOTS, false);
-    const aiScene* s = importer.ReadFile(file.string(), kFlags);
+    // Read and validated first, post-processed only once checkFaces passed: the steps trust
+    // the faces (ReadFile(kFlags) would run the same steps in the same order).
+    const aiScene* s = importer.ReadFile(file.string(), aiProcess_ValidateDataStructure);
     if (!s) return Status::corrupt(firstLine(importer.GetErrorString(), "Assimp could not read the file"));
+    if (Status faces = checkFaces(*s); !faces.isOk()) return faces;
+    s = importer.ApplyPostProcessing(kFlags & ~unsigned(aiProcess_ValidateDataStructure));
+    if (!s) return Status::corrupt(firstLine(importer.GetErrorString(), "Assimp could not process the file"));
     // AI_SCENE_FLAGS_INCOMPLETE (no meshes, e.g. a lights-only file) is left to validateScene,
     // which refuses a scene without triangles with a clearer message.
     return AssimpConverter(*s, file).run();
