@@ -175,8 +175,10 @@ TEST(SceneModelsTest, PlyHeaderWithoutEndHeaderIsRefusedInsteadOfHanging) {
   const std::string header = "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
                              "property float z\nelement face 1\nproperty list uchar int vertex_indices\n";
   const std::string body = "0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n";
-  // No end_header at all; then one only inside a comment, in a file Assimp knows by its magic.
-  for (auto [name, line] : {std::pair{"no_end.ply", ""}, std::pair{"no_end.dat", "comment end_header\n"}}) {
+  // No end_header at all; one only inside a comment, in a file Assimp knows by its magic; one
+  // with more on its line.
+  for (auto [name, line] : {std::pair{"no_end.ply", ""}, std::pair{"no_end.dat", "comment end_header\n"},
+                            std::pair{"end_x.ply", "end_header\xe5\xe5\n"}}) {
     std::ofstream(dir / name) << header << line << body;
     Result<Scene> r = loadScene(dir / name);
     ASSERT_FALSE(r.ok()) << name;

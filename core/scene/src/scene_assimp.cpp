@@ -416,7 +416,10 @@ static Status checkPlyHeader(const fs::path& file) {
   for (std::size_t at = head.find("end_header"); at != std::string::npos; at = head.find("end_header", at + 1)) {
     std::size_t lineStart = at;  // the keyword may follow blanks, not other text (a comment)
     while (lineStart > 0 && (head[lineStart - 1] == ' ' || head[lineStart - 1] == '\t')) --lineStart;
-    if (lineStart == 0 || head[lineStart - 1] == '\n' || head[lineStart - 1] == '\r') return Status::ok();
+    std::size_t lineEnd = at + 10;  // and nothing but blanks after it (Assimp loops on "end_headerX")
+    while (lineEnd < head.size() && (head[lineEnd] == ' ' || head[lineEnd] == '\t')) ++lineEnd;
+    const bool wholeLine = lineEnd == head.size() || head[lineEnd] == '\n' || head[lineEnd] == '\r';
+    if (wholeLine && (lineStart == 0 || head[lineStart - 1] == '\n' || head[lineStart - 1] == '\r')) return Status::ok();
   }
   return Status::corrupt("PLY header has no end_header line in its first " + std::to_string(kMaxHeaderBytes) + " bytes");
 }
