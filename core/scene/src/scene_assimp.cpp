@@ -399,8 +399,54 @@ static Status checkOffCounts(const fs::path& file) {
   return Status::ok();
 }
 
+// Assimp 5.2's PLY reader never returns on a header without its `end_header` line: at the end
+// of the file it reads the last line again, for ever (found by the scene_assimp fuzz target,
+// docs/fuzzing.md). A worker would hang on such a scene, so a PLY file (by extension, or by the
+// "ply" magic Assimp also recognises) whose first 64 KiB hold no `end_header` line is refused.
+// Real headers are a few hundred bytes.
+static Status checkPlyHeader(const fs::path& file) {
+  constexpr std::size_t kMaxHeaderBytes = 64 << 10;
+  std::string ext = file.extension().string();
+  for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  std::ifstream in(file, std::ios::binary);
+  std::string head(kMaxHeaderBytes, '\0');
+  in.read(head.data(), std::streamsize(head.size()));
+  head.resize(std::size_t(in.gcount()));
+  if (ext != ".ply" && head.rfind("ply", 0) != 0) return Status::ok();
+  for (std::size_t at = head.find("end_header"); at != std::string::npos; at = head.find("end_header", at + 1)) {
+    std::size_t lineStart = at;  // the keyword may follow blanks, not other text (a comment)
+    while (lineStart > 0 && (head[lineStart - 1] == ' ' || head[lineStart - 1] == '\t')) --lineStart;
+    std::size_t lineEnd = at + 10;  // and nothing but blanks after it (Assimp loops on "end_headerX")
+    while (lineEnd < head.size() && (head[lineEnd] == ' ' || head[lineEnd] == '\t')) ++lineEnd;
+    const bool wholeLine = lineEnd == head.size() || head[lineEnd] == '\n' || head[lineEnd] == '\r';
+    if (wholeLine && (lineStart == 0 || head[lineStart - 1] == '\n' || head[lineStart - 1] == '\r')) return Status::ok();
+  }
+  return Status::corrupt("PLY header has no end_header line in its first " + std::to_string(kMaxHeaderBytes) + " bytes");
+}
+
+// Assimp's validation lets a face without indices through (an ASCII PLY face line it could not
+// parse), and its post-processing (Triangulate + SortByPType + FindDegenerates) then reads
+// outside the mesh: the process dies (found by the scene_assimp fuzz target, docs/fuzzing.md).
+// Every face must have indices, each naming a vertex of its mesh.
+static Status checkFaces(const aiScene& scene) {
+  for (unsigned m = 0; m < scene.mNumMeshes; ++m) {
+    const aiMesh& mesh = *scene.mMeshes[m];
+    for (unsigned f = 0; f < mesh.mNumFaces; ++f) {
+      const aiFace& face = mesh.mFaces[f];
+      const std::string where = "mesh " + std::to_string(m) + " face " + std::to_string(f);
+      if (face.mNumIndices == 0 || face.mIndices == nullptr) return Status::corrupt(where + ": no vertex indices");
+      for (unsigned i = 0; i < face.mNumIndices; ++i)
+        if (face.mIndices[i] >= mesh.mNumVertices)
+          return Status::corrupt(where + ": vertex index " + std::to_string(face.mIndices[i]) + " of a mesh of " +
+                                 std::to_string(mesh.mNumVertices) + " vertices");
+    }
+  }
+  return Status::ok();
+}
+
 Result<Scene> importAssimp(const fs::path& file) {
   if (Status s = checkOffCounts(file); !s.isOk()) return s;
+  if (Status s = checkPlyHeader(file); !s.isOk()) return s;
   try {
     // Assimp logs only through DefaultLogger, a null logger unless someone creates one: we
     // never do, so importing prints nothing.
@@ -409,8 +455,13 @@ Result<Scene> importAssimp(const fs::path& file) {
     importer.SetPropertyFloat(AI_CONFIG_PP_GSN_MAX_SMOOTHING_ANGLE, 80.0f);
     importer.SetPropertyBool(AI_CONFIG_PP_FD_REMOVE, true);
     importer.SetPropertyBool(AI_CONFIG_IMPORT_FBX_PRESERVE_PIVOTS, false);
-    const aiScene* s = importer.ReadFile(file.string(), kFlags);
+    // Read and validated first, post-processed only once checkFaces passed: the steps trust
+    // the faces (ReadFile(kFlags) would run the same steps in the same order).
+    const aiScene* s = importer.ReadFile(file.string(), aiProcess_ValidateDataStructure);
     if (!s) return Status::corrupt(firstLine(importer.GetErrorString(), "Assimp could not read the file"));
+    if (Status faces = checkFaces(*s); !faces.isOk()) return faces;
+    s = importer.ApplyPostProcessing(kFlags & ~unsigned(aiProcess_ValidateDataStructure));
+    if (!s) return Status::corrupt(firstLine(importer.GetErrorString(), "Assimp could not process the file"));
     // AI_SCENE_FLAGS_INCOMPLETE (no meshes, e.g. a lights-only file) is left to validateScene,
     // which refuses a scene without triangles with a clearer message.
     return AssimpConverter(*s, file).run();
