@@ -47,7 +47,8 @@ class KeyedFarm:
 
     def start_master(self, bind="tcp://127.0.0.1:0"):
         self.master = Daemon(self.bin, "master", "--bind", bind, "--spool", self.tmp / "spool",
-                             "--key", self.tmp / "master.key", "--authorized", self.authorized)
+                             "--key", self.tmp / "master.key", "--authorized", self.authorized,
+                             "--output-root", self.tmp)
         self.endpoint = self.master.first_stdout_line()
         return self.master
 

@@ -105,7 +105,7 @@ def test_max_frame_bytes_takes_a_frame_at_the_limit_and_refuses_one_byte_less(sl
                    size="64x32", layers="diffuse", subpixels=1, depth=8)
     for limit, taken in ((16384, True), (16383, False)):
         master = Daemon(slabfarm_bin, "master", "--bind", "tcp://127.0.0.1:0", "--spool", tmp_path / f"spool{limit}",
-                        "--max-frame-bytes", limit)
+                        "--max-frame-bytes", limit, "--output-root", tmp_path)
         try:
             endpoint = master.first_stdout_line()
             proc = run(slabfarm_bin, "submit", job, "--master", endpoint)

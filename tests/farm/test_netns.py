@@ -63,7 +63,8 @@ def test_a_keyed_master_serves_a_worker_and_a_client_on_another_host(slabfarm_bi
     daemons = []
     try:
         master = Daemon(*in_m, "master", "--bind", endpoint, "--spool", tmp_path / "spool",
-                        "--key", tmp_path / "master.key", "--authorized", tmp_path / "authorized")
+                        "--key", tmp_path / "master.key", "--authorized", tmp_path / "authorized",
+                        "--output-root", tmp_path)
         daemons.append(master)
         assert master.first_stdout_line() == endpoint
         keys = lambda who: ["--key", str(tmp_path / f"{who}.key"), "--master-key", str(tmp_path / "master.pub")]

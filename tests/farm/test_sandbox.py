@@ -38,7 +38,7 @@ CASES = {
 
 def test_misbehaving_shaders_fail_their_jobs_by_name_and_the_worker_renders_on(slabfarm_bin, shader_dir, tmp_path):
     master = Daemon(slabfarm_bin, "master", "--bind", "tcp://127.0.0.1:0", "--spool", tmp_path / "spool",
-                    "--shader-path", shader_dir)
+                    "--shader-path", shader_dir, "--output-root", tmp_path)
     workers = []
     try:
         endpoint = master.first_stdout_line()

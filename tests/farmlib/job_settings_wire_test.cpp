@@ -29,6 +29,7 @@ transfer = "linear"
 layers = ["diffuse", "coverage", "group_id"]
 groups = "kind"
 threads = 3
+slab_timeout = 90
 camera = "Main \"cam\", 1"
 
 [[shader]]

@@ -572,7 +572,11 @@ TEST_F(WorkerDaemonTest, ACancelStopsTheSlabAndNoResultIsSent) {
   EXPECT_TRUE(next->message.envelope.has_work_request()) << "a result of a cancelled slab was sent";
   EXPECT_FALSE(master_.nextBody(v1::Envelope::kResult, milliseconds(300)));
   EXPECT_TRUE(worker.logged("job job-1 frame 0 slab 1 (rows 8-16): cancelled by the master")) << worker.log();
-  EXPECT_TRUE(!fs::exists(dir_ / "staging") || fs::is_empty(dir_ / "staging"));
+  EXPECT_TRUE(!fs::exists(dir_ / "staging") || fs::is_empty(dir_ / "staging")) << [&] {
+    std::string left;
+    for (const auto& e : fs::recursive_directory_iterator(dir_ / "staging")) left += e.path().string() + "\n";
+    return left;
+  }();
 
   // A cancel of another slab changes nothing: the next slab renders and is sent.
   master_.send(assignment(2, 16, 24, settings_));

@@ -72,6 +72,12 @@ Status removeStaging(const fs::path& staging, const fs::path& root) {
 
 }  // namespace
 
+fs::path slabStagingFolder(const SlabTask& task) {
+  return task.stagingRoot.lexically_normal() / task.jobId / std::to_string(task.frame) / std::to_string(task.y0);
+}
+
+Status removeSlabStaging(const SlabTask& task) { return removeStaging(slabStagingFolder(task), task.stagingRoot.lexically_normal()); }
+
 SlabRunner::SlabRunner(SlabRunnerOptions options, std::vector<ShaderIdentity> shaders)
     : options_(std::move(options)), shaders_(std::move(shaders)) {}
 
@@ -153,7 +159,7 @@ Result<SlabOutput> SlabRunner::run(const SlabTask& task, const std::function<boo
   }
 
   const fs::path root = task.stagingRoot.lexically_normal();
-  const fs::path staging = root / task.jobId / std::to_string(task.frame) / std::to_string(task.y0);
+  const fs::path staging = slabStagingFolder(task);
   std::error_code ec;
   fs::remove_all(staging, ec);  // a leftover of a crash: the slab starts from nothing
   fs::create_directories(staging, ec);

@@ -62,6 +62,12 @@ struct SlabRunnerOptions {
   StagedFileLimits fileLimits;
 };
 
+// The slab's staging folder `<staging root>/<job>/<frame>/<y0>/`, and its removal with the job's
+// and frame's folders above it once empty: the runner's own clean-up, and the sandbox's when it
+// stops a slab process mid-slab (slab_sandbox.h).
+std::filesystem::path slabStagingFolder(const SlabTask& task);
+Status removeSlabStaging(const SlabTask& task);
+
 class SlabRunner {
  public:
   // Reads the shader identities of the worker's shader path (errors: an unreadable .so).

@@ -195,16 +195,21 @@ TaskOutcome SlabSandbox::render(const v1::SlabAssignment& assignment, const Slab
     return failed(assignment, name, place + ": " + deathReason());
   const Clock::time_point deadline =
       timeout == 0 ? Clock::time_point::max() : Clock::now() + std::chrono::seconds(timeout);
+  // A slab process stopped or dead mid-slab leaves the slab's staging folder: removed here.
+  auto abandon = [&] {
+    (void)stop();
+    (void)removeSlabStaging(task);
+  };
   for (;;) {
     if (cancelled.load()) {
-      (void)stop();  // the renderers go with it; the next slab starts a new process
+      abandon();  // the renderers go with it; the next slab starts a new process
       TaskOutcome out;
       out.slab = true;
       out.log.push_back(name + ": cancelled: the slab process was stopped");
       return out;
     }
     if (Clock::now() >= deadline) {
-      (void)stop();
+      abandon();
       return failed(assignment, name, place + ": slab exceeded slab_timeout " + std::to_string(timeout) + "s");
     }
     pollfd p{channel_, POLLIN, 0};
@@ -212,7 +217,11 @@ TaskOutcome SlabSandbox::render(const v1::SlabAssignment& assignment, const Slab
     if (n < 0 && errno != EINTR) return failed(assignment, name, place + ": worker: " + errnoText("poll"));
     if (n <= 0) continue;
     Result<std::vector<zmq::message_t>> reply = readChannelMessage(channel_);
-    if (!reply.ok()) return failed(assignment, name, place + ": " + deathReason());
+    if (!reply.ok()) {
+      std::string why = place + ": " + deathReason();
+      (void)removeSlabStaging(task);
+      return failed(assignment, name, why);
+    }
     std::vector<zmq::message_t>& frames = reply.value();
     if (frames.size() < 3 || frameText(frames[0]) != "outcome") {
       (void)stop();
