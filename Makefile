@@ -19,11 +19,12 @@ configure: setup
 build: configure
 	cmake --build $(BUILD) -j2
 
-# After ctest, a short fuzz run of every target (docs/fuzzing.md): TEST_FUZZ_SECONDS each.
+# After ctest, a short fuzz run of every target (docs/fuzzing.md): TEST_FUZZ_SECONDS each, from
+# a fixed seed so that the tests repeat the same inputs (make fuzz alone starts from random ones).
 TEST_FUZZ_SECONDS ?= 10
 test: build setup-test
 	ctest --test-dir $(BUILD) --output-on-failure -j2 --timeout 900
-	$(MAKE) fuzz FUZZ_SECONDS=$(TEST_FUZZ_SECONDS)
+	FUZZ_SEED=1 $(MAKE) fuzz FUZZ_SECONDS=$(TEST_FUZZ_SECONDS)
 
 demo: build
 	$(BUILD)/bin/slabfarm render --demo -o demo.psd

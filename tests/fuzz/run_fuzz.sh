@@ -9,6 +9,9 @@
 # oom-* files) and last.log. One line per target: seconds, executions, the corpus size, the
 # crash file if any. Every run is appended to BUILD/fuzz/totals.tsv (date, target, seconds,
 # executions, result), so the time and executions per target add up over many runs.
+# FUZZ_SEED (environment): libFuzzer's -seed, so a run repeats its mutations (make test sets
+# it: the tests' short run explores the same inputs on every run, up to the machine's speed);
+# unset, every run starts from a new random seed.
 # Exit status 1 when any target found something (the crash files and the log's report are
 # printed), 2 on a usage error.
 set -uo pipefail
@@ -49,7 +52,7 @@ for t in "${targets[@]}"; do
   stamp=$(mktemp "$work/.run-XXXXXX")
   # -timeout: an input taking 30 s is a hang; -rss_limit_mb: a decoder must not need 2 GB
   # for any input (limits before allocation); the outer timeout only guards the script.
-  timeout $((seconds + 300)) "$bin" -max_total_time="$seconds" -timeout=30 -rss_limit_mb=2048 \
+  timeout $((seconds + 300)) "$bin" -max_total_time="$seconds" ${FUZZ_SEED:+-seed="$FUZZ_SEED"} -timeout=30 -rss_limit_mb=2048 \
     -print_final_stats=1 -artifact_prefix="$work/crashes/" "$work/corpus" "$seeds" >"$work/last.log" 2>&1
   rc=$?
   runs=$(awk '/stat::number_of_executed_units/ {print $NF}' "$work/last.log" | tail -1)

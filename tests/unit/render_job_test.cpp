@@ -382,6 +382,10 @@ TEST(RenderJobFile, BadShaderTablesNameTheLine) {
   EXPECT_EQ(jobError("[[shader]]\nname = \"glow\"\nparams = { a = \"x,y\" }\n"),
             "job.toml:3: shader.params.a = \"x,y\": keys and values must not contain ',' (nor keys '=' or ':')");
   EXPECT_EQ(jobError("shader_path = \"dir\"\n"), "job.toml:1: shader_path = \"dir\": must be a list of folders");
+  // Found by fuzz_job_toml: a name with ':' read as a spec's parameters, which the job file
+  // written back could not read (tests/fuzz/corpus/job_toml/regress-shader-name-with-colon).
+  EXPECT_EQ(jobError("[[shader]]\nname = \"idfile:a:b = c\"\n"),
+            "job.toml:2: shader.name = \"idfile:a:b = c\": must not contain ':' (a shader's parameters go in params = { ... })");
 }
 
 TEST(RenderJobFile, WrongTypesNameKeyAndValue) {

@@ -181,6 +181,10 @@ Status parseShaderTable(const toml::table& table, const std::filesystem::path& b
     if (k == "name") {
       const auto* v = node->as_string();
       if (v == nullptr || v->get().empty()) return errors.value(*node, where, "must be a shader name or path");
+      // ':' starts the parameters in a shader spec (--shader NAME:k=v), which the name passes
+      // through below and a job file written back must read the same (found by fuzz_job_toml).
+      if (v->get().find(':') != std::string::npos)
+        return errors.value(*node, where, "must not contain ':' (a shader's parameters go in params = { ... })");
       spec.nameOrPath = shaderSpecIsPath(v->get()) ? resolved(baseDir, v->get()).string() : v->get();
       line = lineOf(*key);
     } else if (k == "params") {
