@@ -58,6 +58,7 @@ struct Options {
   int subpixels = 4;
   uint32_t slabRows = 0;
   std::string filter = "box";
+  std::string shading = "facet";
   double idleWait = 20;
   bool keepDir = false;
   bool renderOnly = false;
@@ -134,8 +135,8 @@ std::string millions(uint64_t n) {
 // Side (a): build + every kind cast.
 struct EmbreeSample {
   double build = 0;
-  std::array<double, kRenderRayKinds> kind{};
-  std::array<uint64_t, kRenderRayKinds> hits{};
+  std::array<double, kCastKinds> kind{};
+  std::array<uint64_t, kCastKinds> hits{};
   double total = 0, cpu = 0, others = 0;
 };
 
@@ -145,21 +146,21 @@ struct RenderSample {
   RenderStatistics stats;
 };
 
-std::array<uint64_t, kRenderRayKinds> countsOf(const RaysByKind& rays) {
-  std::array<uint64_t, kRenderRayKinds> c{};
+std::array<uint64_t, kCastKinds> countsOf(const RaysByKind& rays) {
+  std::array<uint64_t, kCastKinds> c{};
   for (size_t k = 0; k < c.size(); ++k) c[k] = rays.index[k].size();
   return c;
 }
 
 Result<EmbreeSample> runEmbree(const std::shared_ptr<EmbreeDevice>& device, const Scene& scene, const RaysByKind& rays,
-                               const std::array<CastMethod, kRenderRayKinds>& methods, uint32_t threads) {
+                               const std::array<CastMethod, kCastKinds>& methods, uint32_t threads) {
   EmbreeSample s;
   LoadProbe load;
   const auto start = Clock::now();
   Result<std::unique_ptr<EmbreeRecast>> built = EmbreeRecast::build(device, scene);
   if (!built.ok()) return built.status();
   s.build = secondsSince(start);
-  for (size_t k = 0; k < kRenderRayKinds; ++k) {
+  for (size_t k = 0; k < kCastKinds; ++k) {
     if (rays.index[k].empty()) continue;
     const CastResult r = built.value()->cast(rays, rays.index[k], methods[k], threads);
     s.kind[k] = r.seconds;
@@ -230,13 +231,13 @@ Result<RaysByKind> recordRays(const Scene& scene, RenderSettings settings, uint3
   const size_t total = recorded.size();
   Result<RaysByKind> split = splitByKind(std::move(recorded));
   if (!split.ok()) return split.status();
-  const std::array<uint64_t, kRenderRayKinds> counts = countsOf(split.value());
+  const std::array<uint64_t, kCastKinds> counts = countsOf(split.value());
   std::printf("recording render (untimed, %u thread%s): %.1f s, %s rays (%.1f MB recorded):", threads,
               threads == 1 ? "" : "s", seconds, millions(total).c_str(), double(total * sizeof(RecordedRay)) / 1e6);
-  for (int k = 0; k < kRenderRayKinds; ++k)
-    std::printf(" %s %s", renderRayKindName(k), millions(counts[static_cast<size_t>(k)]).c_str());
+  for (int k = 0; k < kCastKinds; ++k)
+    std::printf(" %s %s", castKindName(k), millions(counts[static_cast<size_t>(k)]).c_str());
   std::printf("\n");
-  if (stats.rays != counts)
+  if (stats.rays != split.value().rendererKinds)
     std::printf("WARNING: the renderer's counters (RenderStatistics.rays) differ from the recorded rays\n");
   return split;
 }
@@ -260,7 +261,7 @@ CastMethod calibrate(const EmbreeRecast& recast, const RaysByKind& rays, int kin
   const std::vector<uint32_t>& idx = rays.index[static_cast<size_t>(kind)];
   CastMethod best = candidates.front();
   double bestSeconds = 0;
-  std::printf("  %-10s", renderRayKindName(kind));
+  std::printf("  %-10s", castKindName(kind));
   for (CastMethod m : candidates) {
     double seconds = 0;
     for (int rep = 0; rep < 2; ++rep) {
@@ -297,6 +298,8 @@ int runBenchmark(const Options& opt) {
   settings.layers = allStandardLayers();
   settings.depth = 8;
   settings.threads = opt.threads;
+  if (Status s = applyRenderSetting(settings, "shading", opt.shading); !s.isOk())
+    return fail("--shading " + opt.shading + ": " + s.message());
   if (Status s = validateRenderSettings(settings); !s.isOk()) return fail(s.message());
   const uint32_t threads = opt.threads ? opt.threads : std::max(1u, std::thread::hardware_concurrency());
 
@@ -307,10 +310,9 @@ int runBenchmark(const Options& opt) {
   const uint64_t subpixels = uint64_t(opt.width) * opt.height * uint64_t(opt.subpixels * opt.subpixels);
   std::printf("bench_render: Embree alone (a) vs our full render (b), scene B of docs/benchmarks.md\n");
   std::printf("frame: %ux%u, S = %d (%s sub-pixels), %s filter, %zu standard layers, 8-bit PSD, ray depth %u,"
-              " %u threads, %d runs each, alternating\n",
+              " %s shading, %u threads, %d runs each, alternating\n",
               opt.width, opt.height, opt.subpixels, millions(subpixels).c_str(), settings.filter.toString().c_str(),
-              settings.layers.size(),
-              settings.rayDepth, threads, opt.runs);
+              settings.layers.size(), settings.rayDepth, opt.shading.c_str(), threads, opt.runs);
   std::printf("scene: %s\n", benchScene.value().description.c_str());
   std::printf("scratch: %s\nload average at start: %s\n", scratch.path().c_str(), loadAverage().c_str());
   std::fflush(stdout);
@@ -318,12 +320,14 @@ int runBenchmark(const Options& opt) {
   // The recording pass, untimed; it creates (and releases) an Embree device of its own thread
   // count. --render-only skips it, the calibration and (a): side (b) alone, for a profiler.
   RaysByKind rays;
-  std::array<uint64_t, kRenderRayKinds> counts{};
+  std::array<uint64_t, kCastKinds> counts{};
+  std::array<uint64_t, kRenderRayKinds> rendererCounts{};  // what RenderStatistics.rays must say
   if (!opt.renderOnly) {
     Result<RaysByKind> recorded = recordRays(scene, settings, opt.recordThreads ? opt.recordThreads : threads);
     if (!recorded.ok()) return fail(recorded.status().message());
     rays = std::move(recorded).value();
     counts = countsOf(rays);
+    rendererCounts = rays.rendererKinds;
   }
 
   // The options FrameRenderer::create asks for, so the timed renders share this device (held
@@ -336,8 +340,9 @@ int runBenchmark(const Options& opt) {
               device.value()->isa().c_str(), device.value()->nativePacket16() ? "yes" : "no");
 
   // Calibration: which Embree call is fastest for each kind (primary: 16-wide packets, fixed).
-  std::array<CastMethod, kRenderRayKinds> methods{CastMethod::kIntersect16, CastMethod::kOccluded1,
-                                                  CastMethod::kIntersect1, CastMethod::kIntersect1};
+  std::array<CastMethod, kCastKinds> methods{CastMethod::kIntersect16, CastMethod::kOccluded1,
+                                             CastMethod::kIntersect1, CastMethod::kIntersect1,
+                                             CastMethod::kIntersect1};
   if (!opt.renderOnly) {
     waitForQuiet(opt.idleWait);
     Result<std::unique_ptr<EmbreeRecast>> recast = EmbreeRecast::build(device.value(), scene);
@@ -345,7 +350,7 @@ int runBenchmark(const Options& opt) {
     std::printf("calibration of (a): each call on all rays of its kind, %u threads, best of 2; Mrays/s:\n", threads);
     std::vector<CastMethod> primary = intersectMethods();
     std::iter_swap(primary.begin(), std::find(primary.begin(), primary.end(), CastMethod::kIntersect16));
-    for (int k = 0; k < kRenderRayKinds; ++k) {
+    for (int k = 0; k < kCastKinds; ++k) {
       if (counts[static_cast<size_t>(k)] == 0) continue;
       const bool shadow = k == 1;
       methods[static_cast<size_t>(k)] =
@@ -356,10 +361,10 @@ int runBenchmark(const Options& opt) {
                 millions(recast.value()->triangleCount()).c_str());
   }
 
-  std::printf("\n%-4s | %-52s | %-52s | %6s\n", "", "(a) Embree alone: build + cast by kind = total",
+  std::printf("\n%-4s | %-59s | %-52s | %6s\n", "", "(a) Embree alone: build + cast by kind = total",
               "(b) render: create + slabs + assemble + write = total", "");
-  std::printf("%-4s | %6s %6s %6s %6s %6s %7s %5s | %6s %6s %6s %6s %7s %5s | %6s\n", "run", "build", "prim",
-              "shadow", "refl", "refr", "total", "oth", "create", "slabs", "asm", "write", "total", "oth", "b/a");
+  std::printf("%-4s | %6s %6s %6s %6s %6s %6s %7s %5s | %6s %6s %6s %6s %7s %5s | %6s\n", "run", "build", "prim",
+              "shadow", "refl", "refr", "pass", "total", "oth", "create", "slabs", "asm", "write", "total", "oth", "b/a");
   std::vector<EmbreeSample> aRuns;
   std::vector<RenderSample> bRuns;
   std::vector<std::string> layerNames;
@@ -382,8 +387,8 @@ int runBenchmark(const Options& opt) {
     Result<RenderSample> b = runRender(scene, settings, output, layerNames);
     if (!b.ok()) return fail(b.status().message());
     bRuns.push_back(b.value());
-    if (opt.renderOnly) counts = b.value().stats.rays;
-    if (b.value().stats.rays != counts)
+    if (opt.renderOnly) rendererCounts = b.value().stats.rays;
+    if (b.value().stats.rays != rendererCounts)
       std::printf("WARNING: run %d cast other ray counts than the recording (a render must not depend on threads)\n",
                   run);
     if (Status s = checkPsd(output, settings, layerRecords); !s.isOk()) return fail(s.message());
@@ -391,8 +396,8 @@ int runBenchmark(const Options& opt) {
 
     const EmbreeSample& ea = aRuns.back();
     const RenderSample& rb = bRuns.back();
-    std::printf("%-4d | %6.3f %6.3f %6.3f %6.3f %6.3f %7.3f %5.2f | %6.3f %6.3f %6.3f %6.3f %7.3f %5.2f | %6.3f\n", run,
-                ea.build, ea.kind[0], ea.kind[1], ea.kind[2], ea.kind[3], ea.total, ea.others, rb.create, rb.slabs,
+    std::printf("%-4d | %6.3f %6.3f %6.3f %6.3f %6.3f %6.3f %7.3f %5.2f | %6.3f %6.3f %6.3f %6.3f %7.3f %5.2f | %6.3f\n",
+                run, ea.build, ea.kind[0], ea.kind[1], ea.kind[2], ea.kind[3], ea.kind[4], ea.total, ea.others, rb.create, rb.slabs,
                 rb.assemble, rb.write, rb.total, rb.others, ea.total > 0 ? rb.total / ea.total : 0.0);
     std::fflush(stdout);
   }
@@ -400,7 +405,7 @@ int runBenchmark(const Options& opt) {
   // Medians.
   EmbreeSample am;
   am.build = medianOf(aRuns, [](const EmbreeSample& s) { return s.build; });
-  for (size_t k = 0; k < kRenderRayKinds; ++k)
+  for (size_t k = 0; k < kCastKinds; ++k)
     am.kind[k] = medianOf(aRuns, [k](const EmbreeSample& s) { return s.kind[k]; });
   am.total = medianOf(aRuns, [](const EmbreeSample& s) { return s.total; });
   am.cpu = medianOf(aRuns, [](const EmbreeSample& s) { return s.cpu; });
@@ -423,8 +428,8 @@ int runBenchmark(const Options& opt) {
   std::vector<double> runRatios;
   for (size_t i = 0; i < bRuns.size(); ++i)
     runRatios.push_back(aRuns[i].total > 0 ? bRuns[i].total / aRuns[i].total : 0);
-  std::printf("%-4s | %6.3f %6.3f %6.3f %6.3f %6.3f %7.3f %5.2f | %6.3f %6.3f %6.3f %6.3f %7.3f %5.2f | %6.3f\n",
-              "med", am.build, am.kind[0], am.kind[1], am.kind[2], am.kind[3], am.total, am.others, bm.create, bm.slabs,
+  std::printf("%-4s | %6.3f %6.3f %6.3f %6.3f %6.3f %6.3f %7.3f %5.2f | %6.3f %6.3f %6.3f %6.3f %7.3f %5.2f | %6.3f\n",
+              "med", am.build, am.kind[0], am.kind[1], am.kind[2], am.kind[3], am.kind[4], am.total, am.others, bm.create, bm.slabs,
               bm.assemble, bm.write, bm.total, bm.others, median(runRatios));
   std::printf("(seconds, wall clock; 'oth' = cores other processes used meanwhile; last column: per-run b/a,"
               " median row: median of those)\n");
@@ -433,22 +438,22 @@ int runBenchmark(const Options& opt) {
     const double ratio = bm.total / am.total;
     std::printf("\nratio b/a (median b / median a, wall): %.3f  goal <= %.2f: %s\n", ratio, kGoalRatio,
                 ratio <= kGoalRatio ? "met" : "NOT met");
-    std::printf("ratio of median CPU time (all threads): %.3f (a %.2f s, b %.2f s)\n", bm.cpu / am.cpu, am.cpu,
-                bm.cpu);
+    std::printf("ratio b/a (median b / median a, CPU): %.3f  (a %.2f s, b %.2f s, all threads)\n", bm.cpu / am.cpu,
+                am.cpu, bm.cpu);
     std::printf("\nrays per kind (a: median cast time, %u threads):\n", threads);
-    for (size_t k = 0; k < kRenderRayKinds; ++k) {
+    for (size_t k = 0; k < kCastKinds; ++k) {
       if (counts[k] == 0) {
-        std::printf("  %-10s %10s\n", renderRayKindName(int(k)), "0");
+        std::printf("  %-10s %10s\n", castKindName(int(k)), "0");
         continue;
       }
-      std::printf("  %-10s %10s  %-26s %6.1f Mrays/s  %5.1f%% %s\n", renderRayKindName(int(k)),
+      std::printf("  %-10s %10s  %-26s %6.1f Mrays/s  %5.1f%% %s\n", castKindName(int(k)),
                   millions(counts[k]).c_str(), castMethodName(methods[k]), double(counts[k]) / am.kind[k] / 1e6,
                   100.0 * double(aRuns.back().hits[k]) / double(counts[k]), k == 1 ? "occluded" : "hit");
     }
   } else {
     std::printf("\nrays per kind (side b's counters):");
     for (size_t k = 0; k < kRenderRayKinds; ++k)
-      std::printf(" %s %s", renderRayKindName(int(k)), millions(counts[k]).c_str());
+      std::printf(" %s %s", renderRayKindName(int(k)), millions(rendererCounts[k]).c_str());
     std::printf("\n");
   }
 
@@ -501,6 +506,7 @@ int main(int argc, char** argv) {
   app.add_option("--filter", opt.filter,
                  "pixel filter NAME[:WIDTH] (default box: layers resolved while tracing; wider filters "
                  "store sub-pixels and show the resolve share per layer)");
+  app.add_option("--shading", opt.shading, "shading rate: facet (the default) or subpixel (exact, the reference)");
   app.add_option("--idle-wait", opt.idleWait,
                  "seconds to wait before each timed step for other processes to go quiet")
       ->check(CLI::Range(0.0, 3600.0));

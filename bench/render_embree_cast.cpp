@@ -205,19 +205,26 @@ std::vector<CastMethod> occludedMethods() {
           CastMethod::kOccludedNpCoherent};
 }
 
+const char* castKindName(int kind) { return kind == kPassContinuation ? "pass" : renderRayKindName(kind); }
+
 Result<RaysByKind> splitByKind(std::vector<RecordedRay> rays) {
   if (rays.size() > std::numeric_limits<uint32_t>::max())
     return Status::invalidArgument("recorded rays: " + std::to_string(rays.size()) + " rays, more than 2^32 - 1");
   RaysByKind out;
-  std::array<size_t, kRenderRayKinds> counts{};
+  std::array<size_t, kCastKinds> counts{};
+  auto castKind = [](const RecordedRay& r) {
+    return (r.kind & kRecordedPassContinuation) ? size_t(kPassContinuation) : size_t(r.kind);
+  };
   for (size_t i = 0; i < rays.size(); ++i) {
-    if (rays[i].kind >= kRenderRayKinds)
+    const uint8_t kind = rays[i].kind & uint8_t(~kRecordedPassContinuation);
+    if (kind >= kRenderRayKinds)
       return Status::invalidArgument("recorded rays: ray " + std::to_string(i) + ": kind " +
                                      std::to_string(rays[i].kind) + " unknown");
-    ++counts[rays[i].kind];
+    ++counts[castKind(rays[i])];
+    ++out.rendererKinds[kind];
   }
-  for (int k = 0; k < kRenderRayKinds; ++k) out.index[static_cast<size_t>(k)].reserve(counts[static_cast<size_t>(k)]);
-  for (size_t i = 0; i < rays.size(); ++i) out.index[rays[i].kind].push_back(static_cast<uint32_t>(i));
+  for (int k = 0; k < kCastKinds; ++k) out.index[static_cast<size_t>(k)].reserve(counts[static_cast<size_t>(k)]);
+  for (size_t i = 0; i < rays.size(); ++i) out.index[castKind(rays[i])].push_back(static_cast<uint32_t>(i));
   out.rays = std::move(rays);
   return out;
 }

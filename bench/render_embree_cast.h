@@ -47,10 +47,17 @@ const char* castMethodName(CastMethod method);  // "rtcIntersect16", "rtcOcclude
 std::vector<CastMethod> intersectMethods();
 std::vector<CastMethod> occludedMethods();
 
+// What (a) casts separately: the renderer's four ray kinds, and the rays that continue a walk
+// past a translucent surface (any kind; the renderer casts them one at a time).
+constexpr int kCastKinds = kRenderRayKinds + 1;
+constexpr int kPassContinuation = kRenderRayKinds;
+const char* castKindName(int kind);  // renderRayKindName, or "pass" for kPassContinuation
+
 // The recorded rays of one render split by kind: indices into `rays`, in recorded order.
 struct RaysByKind {
   std::vector<RecordedRay> rays;
-  std::array<std::vector<uint32_t>, kRenderRayKinds> index;
+  std::array<std::vector<uint32_t>, kCastKinds> index;
+  std::array<uint64_t, kRenderRayKinds> rendererKinds{};  // as the renderer counts them
 };
 // Splits a recording (kinds out of range are an error naming the ray).
 Result<RaysByKind> splitByKind(std::vector<RecordedRay> rays);

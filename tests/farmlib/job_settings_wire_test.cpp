@@ -23,6 +23,7 @@ fps = 23.976
 shutter = 0.3
 passes = 8
 ray_depth = 2
+shading = "subpixel"
 depth = 16
 format = "psb"
 transfer = "linear"

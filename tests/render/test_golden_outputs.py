@@ -36,40 +36,61 @@ SMALL = small()
 # id, scene (None: --demo; an absolute path: a model file; else a scenes.py builder), the
 # options after `-o OUT`, the output name, and optionally a case whose files must be equal.
 # --threads is given so that the load does not depend on the machine (the bytes do not).
+# The cases above the facet ones shade every sub-pixel (--shading subpixel, the exact
+# reference): their bytes are the ones recorded before shading once per facet existed.
+REFERENCE = ["--shading", "subpixel"]
 CASES = [
     # Demo defaults: every standard layer, motion blur, the bundled glow; 8-bit.
     dict(id="demo_default", scene=None,
-         options=["--size", "160x90", "--subpixels", "2", "--threads", "2"]),
+         options=["--size", "160x90", "--subpixels", "2", "--threads", "2"] + REFERENCE),
     # One PGM per slab: --slab-rows 24 gives three.
     dict(id="demo_glow_depth_idfile_16bit", scene=None,
          options=SMALL + ["--depth", "16", "--slab-rows", "24", "--shader", "glow",
-                          "--shader", "depth", "--shader", "idfile"]),
+                          "--shader", "depth", "--shader", "idfile"] + REFERENCE),
     dict(id="demo_all_32bit_gaussian_frames", scene=None,
          options=["--size", "96x54", "--subpixels", "3", "--threads", "2", "--layers", "all",
                   "--depth", "32", "--filter", "gaussian", "--shutter", "0.5",
-                  "--frames", "3-4"]),
+                  "--frames", "3-4"] + REFERENCE),
     # Not the defaults of the cases above: linear 16-bit samples, another filter and seed.
     dict(id="demo_linear_16bit_mitchell", scene=None,
          options=["--size", "96x54", "--subpixels", "2", "--threads", "2", "--depth", "16",
                   "--transfer", "linear", "--filter", "mitchell:2", "--seed", "3",
-                  "--layers", "default"]),
+                  "--layers", "default"] + REFERENCE),
     dict(id="demo_groups_psb", scene=None,
-         options=SMALL + ["--groups", "kind", "--format", "psb", "--depth", "8"],
+         options=SMALL + ["--groups", "kind", "--format", "psb", "--depth", "8"] + REFERENCE,
          output="out.psb"),
     dict(id="gltf_boxtextured_all", scene=str(MODELS / "glTF2/BoxTextured-glTF/BoxTextured.gltf"),
-         options=SMALL + ["--layers", "all"]),
+         options=SMALL + ["--layers", "all"] + REFERENCE),
     dict(id="glb_2cylinderengine_all",
          scene=str(MODELS / "glTF2/2CylinderEngine-glTF-Binary/2CylinderEngine.glb"),
-         options=SMALL + ["--layers", "all"]),
-    dict(id="obj_spider", scene=str(MODELS / "OBJ/spider.obj"), options=SMALL),
-    dict(id="dae_duck", scene=str(MODELS / "Collada/duck.dae"), options=SMALL),
-    dict(id="fbx_phong_cube", scene=str(MODELS / "FBX/phong_cube.fbx"), options=SMALL),
+         options=SMALL + ["--layers", "all"] + REFERENCE),
+    dict(id="obj_spider", scene=str(MODELS / "OBJ/spider.obj"), options=SMALL + REFERENCE),
+    dict(id="dae_duck", scene=str(MODELS / "Collada/duck.dae"), options=SMALL + REFERENCE),
+    dict(id="fbx_phong_cube", scene=str(MODELS / "FBX/phong_cube.fbx"), options=SMALL + REFERENCE),
     dict(id="rich_scene_32bit", scene="rich_scene",
-         options=small(3) + ["--depth", "32", "--layers", "all"]),
+         options=small(3) + ["--depth", "32", "--layers", "all"] + REFERENCE),
     # Two local worker processes through the farm: the same bytes as the in-process render.
     dict(id="demo_default_j2", scene=None,
-         options=["--size", "160x90", "--subpixels", "2", "--threads", "1", "-j", "2"],
+         options=["--size", "160x90", "--subpixels", "2", "--threads", "1", "-j", "2"] + REFERENCE,
          same_as="demo_default"),
+    # The default shading rate, once per facet per pixel (docs/rendering.md "Shading rate"):
+    # per-pixel layers, stored sub-pixels under a wide filter with motion blur, layer shaders
+    # (shader mode), a model, and the farm.
+    dict(id="demo_default_facet", scene=None,
+         options=["--size", "160x90", "--subpixels", "4", "--threads", "2"]),
+    dict(id="demo_all_32bit_gaussian_frames_facet", scene=None,
+         options=["--size", "96x54", "--subpixels", "3", "--threads", "2", "--layers", "all",
+                  "--depth", "32", "--filter", "gaussian", "--shutter", "0.5",
+                  "--frames", "3-4"]),
+    dict(id="demo_glow_depth_idfile_16bit_facet", scene=None,
+         options=SMALL + ["--depth", "16", "--slab-rows", "24", "--shader", "glow",
+                          "--shader", "depth", "--shader", "idfile"]),
+    dict(id="glb_2cylinderengine_all_facet",
+         scene=str(MODELS / "glTF2/2CylinderEngine-glTF-Binary/2CylinderEngine.glb"),
+         options=small(4) + ["--layers", "all"]),
+    dict(id="demo_default_facet_j2", scene=None,
+         options=["--size", "160x90", "--subpixels", "4", "--threads", "1", "-j", "2"],
+         same_as="demo_default_facet"),
 ]
 for _c in CASES:
     _c.setdefault("output", "out.psd")

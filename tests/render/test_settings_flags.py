@@ -36,7 +36,7 @@ def test_help_lists_every_flag_with_its_default(slabfarm_bin):
     r = render(slabfarm_bin, "--help")
     assert r.returncode == 0, r.stderr
     flags = re.findall(r"^\| `[a-z_]+`.*? \| `(--[a-z-]+) ", docs_table(), re.M)
-    assert len(flags) == 18, flags
+    assert len(flags) == 19, flags
     for flag in flags:
         assert re.search(rf"^\s*{flag} ", r.stdout, re.M), f"{flag} not in --help"
     assert re.search(r"--subpixels S +S x S sub-pixels per pixel \(1\.\.8; default: 4\)", r.stdout), r.stdout

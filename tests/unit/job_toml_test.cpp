@@ -40,7 +40,7 @@ TEST(JobToml, EverySettingReadsBack) {
   for (auto [name, text] : std::initializer_list<std::pair<const char*, const char*>>{
            {"size", "1920x1080"}, {"subpixels", "6"}, {"filter", "mitchell:4"},
            {"slab_rows", "32"}, {"frames", "3-24"}, {"fps", "23.976"}, {"shutter", "0.3"},
-           {"passes", "8"}, {"ray_depth", "2"}, {"depth", "16"}, {"format", "psb"},
+           {"passes", "8"}, {"ray_depth", "2"}, {"shading", "subpixel"}, {"depth", "16"}, {"format", "psb"},
            {"transfer", "linear"}, {"layers", "diffuse,coverage,group_id"}, {"groups", "kind"},
            {"threads", "3"}, {"slab_timeout", "45"}, {"seed", "9223372036854775807"},
            {"camera", "Main \"cam\" \\ caméra\t1"}}) {

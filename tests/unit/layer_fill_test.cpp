@@ -554,10 +554,12 @@ TEST_F(LayerFillTest, SameResultForAnyThreadsAndSlabRows) {
     SlabBytes bytes;
     std::vector<FillCall> fills;
   };
+  ShadingRate shading = ShadingRate::kSubpixel;  // each record is its own sub-pixel's (checked below)
   auto run = [&](const std::string& filter, unsigned threads, uint32_t rows) {
     const std::string out = path("det.txt");
     RenderSettings s = settings("ranges", out, threads, rows);
     s.layers = defaultLayers();
+    s.shading = shading;
     s.filter = parsePixelFilter(filter).value();
     if (threads > 1) s.shaders[0].params.emplace_back("sleep_us", "100");  // spread the calls
     Run result;
@@ -638,6 +640,20 @@ TEST_F(LayerFillTest, SameResultForAnyThreadsAndSlabRows) {
         before = depth;
       }
     }
+  }
+  // Shading once per facet per pixel (the default): FillLayers is still called once per
+  // sub-pixel and pass, and the bytes still do not depend on threads or slab rows.
+  shading = ShadingRate::kFacet;
+  const Run facet = run("box", 1, 8);
+  size_t expected = 0;
+  for (const auto& [xy, count] : facet.passes) expected += size_t(count);
+  EXPECT_EQ(facet.fills.size(), expected);
+  EXPECT_EQ(facet.sub.size(), size_t(kSubW * kSubH));
+  for (const auto& [threads, rows] : std::vector<std::pair<unsigned, uint32_t>>{{4, 8}, {4, 2}}) {
+    SCOPED_TRACE("facet, threads " + std::to_string(threads) + " rows " + std::to_string(rows));
+    const Run other = run("box", threads, rows);
+    EXPECT_EQ(other.sub, facet.sub);
+    EXPECT_TRUE(other.bytes == facet.bytes) << "the slab results differ";
   }
 }
 

@@ -163,7 +163,7 @@ TEST(ApplyRenderSetting, EverySettingReadsItsTextFormBack) {
       {"size", "1920x1080"}, {"subpixels", "3"},       {"filter", "gaussian:2.5"},
       {"slab_rows", "64"},   {"frames", "1-24"},       {"fps", "29.97"},
       {"shutter", "0.5"},    {"passes", "7"},          {"ray_depth", "0"},
-      {"depth", "16"},       {"format", "psb"},        {"transfer", "linear"},
+      {"shading", "subpixel"}, {"depth", "16"},       {"format", "psb"},        {"transfer", "linear"},
       {"layers", "diffuse,uv"}, {"groups", "kind"},    {"threads", "3"},
       {"slab_timeout", "0"},  {"seed", "18446744073709551615"},
       {"camera", "Camera.001"}};
@@ -278,6 +278,7 @@ fps = 25
 shutter = 0.5
 passes = 8
 ray_depth = 2
+shading = "subpixel"
 depth = 16
 format = "psb"
 transfer = "linear"
@@ -306,6 +307,7 @@ TEST(RenderJobFile, EveryKey) {
   EXPECT_EQ(s.shutter, 0.5f);
   EXPECT_EQ(s.passes, 8u);
   EXPECT_EQ(s.rayDepth, 2u);
+  EXPECT_EQ(s.shading, ShadingRate::kSubpixel);
   EXPECT_EQ(s.depth, 16);
   EXPECT_EQ(s.format, OutputFormat::kPsb);
   EXPECT_EQ(s.transfer, LayerTransfer::kLinear);
@@ -574,7 +576,8 @@ TEST(RenderJobFile, FlagsAppliedOverAJobOverrideIt) {
   for (const std::string& n : renderSettingNames()) {
     const std::string v = renderSettingText(job.settings, n);
     const bool isString = n == "size" || n == "filter" || n == "frames" || n == "format" ||
-                          n == "transfer" || n == "layers" || n == "camera" || n == "groups";
+                          n == "transfer" || n == "layers" || n == "camera" || n == "groups" ||
+                          n == "shading";
     typed += n + " = " + (isString ? "\"" + v + "\"" : v) + "\n";
   }
   EXPECT_TRUE(sameSettings(jobOk(typed).settings, job.settings)) << typed;

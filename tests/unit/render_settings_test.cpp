@@ -49,6 +49,7 @@ TEST(RenderSettings, DefaultsAreValidAndDocumented) {
   EXPECT_EQ(renderSettingText(s, "shutter"), "0");
   EXPECT_EQ(renderSettingText(s, "passes"), "4");
   EXPECT_EQ(renderSettingText(s, "ray_depth"), "4");
+  EXPECT_EQ(renderSettingText(s, "shading"), "facet");
   EXPECT_EQ(renderSettingText(s, "depth"), "8");
   EXPECT_EQ(renderSettingText(s, "format"), "auto");
   EXPECT_EQ(renderSettingText(s, "transfer"), "srgb");

@@ -7,6 +7,7 @@
 #include <utility>
 
 #include "slabfarm/psd_row_codec.h"
+#include "slabfarm/srgb_quantize8.h"
 
 namespace slabfarm {
 namespace {
@@ -75,6 +76,7 @@ Result<EncodedLayerChannels> encodeRows(const float* pixels, int width, int y0, 
 }  // namespace
 
 uint16_t colourSample(float linear, int depth, LayerTransfer transfer) {
+  if (depth == 8 && transfer == LayerTransfer::kSrgb) return srgbQuantize8(linear);
   const float v = transfer == LayerTransfer::kSrgb ? srgbEncode(linear) : linear;
   return depth == 8 ? quantize8(v) : quantize16(v);
 }

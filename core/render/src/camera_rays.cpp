@@ -38,6 +38,8 @@ Result<CameraRays> CameraRays::make(const Camera& camera, const Mat4& world, std
   c.halfW_ = c.halfH_ * aspect;
   c.znear_ = camera.znear;
   c.zfar_ = camera.zfar;
+  c.eye_ = transformPoint(c.world_, Vec3{0, 0, 0});
+  c.farInfinite_ = std::isinf(c.zfar_);
   return c;
 }
 
@@ -54,12 +56,12 @@ Ray CameraRays::at(float x, float y, float time) const {
   } else {
     dirCam = {sx * halfW_, sy * halfH_, -1};  // z = -1: scaled by znear it lands on the near plane
   }
-  r.origin = transformPoint(world_, orgCam);
+  r.origin = ortho_ ? transformPoint(world_, orgCam) : eye_;  // a pinhole's rays share its eye
   const Vec3 dirWorld = transformVector(world_, dirCam);
   const float len = length(dirWorld);  // world length of a camera-space step of 1 in depth
   r.direction = dirWorld / len;
   r.tnear = znear_ * len;
-  r.tfar = std::isinf(zfar_) ? std::numeric_limits<float>::infinity() : zfar_ * len;
+  r.tfar = farInfinite_ ? std::numeric_limits<float>::infinity() : zfar_ * len;
   return r;
 }
 

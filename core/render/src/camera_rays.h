@@ -37,6 +37,8 @@ class CameraRays {
   float width_ = 1, height_ = 1;
   float halfW_ = 1, halfH_ = 1;  // perspective: tan of the half angles; ortho: half extents
   float znear_ = 0, zfar_ = 0;
+  Vec3 eye_{0, 0, 0};  // world_ applied to the camera's origin: every perspective ray's origin
+  bool farInfinite_ = false;
 };
 
 }  // namespace slabfarm

@@ -108,8 +108,8 @@ Sample2 SubpixelSamples::stratified2(uint32_t dimension, uint32_t bounce, uint32
 }
 
 Sample2 SubpixelSamples::filmPosition(SubpixelJitter jitter) const {
-  Sample2 offset{0.5f, 0.5f};
-  if (jitter == SubpixelJitter::kStratified) offset = uniform2(kDimPixelJitter);
+  if (jitter == SubpixelJitter::kCentre) return cellCentre(sx_, sy_, s_);
+  const Sample2 offset = uniform2(kDimPixelJitter);
   return {float((double(sx_) + double(offset.u)) / double(s_)),
           float((double(sy_) + double(offset.v)) / double(s_))};
 }

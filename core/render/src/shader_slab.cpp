@@ -27,12 +27,13 @@ void ShaderSlab::trace(TraceWorkers& workers) {
     for (uint32_t px = plan_.itemFirstPixel(item), px1 = plan_.itemEndPixel(item); px < px1; ++px) {
       tracer.tracePixel(px, py, s);
       for (uint32_t i = 0; i < n; ++i) {
-        const PassShade* first = &s.passes[size_t(i) * s.stride];
-        const uint64_t facet = s.passCount[i] > 0 && first->hit ? first->facet : 0;
+        // Each sub-pixel gets its own copy: a shader's SET_PROPERTY changes only its sub-pixel.
+        const std::span<const PassShade> passes = s.lanePasses(i);
+        const uint64_t facet = !passes.empty() && passes[0].hit ? passes[0].facet : 0;
         run.start.push_back(uint32_t(run.passes.size()));
         run.count.push_back(s.passCount[i]);
         run.facetMask.push_back(facetMaskOf(s, n, facet));
-        run.passes.insert(run.passes.end(), first, first + s.passCount[i]);
+        run.passes.insert(run.passes.end(), passes.begin(), passes.end());
         run.maxPasses = std::max(run.maxPasses, s.passCount[i]);
       }
     }

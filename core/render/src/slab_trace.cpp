@@ -61,10 +61,12 @@ class PerPixelTrace {
 
  private:
   void traceItem(size_t item, TraceScratch& s, PixelWorker& w) const;
-  // Sub-pixel i's contents for every pass range into acc.subpixel (and, in own rows, added to
-  // acc.sums).
-  void rangeContentsOf(std::span<const PassShade> passes, bool own, PixelAccumulator& acc) const;
-  void storeSubpixel(uint32_t sx, int64_t sy, const PixelAccumulator& acc, std::vector<char>& touched) const;
+  // One group's contents for every pass range into acc.subpixel (and, in own rows, added to
+  // acc.sums once for each of its `lanes`).
+  void rangeContentsOf(std::span<const PassShade> passes, bool own, uint32_t lanes, PixelAccumulator& acc) const;
+  // The stored layers' elements of the group's sub-pixels.
+  void storeSubpixels(uint32_t px, uint32_t py, const LaneGroup& g, const PixelAccumulator& acc,
+                      std::vector<char>& touched) const;
   // The pixel's layers resolved from its own sub-pixels, into the slab's pixel rows.
   void resolvePixel(uint32_t px, uint32_t py, const PixelAccumulator& acc, Vec3 shadeSum) const;
 
@@ -87,42 +89,53 @@ void PerPixelTrace::traceItem(size_t item, TraceScratch& s, PixelWorker& w) cons
     acc.reset(lp.ranges.size(), layers_.size(), n);
     Vec3 shadeSum{0, 0, 0};
     uint64_t maskFacet = 0, facetMask = 0;
-    for (uint32_t i = 0; i < n; ++i) {
-      const std::span<const PassShade> passes(&s.passes[size_t(i) * s.stride], s.passCount[i]);
+    // One step per group of lanes sharing a shading (every lane alone under subpixel shading,
+    // so its sums run exactly as one sub-pixel after the other).
+    for (const LaneGroup& g : s.groups) {
+      const std::span<const PassShade> passes = s.lanePasses(g.lead);
       // Pixel mask: the sub-pixels of this pixel whose first surface is the same facet.
       const uint64_t facet = !passes.empty() && passes[0].hit ? passes[0].facet : 0;
       if (facet != maskFacet) {  // most pixels show one facet: compute each mask once
         maskFacet = facet;
         facetMask = facetMaskOf(s, n, facet);
       }
-      rangeContentsOf(passes, own, acc);
-      const uint32_t sx = px * S + i % S;
-      const int64_t sy = int64_t(py) * S + i / S;
-      storeSubpixel(sx, sy, acc, w.touched);
+      rangeContentsOf(passes, own, g.count, acc);
+      storeSubpixels(px, py, g, acc, w.touched);
+      Vec3 shade{0, 0, 0};
+      for (const PassShade& p : passes) shade = shade + p.shade * p.weight;
       if (own) {
-        for (const size_t li : majorityLayers_) acc.ids[li * n + i] = float(acc.subpixel[lp.rangeOf[li]].groupId);
         for (const size_t li : maskShareLayers_)
           acc.mostBits[li] =
               std::max(acc.mostBits[li], std::popcount(pixelMaskElement(acc.subpixel[lp.rangeOf[li]], facetMask)));
+        if (lp.directComposite) shadeSum = shadeSum + (g.count == 1 ? shade : shade * float(g.count));
       }
-      Vec3 shade{0, 0, 0};
-      for (const PassShade& p : passes) shade = shade + p.shade * p.weight;
-      if (lp.directComposite) {
-        shadeSum = shadeSum + shade;
-      } else {
-        float* fc = &b_.finalColour[(size_t(sy - plan_.firstRow) * plan_.subW + sx) * 4];
-        fc[0] = 1;
-        fc[1] = shade.x;
-        fc[2] = shade.y;
-        fc[3] = shade.z;
+      for (uint64_t bits = g.lanes; bits; bits &= bits - 1) {
+        const uint32_t i = uint32_t(std::countr_zero(bits));
+        if (own)
+          for (const size_t li : majorityLayers_) acc.ids[li * n + i] = float(acc.subpixel[lp.rangeOf[li]].groupId);
+        if (!lp.directComposite) {
+          const uint32_t sx = px * S + i % S;
+          const int64_t sy = int64_t(py) * S + i / S;
+          float* fc = &b_.finalColour[(size_t(sy - plan_.firstRow) * plan_.subW + sx) * 4];
+          fc[0] = 1;
+          fc[1] = shade.x;
+          fc[2] = shade.y;
+          fc[3] = shade.z;
+        }
       }
     }
     if (own) resolvePixel(px, py, acc, shadeSum);
   }
 }
 
-void PerPixelTrace::rangeContentsOf(std::span<const PassShade> passes, bool own, PixelAccumulator& acc) const {
+void PerPixelTrace::rangeContentsOf(std::span<const PassShade> passes, bool own, uint32_t lanes,
+                                    PixelAccumulator& acc) const {
   const LayerPlan& lp = c_.layers;
+  auto addToSums = [&](size_t r) {
+    if (!own) return;
+    if (lanes == 1) acc.sums[r] += acc.subpixel[r];
+    else acc.sums[r] += scaledContents(acc.subpixel[r], float(lanes));
+  };
   // Most sub-pixels have a single pass: every range holding pass 1 then sees the same contents
   // and the others see none, so compute them once.
   int firstWithPassOne = -1;
@@ -135,25 +148,27 @@ void PerPixelTrace::rangeContentsOf(std::span<const PassShade> passes, bool own,
       }
       if (firstWithPassOne >= 0) {
         c = acc.subpixel[size_t(firstWithPassOne)];
-        if (own) acc.sums[r] += c;
+        addToSums(r);
         continue;
       }
       firstWithPassOne = int(r);
     }
     c = rangeContents(passes, lp.ranges[r].first, lp.ranges[r].second);
-    if (own) acc.sums[r] += c;
+    addToSums(r);
   }
 }
 
-void PerPixelTrace::storeSubpixel(uint32_t sx, int64_t sy, const PixelAccumulator& acc,
-                                  std::vector<char>& touched) const {
+void PerPixelTrace::storeSubpixels(uint32_t px, uint32_t py, const LaneGroup& g, const PixelAccumulator& acc,
+                                   std::vector<char>& touched) const {
+  const uint32_t S = plan_.S;
   for (const size_t li : storedLayers_) {
-    uint8_t* e = b_.storage.element(li, sx, sy);
     float argb[4];
     standardLayerArgb(layers_[li].description.content, acc.subpixel[c_.layers.rangeOf[li]], 1, argb);
-    if (std::memcmp(argb, layers_[li].description.defaultValue.data(), sizeof argb) != 0) {
-      std::memcpy(e, argb, sizeof argb);
-      touched[li] = 1;
+    if (std::memcmp(argb, layers_[li].description.defaultValue.data(), sizeof argb) == 0) continue;
+    touched[li] = 1;
+    for (uint64_t bits = g.lanes; bits; bits &= bits - 1) {
+      const uint32_t i = uint32_t(std::countr_zero(bits));
+      std::memcpy(b_.storage.element(li, px * S + i % S, int64_t(py) * S + i / S), argb, sizeof argb);
     }
   }
 }

@@ -35,6 +35,26 @@ RangeContents& RangeContents::operator+=(const RangeContents& o) {
   return *this;
 }
 
+RangeContents scaledContents(const RangeContents& c, float k) {
+  RangeContents s = c;
+  s.hits = c.hits * k;
+  s.diffuse = c.diffuse * k;
+  s.lights = c.lights * k;
+  s.luminance = c.luminance * k;
+  s.specular = c.specular * k;
+  s.ambient = c.ambient * k;
+  s.reflection = c.reflection * k;
+  s.reflBm = c.reflBm * k;
+  s.refraction = c.refraction * k;
+  s.fog = c.fog * k;
+  s.transparency = c.transparency * k;
+  s.shade = c.shade * k;
+  s.uv = {c.uv.x * k, c.uv.y * k};
+  s.uvNatural = c.uvNatural * k;
+  s.motion = {c.motion.x * k, c.motion.y * k};
+  return s;
+}
+
 RangeContents rangeContents(std::span<const PassShade> passes, int32_t passFirst, int32_t passLast) {
   RangeContents c;
   for (size_t i = 0; i < passes.size(); ++i) {

@@ -41,6 +41,8 @@ struct RangeContents {
   RangeContents& operator+=(const RangeContents& o);
 };
 RangeContents rangeContents(std::span<const PassShade> passes, int32_t passFirst, int32_t passLast);
+// `c` standing for `lanes` sub-pixels that share it: every sum times lanes (groupId kept).
+RangeContents scaledContents(const RangeContents& c, float lanes);
 
 // The a, r, g, b element of a float standard layer from contents summed over `count`
 // sub-pixels (count 1: one sub-pixel's element, exactly the layer's default where nothing was

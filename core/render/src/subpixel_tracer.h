@@ -14,6 +14,7 @@
 #pragma once
 
 #include <cstdint>
+#include <span>
 #include <vector>
 
 #include "camera_rays.h"
@@ -77,6 +78,15 @@ struct FrameContext {
   bool shadeRecords = false;  // fill PassShade::surface (layer shaders read it; else skipped)
 };
 
+// Lanes (sub-pixels) of one pixel that share one shading: under ShadingRate::kFacet the lanes
+// whose first surface is the same opaque facet (shaded once at their centroid), or the lanes
+// that escaped to an untextured environment; otherwise one lane alone.
+struct LaneGroup {
+  uint32_t lead = 0;   // the lane whose passes the group's lanes read (its lowest lane)
+  uint32_t count = 0;  // lanes in the group
+  uint64_t lanes = 0;  // bit i: lane i belongs to it
+};
+
 // Per-thread working memory and counters.
 struct TraceScratch {
   RayCounters counters;
@@ -84,10 +94,24 @@ struct TraceScratch {
   std::vector<LightSample> lightSamples;
   std::vector<float> transmittance;
   // Output of tracePixel: sub-pixel i (row-major inside the pixel) has passCount[i] passes at
-  // passes[i * stride ...].
+  // passes[laneSource[i] * stride ...] (its group's lead; itself when shaded alone). The groups
+  // partition the lanes, in the order of their leads.
   std::vector<PassShade> passes;
   std::vector<uint32_t> passCount;
+  std::vector<uint32_t> laneSource;
+  std::vector<LaneGroup> groups;
   uint32_t stride = 0;
+  // Primary rays of the pixel being traced (sized by tracePixel).
+  std::vector<Ray> primaryRays;
+  std::vector<RayHit> primaryHits;
+  std::vector<float> primaryTimes;
+
+  std::span<const PassShade> lanePasses(uint32_t lane) const {
+    return {&passes[size_t(laneSource[lane]) * stride], passCount[lane]};
+  }
+  std::span<PassShade> lanePasses(uint32_t lane) {
+    return {&passes[size_t(laneSource[lane]) * stride], passCount[lane]};
+  }
 };
 
 // The sub-pixels of the pixel last traced into `s` (bits, row-major inside it, n of them) whose
@@ -97,7 +121,8 @@ uint64_t facetMaskOf(const TraceScratch& s, uint32_t n, uint64_t facet);
 class SubpixelTracer {
  public:
   explicit SubpixelTracer(const FrameContext& frame) : f_(frame) {}
-  // Traces pixel (px, py): fills scratch.passes / passCount for its S*S sub-pixels.
+  // Traces pixel (px, py): fills scratch's passes, passCount, laneSource and groups for its S*S
+  // sub-pixels, shading at the rate settings.shading asks.
   void tracePixel(uint32_t px, uint32_t py, TraceScratch& scratch) const;
 
  private:
@@ -106,18 +131,34 @@ class SubpixelTracer {
   float shadowTransmittance(const Ray& ray, TraceScratch& s) const;
   Surface surfaceAt(const RayHit& hit, const Ray& ray) const;
   Vec3 environment(Vec3 direction) const;
-  // Shades a surface: fills the colour properties of `out` (unattenuated, unweighted).
+  // Shades a surface: fills the colour properties of `out` (unattenuated, unweighted). With a
+  // group of several lanes (a facet shaded once at their centroid), the secondary rays are
+  // still each lane's own and averaged.
   void shadeSurface(const Surface& surface, const Ray& ray, uint32_t depth, float time,
-                    TraceScratch& s, PassShade& out) const;
+                    const LaneGroup* group, TraceScratch& s, PassShade& out) const;
+  // Transmittance from `point` towards the light sampled there.
+  float shadowFrom(Vec3 point, const LightSample& ls, float time, TraceScratch& s) const;
+  // A facet group's transmittance towards `light`, given the centroid's: the centroid's where
+  // the group's first and last lanes agree with it, else the mean over every lane.
+  float groupTransmittance(const LaneGroup& g, size_t light, float centroid, TraceScratch& s) const;
+  // Reflection and refraction of one surface point (depth < settings.rayDepth).
+  void secondaryRays(const Surface& surface, const Ray& ray, uint32_t depth, float time, TraceScratch& s,
+                     PassShade& out) const;
   // The Phong passes along `ray` whose first hit is `hit`, front to back: each surface shaded
   // (weights, fog-attenuated properties, shade), then the escape pass if the ray leaves the
   // scene. Each pass is written into slot() (a PassShade& where it should live, so primary
   // passes are built in place) and then handed to onPass(const PassShade&). `surfaceData`: also
   // fill group ID, UV, motion and facet (primary rays; the layers read them). The same walk
   // serves primary passes and the transparent surfaces secondary rays cross.
+  // `group`: the lanes a primary walk's first (opaque) surface is shaded for, at their centroid;
+  // null for one ray's own walk.
   template <class Slot, class OnPass>
   void walkPasses(Ray ray, RayHit hit, RayKind kind, uint32_t depth, float time, bool surfaceData,
-                  TraceScratch& s, Slot&& slot, OnPass&& onPass) const;
+                  const LaneGroup* group, TraceScratch& s, Slot&& slot, OnPass&& onPass) const;
+  // Groups the pixel's lanes for facet shading (ShadingRate::kFacet) or one lane each.
+  void groupLanes(uint32_t n, TraceScratch& s) const;
+  // The passes of group g into its lead's slots (the centroid of its lanes when several).
+  void shadeGroup(const LaneGroup& g, TraceScratch& s) const;
   // Radiance arriving along `ray` whose first hit is `first` (through transparent surfaces).
   Vec3 radiance(Ray ray, RayHit first, RayKind kind, uint32_t depth, float time,
                 TraceScratch& s) const;

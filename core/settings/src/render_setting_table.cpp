@@ -268,6 +268,11 @@ const RenderSettingDescriptor kTable[] = {
     integerRow<&RenderSettings::rayDepth, 0, kMaxRayDepth>(
         {.name = "ray_depth", .toml = T::kInteger, .flag = "--ray-depth", .flagValue = "N",
          .doc = "reflection/refraction bounces"}),
+    parsedRow<&RenderSettings::shading, parseShadingRate, shadingRateText>(
+        {.name = "shading", .toml = T::kString, .flag = "--shading", .flagValue = "facet|subpixel",
+         .values = "facet or subpixel",
+         .doc = "shading rate: once per facet per pixel (its covered sub-pixels share one shading "
+                "at their centroid), or exactly at every sub-pixel (docs/rendering.md)"}),
     parsedRow<&RenderSettings::depth, parseDepth, depthText>(
         {.name = "depth", .toml = T::kInteger, .flag = "--depth", .flagValue = "8|16|32",
          .values = "8, 16 or 32", .doc = "bits per channel"}),

@@ -118,6 +118,12 @@ Result<LayerTransfer> parseTransfer(std::string_view text) {
   return bad("must be srgb or linear");
 }
 
+Result<ShadingRate> parseShadingRate(std::string_view text) {
+  if (text == "facet") return ShadingRate::kFacet;
+  if (text == "subpixel") return ShadingRate::kSubpixel;
+  return bad("must be facet or subpixel");
+}
+
 const char* outputFormatText(OutputFormat format) {
   switch (format) {
     case OutputFormat::kAutomatic: return "auto";
@@ -132,6 +138,14 @@ const char* transferText(LayerTransfer transfer) {
   switch (transfer) {
     case LayerTransfer::kSrgb: return "srgb";
     case LayerTransfer::kLinear: return "linear";
+  }
+  return "unknown";
+}
+
+const char* shadingRateText(ShadingRate shading) {
+  switch (shading) {
+    case ShadingRate::kFacet: return "facet";
+    case ShadingRate::kSubpixel: return "subpixel";
   }
   return "unknown";
 }

@@ -39,8 +39,11 @@ struct RecordedRay {
   float origin[3];
   float direction[3];
   float tnear, tfar, time;
-  uint8_t kind;  // 0..3 as renderRayKindName
+  uint8_t kind;  // 0..3 as renderRayKindName, | kRecordedPassContinuation
 };
+// Set in RecordedRay::kind on a ray that continues a walk past a translucent or cut-out surface
+// (the next transparency pass): counted as its kind, cast alone rather than in a packet.
+inline constexpr uint8_t kRecordedPassContinuation = 0x80;
 
 // The kernels Embree runs on this CPU with `threads` render threads ("avx2", ...): what a
 // worker's hello reports. Creates the process's device for the call (docs/farm.md).

@@ -75,6 +75,10 @@ class SubpixelSamples {
   // The primary ray's film position in frame pixels (x right, y down; pixel p spans [p, p+1)).
   // Centre: ((sx + 0.5) / S, (sy + 0.5) / S).
   Sample2 filmPosition(SubpixelJitter jitter) const;
+  // filmPosition(kCentre) of sub-pixel (sx, sy) at S sub-pixels per side, without the hash.
+  static Sample2 cellCentre(int32_t sx, int32_t sy, int32_t S) {
+    return {float((double(sx) + 0.5) / double(S)), float((double(sy) + 0.5) / double(S))};
+  }
   // The shutter time in [open, close] (stratified over the pixel; open when open == close).
   float shutterTime(float open, float close) const;
   Sample2 lens(uint32_t bounce = 0) const { return stratified2(kDimLens, bounce); }

@@ -38,10 +38,12 @@ Result<std::vector<LayerContent>> parseLayerList(std::string_view text);
 Result<int> parseDepth(std::string_view text);               // "8", "16", "32"
 Result<OutputFormat> parseOutputFormat(std::string_view text);  // "psd", "psb", "auto", "exr"
 Result<LayerTransfer> parseTransfer(std::string_view text);  // "srgb", "linear"
+Result<ShadingRate> parseShadingRate(std::string_view text);  // "facet", "subpixel"
 
 // The text forms the parsers read back: "auto", "psd", "psb", "exr"; "srgb", "linear"; "unknown"
 // for a value outside the enumeration.
 const char* outputFormatText(OutputFormat format);
 const char* transferText(LayerTransfer transfer);
+const char* shadingRateText(ShadingRate shading);
 
 }  // namespace slabfarm

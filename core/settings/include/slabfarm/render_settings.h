@@ -42,6 +42,11 @@ enum class OutputFormat { kAutomatic, kPsd, kPsb, kExr };
 // automatic (the rows only travel, and PSB's side limit is the larger).
 PsdFormat psdFormatOf(OutputFormat format);
 
+// How often a pixel's surfaces are shaded (docs/rendering.md "Shading rate"): once per facet per
+// pixel (the facet's covered sub-pixels share one shading at their centroid; the default), or at
+// every sub-pixel (exact; the reference the default is held against).
+enum class ShadingRate { kFacet, kSubpixel };
+
 // slab_timeout's default: generous beside a farm slab's seconds (docs/sandbox.md), and its cap.
 inline constexpr uint32_t kDefaultSlabTimeoutSeconds = 600, kMaxSlabTimeoutSeconds = 7 * 24 * 3600;
 
@@ -55,6 +60,7 @@ struct RenderSettings {
   float shutter = 0;                   // open fraction of a frame, 0..1 (0: no motion blur)
   uint32_t passes = 4;                 // Phong transparency pass limit, 1..64
   uint32_t rayDepth = 4;               // reflection/refraction bounces, 0..32
+  ShadingRate shading = ShadingRate::kFacet;
   int depth = 8;                       // 8, 16 or 32 bits per channel
   OutputFormat format = OutputFormat::kAutomatic;
   LayerTransfer transfer = LayerTransfer::kSrgb;  // 8/16-bit colour samples
