@@ -65,3 +65,13 @@ add_test(NAME architecture_deps
          COMMAND ${SLABFARM_VENV_PYTHON} -m pytest -q -p no:cacheprovider
                  ${CMAKE_CURRENT_SOURCE_DIR}/architecture)
 set_tests_properties(architecture_deps PROPERTIES TIMEOUT 120)
+
+# The Python client (python/, docs/python-client.md): its generated protobuf module and settings
+# types in sync with proto/ and the binary, and the package installed by pip into a fresh venv
+# against a real master and worker (skips with a message when pip cannot reach PyPI).
+add_test(NAME python_client
+         COMMAND ${SLABFARM_VENV_PYTHON} -m pytest -q -p no:cacheprovider
+                 ${CMAKE_CURRENT_SOURCE_DIR}/python)
+set_tests_properties(python_client PROPERTIES
+  TIMEOUT 600
+  ENVIRONMENT "SLABFARM_BIN=$<TARGET_FILE:slabfarm>")
