@@ -1,0 +1,233 @@
+"""The Python client against a real master and worker (docs/python-client.md, "Tests"): the
+package installed by pip into a fresh venv (conftest.py's client_venv), driven by small scripts
+run in that venv, checked against the CLI on the same farm:
+
+- a demo-sized job submitted from Python is done, its PSD byte-identical to a local render; its
+  status dict is `slabfarm status JOB --json`'s, the workers list `slabfarm workers --json`'s;
+- scenes are bundled as the CLI bundles them: a glTF with an external buffer (a %-encoded URI)
+  and an image in a sibling folder, and an OBJ with its mtllib and texture, uploaded by one
+  side, upload nothing from the other (same manifest hash, no blob stored); the job's TOML text
+  works as well as its path;
+- cancel: a queued job cancelled from Python ends cancelled and wait returns that status;
+- errors are one-line FarmErrors: an unknown job, a bad job file (file and key named), an
+  output outside the master's roots (the master's refusal), a master that is not there (the
+  timeout, not a hang);
+- keys: a keyed master; a client with its .key file and the master's .pub submits and owns the
+  job (and with the pair and Z85 text instead of files), an unlisted key gets "no answer ...
+  refused this key".
+Renders are 64x36 with one sub-pixel.
+"""
+
+from __future__ import annotations
+
+import json
+import re
+import time
+
+from PIL import Image
+
+from conftest import farm_conftest, run_client
+
+ok, run, Daemon, job_file, rich_scene = (farm_conftest.ok, farm_conftest.run, farm_conftest.Daemon,
+                                         farm_conftest.job_file, farm_conftest.rich_scene)
+SMALL = dict(size="64x36", subpixels=1, slab_rows=12)
+UPLOAD = re.compile(r"slabfarm: scene: (\d+) files, uploaded (\d+) blobs, (\d+) bytes")
+
+
+def demo_job(folder, name, output, **render):
+    lines = ["demo = true", f'output = "{output}"', "[render]"]
+    lines += [f'{k} = "{v}"' if isinstance(v, str) else f"{k} = {v}" for k, v in {**SMALL, **render}.items()]
+    path = folder / name
+    path.write_text("\n".join(lines) + "\n")
+    return path
+
+
+def stored_blobs(farm) -> int:
+    return farm.master.log().count(": stored, ")
+
+
+def test_a_demo_job_from_python_renders_the_cli_psd_and_reports_the_cli_keys(client_venv, farm, slabfarm_bin, tmp_path):
+    job = demo_job(tmp_path, "demo.toml", tmp_path / "py.psd")
+    ok(run(slabfarm_bin, "render", "--job", job, "-o", tmp_path / "local.psd", "--workers", "0"))
+    farm.start_master()
+    farm.start_worker("w1")
+    got = run_client(client_venv, f"""
+        c = slabfarm.Client({farm.endpoint!r})
+        job = c.submit({str(job)!r})
+        final = job.wait(timeout=90)
+        print(json.dumps({{"id": job.id, "final": final, "status": job.status(), "workers": c.workers(),
+                          "uploaded": [job.files, job.blobs_uploaded, job.bytes_uploaded]}}))
+    """)
+    final = got["final"]
+    assert final["state"] == "done", final
+    assert final["outputs"] == [str(tmp_path / "py.psd")]
+    assert (tmp_path / "py.psd").read_bytes() == (tmp_path / "local.psd").read_bytes()
+    assert got["uploaded"] == [1, 1, len("slabfarm built-in demo scene\n")]
+    # The CLI's JSON, key for key.
+    assert got["status"] == json.loads(ok(farm.client("status", got["id"], "--json")).stdout)
+    cli_workers = json.loads(ok(farm.client("workers", "--json")).stdout)["workers"]
+    assert [w["id"] for w in got["workers"]] == ["w1"]
+    assert [list(w) for w in got["workers"]] == [list(w) for w in cli_workers]
+    assert {k: v for k, v in got["workers"][0].items() if k not in ("milliseconds_since_heartbeat", "slabs_in_flight")} == \
+           {k: v for k, v in cli_workers[0].items() if k not in ("milliseconds_since_heartbeat", "slabs_in_flight")}
+    # The CLI submitting the same demo uploads nothing: the same manifest and blob.
+    cli_job = demo_job(tmp_path, "cli.toml", tmp_path / "cli.psd")
+    assert UPLOAD.search(ok(farm.client("submit", cli_job, "--wait")).stderr).groups() == ("1", "0", "0")
+    assert (tmp_path / "cli.psd").read_bytes() == (tmp_path / "local.psd").read_bytes()
+
+
+def gltf_with_files(folder):
+    """rich.gltf in scene/ with its buffer in "rich data.bin" (written %-encoded) and an image
+    in ../textures: three files, the bundle's root one folder up."""
+    (folder / "scene").mkdir(parents=True)
+    (folder / "textures").mkdir()
+    g = rich_scene.__globals__["scenes"].rich_scene()
+    doc = g.to_json("rich%20data.bin")
+    doc["images"] = [{"uri": "../textures/wood.png"}]
+    (folder / "scene" / "rich data.bin").write_bytes(g.bin)
+    Image.new("RGB", (4, 4), (120, 80, 40)).save(folder / "textures" / "wood.png")
+    scene = folder / "scene" / "rich.gltf"
+    scene.write_text(json.dumps(doc))
+    return scene
+
+
+def obj_with_files(folder):
+    (folder / "tex").mkdir(parents=True)
+    Image.new("RGB", (4, 4), (200, 30, 30)).save(folder / "tex" / "red.png")
+    (folder / "box.mtl").write_text("newmtl red\nKd 0.8 0.1 0.1\nmap_Kd -s 1 1 1 tex/red.png\nmap_Ke missing.png\n")
+    (folder / "box.obj").write_text("mtllib box.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nvt 1 0\nvt 0 1\n"
+                                    "usemtl red\nf 1/1 2/2 3/3\n")
+    return folder / "box.obj"
+
+
+def test_scenes_are_bundled_as_the_cli_bundles_them(client_venv, farm, slabfarm_bin, tmp_path):
+    gltf = gltf_with_files(tmp_path / "g")
+    obj = obj_with_files(tmp_path / "o")
+    farm.start_master()
+    farm.start_worker("w1")
+    # glTF: the CLI first, then Python (the job as a path, then as its text).
+    ok(run(slabfarm_bin, "render", "--job", job_file(tmp_path, "ref.toml", gltf, "unused", **SMALL),
+           "-o", tmp_path / "ref.psd", "--workers", "0"))
+    cli = UPLOAD.search(ok(farm.client("submit", job_file(tmp_path, "a.toml", gltf, str(tmp_path / "a.psd"), **SMALL),
+                                       "--wait")).stderr).groups()
+    assert cli[:2] == ("3", "3"), cli
+    stored = stored_blobs(farm)
+    py_job = job_file(tmp_path, "b.toml", gltf, str(tmp_path / "b.psd"), **SMALL)
+    got = run_client(client_venv, f"""
+        c = slabfarm.Client({farm.endpoint!r})
+        by_path = c.submit({str(py_job)!r})
+        text = open({str(py_job)!r}).read().replace("b.psd", "c.psd")
+        by_text = c.submit(text)
+        print(json.dumps([[j.files, j.blobs_uploaded, j.bytes_uploaded, j.wait(timeout=90)["state"], j.warnings]
+                          for j in (by_path, by_text)]))
+    """)
+    assert got == [[3, 0, 0, "done", []], [3, 0, 0, "done", []]]
+    assert stored_blobs(farm) == stored
+    for name in ("a.psd", "b.psd", "c.psd"):
+        assert (tmp_path / name).read_bytes() == (tmp_path / "ref.psd").read_bytes(), name
+
+    # OBJ: Python first (its missing emissive map is a warning), then the CLI uploads nothing.
+    got = run_client(client_venv, f"""
+        c = slabfarm.Client({farm.endpoint!r})
+        j = c.submit({str(job_file(tmp_path, "d.toml", obj, str(tmp_path / "d.psd"), **SMALL))!r})
+        print(json.dumps([j.files, j.blobs_uploaded, j.warnings]))
+    """)
+    assert got[:2] == [3, 3], got
+    assert len(got[2]) == 1 and "missing.png not found; left out of the scene bundle" in got[2][0], got
+    cli = ok(farm.client("submit", job_file(tmp_path, "e.toml", obj, str(tmp_path / "e.psd"), **SMALL)))
+    assert UPLOAD.search(cli.stderr).groups()[:2] == ("3", "0"), cli.stderr
+    assert "missing.png not found" in cli.stderr
+
+
+def test_a_queued_job_cancelled_from_python_ends_cancelled(client_venv, farm, tmp_path):
+    farm.start_master()  # no worker: the job stays queued
+    job = demo_job(tmp_path, "demo.toml", tmp_path / "never.psd")
+    got = run_client(client_venv, f"""
+        c = slabfarm.Client({farm.endpoint!r})
+        job = c.submit({str(job)!r})
+        before = job.status()["state"]
+        answered = job.cancel()["state"]
+        print(json.dumps([before, answered, job.wait(timeout=30), [j["id"] for j in c.jobs()]]))
+    """)
+    before, answered, final, ids = got
+    assert (before, answered, final["state"]) == ("queued", "cancelled", "cancelled")
+    assert ids == [final["id"]]
+    assert not (tmp_path / "never.psd").exists()
+
+
+ERRORS = """
+    def error(f):
+        try:
+            f()
+            return None
+        except slabfarm.FarmError as e:
+            return str(e)
+"""
+
+
+def test_errors_are_one_line_farm_errors_and_a_silent_master_times_out(client_venv, farm, tmp_path):
+    farm.start_master(tmp_path / "root")
+    bad = tmp_path / "bad.toml"
+    bad.write_text('demo = true\noutput = "x.psd"\n[render]\nsubpixels = "4"\n')
+    outside = demo_job(tmp_path, "outside.toml", "/elsewhere/x.psd")
+    got = run_client(client_venv, ERRORS, f"""
+        import time
+        c = slabfarm.Client({farm.endpoint!r})
+        errors = [error(lambda: c.job("j99").status()),
+                  error(lambda: c.submit({str(bad)!r})),
+                  error(lambda: c.submit("demo = true\\n[render]\\nsparkle = 1\\n")),
+                  error(lambda: c.submit({str(outside)!r})),
+                  error(lambda: c.submit("demo = true\\noutput = 'x.psd'\\n[render]\\nsubpixels = 9\\n"))]
+        silent = slabfarm.Client("tcp://127.0.0.1:9", timeout=1)
+        start = time.monotonic()
+        errors.append(error(silent.workers))
+        print(json.dumps([errors, time.monotonic() - start]))
+    """)
+    errors, waited = got
+    assert all(e and "\n" not in e for e in errors), errors
+    assert errors[0] == f"master {farm.endpoint}: job j99: unknown"
+    assert errors[1] == f'{bad}: render.subpixels = "4": must be an integer'
+    assert errors[2] == "job: unknown key render.sparkle"
+    assert errors[3].startswith(f"master {farm.endpoint}: ") and "/elsewhere/x.psd" in errors[3], errors[3]
+    assert errors[4].startswith(f"master {farm.endpoint}: ") and "subpixels" in errors[4] and "1..8" in errors[4], errors[4]
+    assert errors[5] == "master tcp://127.0.0.1:9: no answer in 1 s"
+    assert 0.9 < waited < 5, waited
+
+
+def test_a_keyed_master_takes_the_clients_key_files_and_refuses_an_unlisted_key(client_venv, slabfarm_bin, tmp_path):
+    def keygen(name):
+        ok(run(slabfarm_bin, "keygen", tmp_path / name))
+        return [l for l in (tmp_path / f"{name}.pub").read_text().splitlines() if l and not l.startswith("#")][0]
+
+    pub = {n: keygen(n) for n in ("master", "w1", "alice", "eve")}
+    authorized = tmp_path / "authorized"
+    authorized.write_text(f"worker {pub['w1']} w1\nclient {pub['alice']} alice\n")
+    master = Daemon(slabfarm_bin, "master", "--bind", "tcp://127.0.0.1:0", "--spool", tmp_path / "spool",
+                    "--key", tmp_path / "master.key", "--authorized", authorized, "--output-root", tmp_path)
+    worker = None
+    try:
+        endpoint = master.first_stdout_line()
+        worker = Daemon(slabfarm_bin, "worker", "--master", endpoint, "--id", "w1", "--threads", 1,
+                        "--cache", tmp_path / "cache", "--key", tmp_path / "w1.key", "--master-key", tmp_path / "master.pub")
+        master.wait_for(lambda l: "worker w1 joined" in l, what="w1 joining")
+        job = demo_job(tmp_path, "demo.toml", tmp_path / "keyed.psd")
+        secret = [l.split()[1] for l in (tmp_path / "alice.key").read_text().splitlines() if l.startswith("secret ")][0]
+        got = run_client(client_venv, ERRORS, f"""
+            c = slabfarm.Client({endpoint!r}, key={str(tmp_path / "alice.key")!r}, master_key={str(tmp_path / "master.pub")!r})
+            final = c.submit({str(job)!r}).wait(timeout=90)
+            pair = slabfarm.Client({endpoint!r}, key=({pub['alice']!r}, {secret!r}), master_key={pub['master']!r})
+            eve = slabfarm.Client({endpoint!r}, key={str(tmp_path / "eve.key")!r}, master_key={str(tmp_path / "master.pub")!r},
+                                  timeout=1)
+            print(json.dumps([final, [w["id"] for w in pair.workers()], error(eve.workers),
+                              error(lambda: slabfarm.Client({endpoint!r}, key={str(tmp_path / "alice.key")!r}))]))
+        """)
+        final, workers, eve, half = got
+        assert (final["state"], final["owner"]) == ("done", "alice"), final
+        assert (tmp_path / "keyed.psd").exists()
+        assert workers == ["w1"]
+        assert eve == f"master {endpoint}: no answer in 1 s: the master may have refused this key"
+        assert half == "key needs master_key (the master's .pub file)"
+    finally:
+        if worker:
+            worker.stop()
+        master.stop()
