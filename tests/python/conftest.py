@@ -1,7 +1,8 @@
 """Fixtures for the Python client's tests (docs/python-client.md, "Tests"): the farm suite's
 daemons (tests/farm/conftest.py, loaded under another name so both suites keep their own
 conftest), and `client_venv`: a fresh venv in a temporary folder with `pip install` of a copy of
-python/ (a copy, so pip's in-tree build leaves the checkout clean), shared by the session.
+python/ (a copy, so pip's in-tree build leaves the checkout clean), shared by the session;
+`oldest_client_venv` the same with the lowest pyzmq and protobuf the package allows.
 It skips with pip's last line when pip cannot reach the package index; any other pip failure
 fails. `run_client(venv, *code)` runs Python code in that venv and returns what it printed as
 JSON on its last line.
@@ -34,16 +35,17 @@ NETWORK_SIGNS = ("NewConnectionError", "Failed to establish a new connection", "
                  "ProxyError", "ConnectTimeoutError", "ReadTimeoutError")
 
 
-@pytest.fixture(scope="session")
-def client_venv(tmp_path_factory) -> Path:
-    base = tmp_path_factory.mktemp("python-client")
+OLDEST = ("pyzmq==24.0.1", "protobuf==3.20.3")  # the lower bounds of python/pyproject.toml
+
+
+def make_venv(base: Path, *pins: str) -> Path:
     source = base / "python"
     shutil.copytree(ROOT / "python", source, ignore=shutil.ignore_patterns("build", "*.egg-info", "__pycache__"))
     venv = base / "venv"
     made = subprocess.run([sys.executable, "-m", "venv", str(venv)], capture_output=True, text=True, timeout=120)
     if made.returncode != 0:
         pytest.fail(f"python -m venv failed (scripts/setup installs python3-venv):\n{made.stderr}", pytrace=False)
-    pip = subprocess.run([str(venv / "bin" / "pip"), "install", "--disable-pip-version-check", "-q", str(source)],
+    pip = subprocess.run([str(venv / "bin" / "pip"), "install", "--disable-pip-version-check", "-q", str(source), *pins],
                          capture_output=True, text=True, timeout=PIP_TIMEOUT)
     if pip.returncode != 0:
         last = (pip.stderr.strip().splitlines() or ["(no output)"])[-1]
@@ -51,6 +53,18 @@ def client_venv(tmp_path_factory) -> Path:
             pytest.skip(f"pip cannot reach the package index for pyzmq and protobuf: {last}")
         pytest.fail(f"pip install ./python failed:\n{pip.stderr}", pytrace=False)
     return venv
+
+
+@pytest.fixture(scope="session")
+def client_venv(tmp_path_factory) -> Path:
+    """The package with the newest dependencies pip finds."""
+    return make_venv(tmp_path_factory.mktemp("python-client"))
+
+
+@pytest.fixture(scope="session")
+def oldest_client_venv(tmp_path_factory) -> Path:
+    """The package with the oldest dependencies it allows."""
+    return make_venv(tmp_path_factory.mktemp("python-client-oldest"), *OLDEST)
 
 
 def run_client(venv: Path, *code: str, timeout: float = 120, cwd=None) -> object:

@@ -15,6 +15,7 @@ run in that venv, checked against the CLI on the same farm:
 - keys: a keyed master; a client with its .key file and the master's .pub submits and owns the
   job (and with the pair and Z85 text instead of files), an unlisted key gets "no answer ...
   refused this key".
+- the oldest pyzmq and protobuf the package allows: a demo job and the workers list.
 Renders are 64x36 with one sub-pixel.
 """
 
@@ -231,3 +232,16 @@ def test_a_keyed_master_takes_the_clients_key_files_and_refuses_an_unlisted_key(
         if worker:
             worker.stop()
         master.stop()
+
+
+def test_the_oldest_dependencies_allowed_submit_and_list_workers(oldest_client_venv, farm, tmp_path):
+    farm.start_master()
+    farm.start_worker("w1")
+    job = demo_job(tmp_path, "demo.toml", tmp_path / "old.psd")
+    got = run_client(oldest_client_venv, f"""
+        import google.protobuf, zmq
+        c = slabfarm.Client({farm.endpoint!r})
+        print(json.dumps([google.protobuf.__version__, zmq.__version__, c.submit({str(job)!r}).wait(timeout=90)["state"],
+                          [w["id"] for w in c.workers()]]))
+    """)
+    assert got == ["3.20.3", "24.0.1", "done", ["w1"]]
