@@ -245,3 +245,48 @@ def test_the_oldest_dependencies_allowed_submit_and_list_workers(oldest_client_v
                           [w["id"] for w in c.workers()]]))
     """)
     assert got == ["3.20.3", "24.0.1", "done", ["w1"]]
+
+
+EVERY_KIND = """demo = true
+output = "{output}"
+workers = 0
+[render]
+width = 64
+height = 36
+subpixels = 2
+filter = "gaussian:2.5"
+frames = 1
+fps = 12.5
+shutter = 0.25
+layers = ["diffuse", "coverage", "group_id"]
+groups = "kind"
+slab_rows = 12
+seed = 7
+
+[[shader]]
+name = "glow"
+params = {{ radius = 1.5, threshold = 0.5 }}
+
+[[shader]]
+name = "depth"
+params = {{ near = 2, far = 20 }}
+"""
+
+
+def test_every_kind_of_setting_and_shader_parameters_render_as_the_clis(client_venv, farm, tmp_path):
+    """Integers, floats, an integer frame, an array of layers, strings, width/height, and
+    shaders with float and integer parameters: the job from Python and from the CLI give the
+    same PSD byte for byte."""
+    farm.start_master()
+    farm.start_worker("w1")
+    cli_job, py_job = tmp_path / "cli.toml", tmp_path / "py.toml"
+    cli_job.write_text(EVERY_KIND.format(output=tmp_path / "cli.psd"))
+    py_job.write_text(EVERY_KIND.format(output=tmp_path / "py.psd"))
+    ok(farm.client("submit", cli_job, "--wait", timeout=120))
+    got = run_client(client_venv, f"""
+        c = slabfarm.Client({farm.endpoint!r})
+        print(json.dumps(c.submit({str(py_job)!r}).wait(timeout=90)))
+    """)
+    assert got["state"] == "done", got
+    assert got["outputs"] == [str(tmp_path / "py.psd")]
+    assert (tmp_path / "py.psd").read_bytes() == (tmp_path / "cli.psd").read_bytes()
