@@ -100,19 +100,10 @@ class Client:
         s.priority = priority
         request_id = c.send(m)
         # A refused blob chunk is answered with an error echoing its id: it fails the submit.
-        until = time.monotonic() + self.timeout
-        while True:
-            e = c.receive(until)
-            if e is None:
-                raise c.no_answer()
-            body = e.WhichOneof("body")
-            if body == "error" and first_id <= e.request_id <= request_id:
-                raise c.fail(e.error.message)
-            if body == "submitted" and e.request_id in (request_id, 0):
-                if not e.submitted.job_id:
-                    raise c.fail("submitted, but no job id in the reply")
-                return Job(self, e.submitted.job_id, len(scene.files), blobs, uploaded, scene.sha256.hex(),
-                           scene.warnings)
+        e = c.reply(range(first_id, request_id + 1), "submitted", time.monotonic() + self.timeout)
+        if not e.submitted.job_id:
+            raise c.fail("submitted, but no job id in the reply")
+        return Job(self, e.submitted.job_id, len(scene.files), blobs, uploaded, scene.sha256.hex(), scene.warnings)
 
     def jobs(self, job_id: str = "", silence: Optional[float] = None) -> list[dict]:
         """The status of one job (its id) or of every job the master knows (empty)."""
@@ -161,20 +152,10 @@ class Client:
         m.submit.check_only = True
         c = self.connection
         request_id = c.send(m)
-        until = time.monotonic() + self.timeout
-        while True:
-            e = c.receive(until)
-            if e is None:
-                raise c.no_answer()
-            if e.request_id != request_id:
-                continue
-            body = e.WhichOneof("body")
-            if body == "submitted":
-                return
-            if body == "error":
-                if e.error.code == pb.ErrorReply.LIMIT_EXCEEDED:
-                    raise c.fail(e.error.message)
-                return
+        e = c.first_matching(lambda e: e.request_id == request_id and e.WhichOneof("body") in ("submitted", "error"),
+                             time.monotonic() + self.timeout)
+        if e.WhichOneof("body") == "error" and e.error.code == pb.ErrorReply.LIMIT_EXCEEDED:
+            raise c.fail(e.error.message)
 
     def _send_blob(self, sha256: bytes, data: bytes) -> None:
         offset = 0

@@ -22,7 +22,7 @@ at a time, as any ZeroMQ socket.
 from __future__ import annotations
 
 import time
-from typing import Iterable, Optional
+from typing import Callable, Iterable, Optional
 
 import zmq
 
@@ -125,18 +125,25 @@ class Connection:
             if envelope is not None:
                 return envelope
 
-    def reply(self, request_ids: range, expected: str, until: float) -> pb.Envelope:
-        """The reply to one of `request_ids` whose body is `expected` (or an error)."""
+    def first_matching(self, matches: Callable[[pb.Envelope], bool], until: float) -> pb.Envelope:
+        """The first message for which `matches` holds; none by `until` is "no answer"."""
         while True:
             e = self.receive(until)
             if e is None:
                 raise self.no_answer()
+            if matches(e):
+                return e
+
+    def reply(self, request_ids: range, expected: str, until: float) -> pb.Envelope:
+        """The reply to one of `request_ids` whose body is `expected` (or an error: raised)."""
+        def ours(e: pb.Envelope) -> bool:
             body = e.WhichOneof("body")
-            if e.request_id in request_ids or (e.request_id == 0 and body == expected):
-                if body == "error":
-                    raise self.fail(e.error.message)
-                if body == expected:
-                    return e
+            return body in (expected, "error") and (e.request_id in request_ids or (e.request_id == 0 and body == expected))
+
+        e = self.first_matching(ours, until)
+        if e.WhichOneof("body") == "error":
+            raise self.fail(e.error.message)
+        return e
 
     def request(self, envelope: pb.Envelope, expected: str, payload: Iterable[tuple[int, bytes]] = ()) -> pb.Envelope:
         request_id = self.send(envelope, payload)
