@@ -23,6 +23,7 @@ from __future__ import annotations
 
 import json
 import re
+import struct
 import time
 
 from PIL import Image
@@ -92,17 +93,50 @@ def gltf_with_files(folder):
     return scene
 
 
+def glb_with_images(folder):
+    """A .glb (the buffer in its BIN chunk) whose JSON names three images that sort by their
+    names' bytes ("B c.png" < "z.png" < "é.png"), one %-encoded, one missing."""
+    (folder / "img").mkdir(parents=True)
+    for i, name in enumerate(("B c.png", "z.png", "é.png")):
+        Image.new("RGB", (2, 2), (i * 60, 10, 10)).save(folder / "img" / name)
+    g = rich_scene.__globals__["scenes"].rich_scene()
+    doc = g.to_json(None)
+    doc["images"] = [{"uri": "img/%C3%A9.png"}, {"uri": "img/z.png"}, {"uri": "img/B%20c.png"},
+                     {"uri": "img/gone.png"}, {"uri": "data:image/png;base64,AAAA"}]
+    js = json.dumps(doc).encode()
+    js += b" " * (-len(js) % 4)
+    bin_ = bytes(g.bin) + b"\0" * (-len(g.bin) % 4)
+    chunks = struct.pack("<II", len(js), 0x4E4F534A) + js + struct.pack("<II", len(bin_), 0x004E4942) + bin_
+    path = folder / "model.glb"
+    path.write_bytes(struct.pack("<III", 0x46546C67, 2, 12 + len(chunks)) + chunks)
+    return path
+
+
 def obj_with_files(folder):
+    """box.obj naming a library that is not there (Assimp then reads box.mtl beside it), whose
+    two materials' diffuse maps are a file in tex/ (with options) and an artist's absolute path
+    whose bare name is beside the OBJ; an emissive map that does not exist."""
     (folder / "tex").mkdir(parents=True)
     Image.new("RGB", (4, 4), (200, 30, 30)).save(folder / "tex" / "red.png")
-    (folder / "box.mtl").write_text("newmtl red\nKd 0.8 0.1 0.1\nmap_Kd -s 1 1 1 tex/red.png\nmap_Ke missing.png\n")
-    (folder / "box.obj").write_text("mtllib box.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nvt 1 0\nvt 0 1\n"
-                                    "usemtl red\nf 1/1 2/2 3/3\n")
+    Image.new("RGB", (4, 4), (30, 30, 200)).save(folder / "blue.png")
+    (folder / "box.mtl").write_text("newmtl red\nKd 0.8 0.1 0.1\nmap_Kd -s 1 1 1 -bm 0.5 tex/red.png\n"
+                                    "map_Ke missing.png\nnewmtl blue\nmap_Kd C:\\artist\\blue.png\n")
+    (folder / "box.obj").write_text("mtllib nothere.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nvt 1 0\nvt 0 1\n"
+                                    "usemtl red\nf 1/1 2/2 3/3\nusemtl blue\nf 3/3 2/2 1/1\n")
     return folder / "box.obj"
 
 
+def blobs_stored(tmp_path) -> set[str]:
+    """The master's blob store (docs/bundles.md): every file's blob and every manifest."""
+    return {p.name for p in (tmp_path / "spool" / "blobs").iterdir() if not p.name.endswith(".part")}
+
+
 def test_scenes_are_bundled_as_the_cli_bundles_them(client_venv, farm, slabfarm_bin, tmp_path):
+    """The manifest is itself a blob: after one side's submit, the other's manifest hash is in
+    the store and its submit stores nothing new — the same manifest, so the same files, names
+    and bytes."""
     gltf = gltf_with_files(tmp_path / "g")
+    glb = glb_with_images(tmp_path / "b")
     obj = obj_with_files(tmp_path / "o")
     farm.start_master()
     farm.start_worker("w1")
@@ -112,32 +146,48 @@ def test_scenes_are_bundled_as_the_cli_bundles_them(client_venv, farm, slabfarm_
     cli = UPLOAD.search(ok(farm.client("submit", job_file(tmp_path, "a.toml", gltf, str(tmp_path / "a.psd"), **SMALL),
                                        "--wait")).stderr).groups()
     assert cli[:2] == ("3", "3"), cli
-    stored = stored_blobs(farm)
+    before = blobs_stored(tmp_path)
     py_job = job_file(tmp_path, "b.toml", gltf, str(tmp_path / "b.psd"), **SMALL)
     got = run_client(client_venv, f"""
         c = slabfarm.Client({farm.endpoint!r})
         by_path = c.submit({str(py_job)!r})
         text = open({str(py_job)!r}).read().replace("b.psd", "c.psd")
         by_text = c.submit(text)
-        print(json.dumps([[j.files, j.blobs_uploaded, j.bytes_uploaded, j.wait(timeout=90)["state"], j.warnings]
-                          for j in (by_path, by_text)]))
+        print(json.dumps([[j.files, j.blobs_uploaded, j.bytes_uploaded, j.wait(timeout=90)["state"], j.warnings,
+                           j.manifest_sha256] for j in (by_path, by_text)]))
     """)
-    assert got == [[3, 0, 0, "done", []], [3, 0, 0, "done", []]]
-    assert stored_blobs(farm) == stored
+    assert [g[:5] for g in got] == [[3, 0, 0, "done", []], [3, 0, 0, "done", []]]
+    assert got[0][5] in before and got[1][5] == got[0][5]
+    assert blobs_stored(tmp_path) == before
     for name in ("a.psd", "b.psd", "c.psd"):
         assert (tmp_path / name).read_bytes() == (tmp_path / "ref.psd").read_bytes(), name
 
-    # OBJ: Python first (its missing emissive map is a warning), then the CLI uploads nothing.
+    # GLB: the CLI first (no wait: only the bundle matters), then Python.
+    cli = ok(farm.client("submit", job_file(tmp_path, "f.toml", glb, str(tmp_path / "f.psd"), **SMALL)))
+    assert UPLOAD.search(cli.stderr).groups()[:2] == ("4", "4"), cli.stderr
+    before = blobs_stored(tmp_path)
+    got = run_client(client_venv, f"""
+        c = slabfarm.Client({farm.endpoint!r})
+        j = c.submit({str(job_file(tmp_path, "g.toml", glb, str(tmp_path / "g.psd"), **SMALL))!r})
+        print(json.dumps([j.files, j.blobs_uploaded, j.warnings, j.manifest_sha256]))
+    """)
+    assert got[:2] == [4, 0] and got[3] in before, got
+    assert len(got[2]) == 1 and "img/gone.png not found" in got[2][0], got
+    assert blobs_stored(tmp_path) == before
+
+    # OBJ: Python first (the missing maps are warnings), then the CLI stores nothing new.
     got = run_client(client_venv, f"""
         c = slabfarm.Client({farm.endpoint!r})
         j = c.submit({str(job_file(tmp_path, "d.toml", obj, str(tmp_path / "d.psd"), **SMALL))!r})
         print(json.dumps([j.files, j.blobs_uploaded, j.warnings]))
     """)
-    assert got[:2] == [3, 3], got
-    assert len(got[2]) == 1 and "missing.png not found; left out of the scene bundle" in got[2][0], got
+    assert got[:2] == [4, 4], got  # box.obj, box.mtl, blue.png, tex/red.png
+    assert sorted(w.split(": ")[1] for w in got[2]) == ["mtllib 'nothere.mtl'", "texture 1 'missing.png'"], got
+    before = blobs_stored(tmp_path)
     cli = ok(farm.client("submit", job_file(tmp_path, "e.toml", obj, str(tmp_path / "e.psd"), **SMALL)))
-    assert UPLOAD.search(cli.stderr).groups()[:2] == ("3", "0"), cli.stderr
-    assert "missing.png not found" in cli.stderr
+    assert UPLOAD.search(cli.stderr).groups()[:2] == ("4", "0"), cli.stderr
+    assert cli.stderr.count("not found; left out of the scene bundle") == 2, cli.stderr
+    assert blobs_stored(tmp_path) == before
 
 
 def test_a_queued_job_cancelled_from_python_ends_cancelled(client_venv, farm, tmp_path):
