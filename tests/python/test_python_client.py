@@ -15,7 +15,9 @@ run in that venv, checked against the CLI on the same farm:
 - keys: a keyed master; a client with its .key file and the master's .pub submits and owns the
   job (and with the pair and Z85 text instead of files), an unlisted key gets "no answer ...
   refused this key".
-- the oldest pyzmq and protobuf the package allows: a demo job and the workers list.
+- the oldest pyzmq and protobuf the package allows: a demo job and the workers list;
+- a wait that began before the master was SIGKILLed and started again on its spool ends with
+  the job done by the new master.
 Renders are 64x36 with one sub-pixel.
 """
 
@@ -23,7 +25,9 @@ from __future__ import annotations
 
 import json
 import re
+import signal
 import struct
+import subprocess
 import time
 
 from PIL import Image
@@ -56,12 +60,14 @@ def test_a_demo_job_from_python_renders_the_cli_psd_and_reports_the_cli_keys(cli
     got = run_client(client_venv, f"""
         c = slabfarm.Client({farm.endpoint!r})
         job = c.submit({str(job)!r})
-        final = job.wait(timeout=90)
+        seen = []
+        final = job.wait(timeout=90, on_progress=seen.append)
         print(json.dumps({{"id": job.id, "final": final, "status": job.status(), "workers": c.workers(),
-                          "uploaded": [job.files, job.blobs_uploaded, job.bytes_uploaded]}}))
+                          "uploaded": [job.files, job.blobs_uploaded, job.bytes_uploaded], "seen": seen}}))
     """)
     final = got["final"]
     assert final["state"] == "done", final
+    assert got["seen"][-1] == final and all(a != b for a, b in zip(got["seen"], got["seen"][1:])), got["seen"]
     assert final["outputs"] == [str(tmp_path / "py.psd")]
     assert (tmp_path / "py.psd").read_bytes() == (tmp_path / "local.psd").read_bytes()
     assert got["uploaded"] == [1, 1, len("slabfarm built-in demo scene\n")]
@@ -340,3 +346,36 @@ def test_every_kind_of_setting_and_shader_parameters_render_as_the_clis(client_v
     assert got["state"] == "done", got
     assert got["outputs"] == [str(tmp_path / "py.psd")]
     assert (tmp_path / "py.psd").read_bytes() == (tmp_path / "cli.psd").read_bytes()
+
+
+def test_a_wait_follows_the_job_across_a_master_killed_and_started_again(client_venv, farm, slabfarm_bin, tmp_path):
+    """The job is journaled; the master is SIGKILLed while the Python client waits, and started
+    again on its spool and endpoint: the wait's status requests, sent again while unanswered,
+    reach the new master and the wait returns the job done there."""
+    job = demo_job(tmp_path, "demo.toml", tmp_path / "restarted.psd")
+    ok(run(slabfarm_bin, "render", "--job", job, "-o", tmp_path / "local.psd", "--workers", "0"))
+    farm.start_master()  # no worker yet: the job waits queued
+    endpoint = farm.endpoint
+    script = (f"import json, slabfarm\nc = slabfarm.Client({endpoint!r})\nj = c.submit({str(job)!r})\n"
+              "print(j.id, flush=True)\nprint(json.dumps(j.wait(timeout=90)))\n")
+    waiting = subprocess.Popen([str(client_venv / "bin" / "python"), "-c", script], stdout=subprocess.PIPE,
+                               stderr=subprocess.PIPE, text=True)
+    try:
+        assert waiting.stdout.readline() == "j1\n", waiting.stderr.read() if waiting.poll() is not None else ""
+        farm.master.proc.send_signal(signal.SIGKILL)
+        farm.master.stop()
+        time.sleep(1.0)  # the waiter's status requests go unanswered meanwhile
+        farm.master = Daemon(slabfarm_bin, "master", "--bind", endpoint, "--spool", tmp_path / "spool",
+                             "--output-root", tmp_path)
+        assert farm.master.first_stdout_line() == endpoint
+        farm.master.wait_for(lambda l: "journal: job j1 resumed" in l, what="j1 resumed")
+        farm.start_worker("w1")
+        out, err = waiting.communicate(timeout=120)
+        assert waiting.returncode == 0, err
+        final = json.loads(out.strip().splitlines()[-1])
+        assert (final["id"], final["state"]) == ("j1", "done"), final
+        assert (tmp_path / "restarted.psd").read_bytes() == (tmp_path / "local.psd").read_bytes()
+    finally:
+        if waiting.poll() is None:
+            waiting.kill()
+            waiting.communicate()

@@ -3,7 +3,8 @@
 `id` is the master's job id; `status()` asks for the job's status (a dict with the keys of
 `slabfarm status JOB --json`); `wait(timeout=None)` asks every `poll` seconds until the state is
 done, failed or cancelled and returns that final status (it does not raise for a failed job:
-look at "state" and "error"); `cancel()` cancels it and returns the status the master answers.
+look at "state" and "error"), calling `on_progress(status)` with each status that differs from
+the one before; `cancel()` cancels it and returns the status the master answers.
 What the submit sent is kept: `files`, `blobs_uploaded`, `bytes_uploaded`, `manifest_sha256`
 (hex), `warnings` (referenced files that do not exist).
 
@@ -17,7 +18,7 @@ passes before the job ends. Thread contract: the Client's (one thread at a time)
 from __future__ import annotations
 
 import time
-from typing import TYPE_CHECKING, Optional
+from typing import TYPE_CHECKING, Callable, Optional
 
 from .connection import seconds_text
 from .errors import FarmError
@@ -47,11 +48,16 @@ class Job:
                 return s
         raise self._client.connection.fail(f"job {self.id}: the status does not list the job")
 
-    def wait(self, timeout: Optional[float] = None, poll: float = 0.5, silence: Optional[float] = None) -> dict:
+    def wait(self, timeout: Optional[float] = None, poll: float = 0.5, silence: Optional[float] = None,
+             on_progress: Optional[Callable[[dict], None]] = None) -> dict:
         silence = max(120.0, self._client.timeout) if silence is None else silence
         end = None if timeout is None else time.monotonic() + timeout
+        last = None
         while True:
             s = self.status(silence=silence)
+            if on_progress is not None and s != last:
+                on_progress(s)
+            last = s
             if s["state"] in FINAL_STATES:
                 return s
             if end is not None and time.monotonic() >= end:
