@@ -12,6 +12,7 @@ run in that venv, checked against the CLI on the same farm:
 - errors are one-line FarmErrors: an unknown job, a bad job file (file and key named), an
   output outside the master's roots (the master's refusal), a master that is not there (the
   timeout, not a hang);
+- the job file reader: 25 files, valid and refused, give the verdicts and lines of the CLI's;
 - keys: a keyed master; a client with its .key file and the master's .pub submits and owns the
   job (and with the pair and Z85 text instead of files), an unlisted key gets "no answer ...
   refused this key".
@@ -29,6 +30,7 @@ import signal
 import struct
 import subprocess
 import time
+from concurrent.futures import ThreadPoolExecutor
 
 from PIL import Image
 
@@ -379,3 +381,69 @@ def test_a_wait_follows_the_job_across_a_master_killed_and_started_again(client_
         if waiting.poll() is None:
             waiting.kill()
             waiting.communicate()
+
+
+JOB_FILES = {
+    "valid": 'demo = true\noutput = "x.psd"\n[render]\nsize = "64x36"\nlayers = []\nfps = 12.5\nframes = 3\n',
+    "valid shaders": 'demo = true\noutput = "x.psd"\nworkers = 2\nshader_path = ["s"]\n[[shader]]\nname = "glow"\n'
+                     'params = { radius = 1.5, on = true, n = 2, s = "x" }\n',
+    "string for an integer": 'demo = true\n[render]\nsubpixels = "4"\n',
+    "true for an integer": 'demo = true\n[render]\nsubpixels = true\n',
+    "string for a number": 'demo = true\n[render]\nfps = "24"\n',
+    "float frames": 'demo = true\n[render]\nframes = 1.5\n',
+    "unknown render key": 'demo = true\n[render]\nsparkle = 1\n',
+    "setting at the top": 'demo = true\nsubpixels = 2\n',
+    "unknown top key": 'demo = true\ncolour = 2\n',
+    "scene and demo": 'scene = "a.gltf"\ndemo = true\n',
+    "demo not a boolean": 'demo = 1\n',
+    "width after size": 'demo = true\n[render]\nsize = "64x36"\nwidth = 10\n',
+    "size after height": 'demo = true\n[render]\nheight = 10\nsize = "64x36"\n',
+    "layer not a string": 'demo = true\n[render]\nlayers = ["diffuse", 3]\n',
+    "layer with a comma": 'demo = true\n[render]\nlayers = ["diffuse,uv"]\n',
+    "shader name with a colon": 'demo = true\n[[shader]]\nname = "glow:radius=2"\n',
+    "shader without a name": 'demo = true\n[[shader]]\nparams = { a = 1 }\n',
+    "unknown shader key": 'demo = true\n[[shader]]\nname = "glow"\ncolour = 1\n',
+    "shader parameter array": 'demo = true\n[[shader]]\nname = "glow"\nparams = { a = [1] }\n',
+    "shader parameter comma": 'demo = true\n[[shader]]\nname = "glow"\nparams = { a = "1,2" }\n',
+    "empty output": 'demo = true\noutput = ""\n',
+    "negative workers": 'demo = true\nworkers = -1\n',
+    "shader not tables": 'demo = true\nshader = 3\n',
+    "scene not a string": 'scene = 3\n',
+    "syntax": 'demo = \n',
+}
+
+
+def test_the_job_file_reader_says_what_the_cli_says(client_venv, slabfarm_bin, tmp_path):
+    """Each job file read by the package and by `slabfarm submit` (which reads the job before it
+    connects): the same verdict, and for a refusal the same line but for the line numbers the
+    C++ reader adds (tomllib gives none). A syntax error's wording is each TOML library's own."""
+    paths = {}
+    for i, (case, text) in enumerate(JOB_FILES.items()):
+        paths[case] = tmp_path / f"job{i}.toml"
+        paths[case].write_text(text)
+    python = run_client(client_venv, f"""
+        from slabfarm.job_file import read_job
+        verdicts = {{}}
+        for case, path in {json.dumps({c: str(p) for c, p in paths.items()})}.items():
+            try:
+                read_job(path)
+                verdicts[case] = None
+            except slabfarm.FarmError as e:
+                verdicts[case] = str(e)
+        print(json.dumps(verdicts))
+    """)
+    with ThreadPoolExecutor(4) as pool:
+        clis = dict(zip(paths, pool.map(lambda p: run(slabfarm_bin, "submit", p, "--master", "tcp://127.0.0.1:9",
+                                                          "--timeout", "0.2"), paths.values())))
+    compared = 0
+    for case, cli in clis.items():
+        line = cli.stderr.strip().splitlines()[-1]
+        if python[case] is None:
+            assert cli.returncode == 1 and "no answer" in line, (case, cli.stderr)  # read, then no master
+            continue
+        assert cli.returncode == 2, (case, python[case], cli.stderr)
+        said = re.sub(r" \(line \d+\)", "", re.sub(r"^slabfarm: error: (.*?):\d+: ", r"\1: ", line))
+        if case != "syntax":
+            assert python[case] == said, case
+            compared += 1
+    assert compared == len(JOB_FILES) - 3

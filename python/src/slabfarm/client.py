@@ -65,6 +65,8 @@ class Client:
         """Submits a job file (its path, or its TOML text). `output` overrides the job's output
         pattern: a path on the master's disk, under one of its output roots or relative to the
         first (docs/output-roots.md)."""
+        if not -2**31 <= priority < 2**31:
+            raise FarmError(f"priority {priority}: must be a 32-bit integer")
         spec = read_job(job)
         pattern = output if output is not None else spec.output
         if not pattern:

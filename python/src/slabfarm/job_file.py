@@ -211,8 +211,9 @@ class _Reader:
 
 
 def read_job(job: Union[str, os.PathLike]) -> JobFile:
-    """A job file's path (a PathLike, or a str naming an existing file) or the job's TOML text."""
-    looks_like_text = isinstance(job, str) and ("\n" in job or "=" in job)
+    """A job file's path (a PathLike, or a str naming a file) or the job's TOML text (a str with
+    a newline or an `=` that names no file)."""
+    looks_like_text = isinstance(job, str) and ("\n" in job or ("=" in job and not os.path.exists(job)))
     if not looks_like_text:
         path = Path(job)
         if path.is_dir():
