@@ -13,6 +13,8 @@ run in that venv, checked against the CLI on the same farm:
   output outside the master's roots (the master's refusal), a master that is not there (the
   timeout, not a hang);
 - the job file reader: 25 files, valid and refused, give the verdicts and lines of the CLI's;
+- key files: 12 cases given to the package and to `slabfarm submit --key --master-key`, the
+  same verdicts and lines;
 - keys: a keyed master; a client with its .key file and the master's .pub submits and owns the
   job (and with the pair and Z85 text instead of files), an unlisted key gets "no answer ...
   refused this key".
@@ -447,3 +449,55 @@ def test_the_job_file_reader_says_what_the_cli_says(client_venv, slabfarm_bin, t
             assert python[case] == said, case
             compared += 1
     assert compared == len(JOB_FILES) - 3
+
+
+def test_key_files_are_read_with_the_clis_rules(client_venv, slabfarm_bin, tmp_path):
+    """Key files (docs/keys.md) given to the package and to `slabfarm submit --key --master-key`:
+    the same verdict and the same line for each."""
+    def pair(name):
+        ok(run(slabfarm_bin, "keygen", tmp_path / name))
+        lines = (tmp_path / f"{name}.key").read_text().splitlines()
+        return {k: v for k, v in (l.split() for l in lines if l.startswith(("public ", "secret ")))}
+
+    alice, bob = pair("alice"), pair("bob")
+    files = {
+        "secret only": f"secret {alice['secret']}\n",
+        "public of another": f"public {bob['public']}\nsecret {alice['secret']}\n",
+        "no secret": f"public {alice['public']}\n",
+        "secret twice": f"secret {alice['secret']}\nsecret {alice['secret']}\n",
+        "not z85": "# a comment\n\nsecret abc\n",
+        "two pub keys": f"{alice['public']}\n{bob['public']}\n",
+        "empty pub": "# nothing here\n",
+        "commented pub": f"# the master\n\n{bob['public']}\n",
+    }
+    for name, text in files.items():
+        (tmp_path / name.replace(" ", "-")).write_text(text)
+    f = lambda name: str(tmp_path / name.replace(" ", "-"))  # noqa: E731
+    pub, key = str(tmp_path / "bob.pub"), str(tmp_path / "alice.key")
+    cases = {"valid": (key, pub), "pub as key": (pub, pub), "key as pub": (key, key),
+             "missing": (str(tmp_path / "nothere.key"), pub), "secret only": (f("secret only"), f("commented pub")),
+             **{name: (f(name), pub) for name in ("public of another", "no secret", "secret twice", "not z85")},
+             **{name: (key, f(name)) for name in ("two pub keys", "empty pub")}}
+    python = run_client(client_venv, f"""
+        from slabfarm.curve_keys import client_keys
+        verdicts = {{}}
+        for case, (key, master) in {json.dumps(cases)}.items():
+            try:
+                client_keys(key, master)
+                verdicts[case] = None
+            except slabfarm.FarmError as e:
+                verdicts[case] = str(e)
+        print(json.dumps(verdicts))
+    """)
+    job = demo_job(tmp_path, "demo.toml", "x.psd")
+    with ThreadPoolExecutor(4) as pool:
+        clis = dict(zip(cases, pool.map(lambda km: run(slabfarm_bin, "submit", job, "--master", "tcp://127.0.0.1:9",
+                                                       "--timeout", "0.2", "--key", km[0], "--master-key", km[1]),
+                                        cases.values())))
+    assert [c for c, v in python.items() if v is None] == ["valid", "secret only"], python
+    for case, cli in clis.items():
+        line = cli.stderr.strip().splitlines()[-1]
+        if python[case] is None:
+            assert cli.returncode == 1 and "no answer" in line, (case, cli.stderr)
+        else:
+            assert (cli.returncode, line) == (2, "slabfarm: error: " + python[case]), case
