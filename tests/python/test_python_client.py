@@ -9,6 +9,7 @@ run in that venv, checked against the CLI on the same farm:
   side, upload nothing from the other (same manifest hash, no blob stored); the job's TOML text
   works as well as its path;
 - cancel: a queued job cancelled from Python ends cancelled and wait returns that status;
+- a scene core refuses (the package loads none) fails its job in one line, returned by wait;
 - errors are one-line FarmErrors: an unknown job, a bad job file (file and key named), an
   output outside the master's roots (the master's refusal), a master that is not there (the
   timeout, not a hang);
@@ -501,3 +502,22 @@ def test_key_files_are_read_with_the_clis_rules(client_venv, slabfarm_bin, tmp_p
             assert cli.returncode == 1 and "no answer" in line, (case, cli.stderr)
         else:
             assert (cli.returncode, line) == (2, "slabfarm: error: " + python[case]), case
+
+
+def test_a_scene_the_importer_refuses_fails_its_job_and_wait_returns_it(client_venv, farm, tmp_path):
+    """The package reads no scene (the CLI loads it before uploading): a scene core refuses is
+    uploaded, fails its job on the first slab with the worker's line, and wait returns that
+    status rather than raising; the master and worker go on (a good job after it is done)."""
+    empty = farm_conftest.meshless_scene(tmp_path)
+    farm.start_master()
+    farm.start_worker("w1")
+    got = run_client(client_venv, f"""
+        c = slabfarm.Client({farm.endpoint!r})
+        failed = c.submit({str(job_file(tmp_path, "empty.toml", empty, str(tmp_path / "e.psd"), **SMALL))!r}).wait(timeout=60)
+        good = c.submit({str(demo_job(tmp_path, "demo.toml", tmp_path / "good.psd"))!r}).wait(timeout=60)
+        print(json.dumps([failed, good["state"]]))
+    """)
+    failed, good = got
+    assert failed["state"] == "failed" and failed["error"].endswith("empty.gltf: no triangles to render"), failed
+    assert "\n" not in failed["error"]
+    assert good == "done"
