@@ -23,7 +23,7 @@ from __future__ import annotations
 
 import os
 import time
-from typing import Optional, Sequence, Union
+from typing import Optional, Union
 
 from . import scene_manifest as manifests
 from .connection import Connection
