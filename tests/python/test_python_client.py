@@ -13,7 +13,7 @@ run in that venv, checked against the CLI on the same farm:
 - errors are one-line FarmErrors: an unknown job, a bad job file (file and key named), an
   output outside the master's roots (the master's refusal), a master that is not there (the
   timeout, not a hang);
-- the job file reader: 25 files, valid and refused, give the verdicts and lines of the CLI's;
+- the job file reader: 27 files, valid and refused, give the verdicts and lines of the CLI's;
 - key files: 12 cases given to the package and to `slabfarm submit --key --master-key`, the
   same verdicts and lines;
 - keys: a keyed master; a client with its .key file and the master's .pub submits and owns the
@@ -412,6 +412,8 @@ JOB_FILES = {
     "negative workers": 'demo = true\nworkers = -1\n',
     "shader not tables": 'demo = true\nshader = 3\n',
     "scene not a string": 'scene = 3\n',
+    "shader_path not a list": 'demo = true\nshader_path = "s"\n',
+    "shader_path empty folder": 'demo = true\nshader_path = ["s", ""]\n',
     "syntax": 'demo = \n',
 }
 

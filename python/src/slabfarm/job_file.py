@@ -199,8 +199,11 @@ class _Reader:
                     self.shader_table(table)
             elif key == "shader_path":
                 # Searched by a local render only: the farm's hosts search their own folders.
-                if not isinstance(value, list) or not all(isinstance(d, str) and d for d in value):
+                if not isinstance(value, list):
                     raise self.bad_value(key, value, "must be a list of folders")
+                for folder in value:
+                    if not isinstance(folder, str) or not folder:
+                        raise self.bad_value(key, folder, "must be a folder name")
             elif key in RENDER_SETTING_TYPES:
                 raise self.fail(f"unknown key {key} (render settings go in the [render] table)")
             else:
