@@ -12,3 +12,5 @@ target_link_libraries(slabfarm_master PUBLIC slabfarm_base slabfarm_settings sla
                                              slabfarm_render slabfarm_job slabfarm_farm slabfarm_proto)
 target_link_libraries(slabfarm_master PRIVATE PkgConfig::SQLITE3)
 slabfarm_warnings(slabfarm_master)
+# The web monitor's page (monitor_page.h) takes the JSON API's documents.
+target_link_libraries(slabfarm_master PUBLIC nlohmann_json::nlohmann_json)

@@ -34,6 +34,12 @@ add_executable(psdgen ${CMAKE_CURRENT_SOURCE_DIR}/tools/psdgen.cpp)
 target_link_libraries(psdgen PRIVATE slabfarm_psd nlohmann_json::nlohmann_json)
 slabfarm_warnings(psdgen)
 
+# monitor_page_demo: the master's web monitor page from JSON documents in files
+# (tests/tools/monitor_page_demo.cpp), for the Chromium checks of tests/farm/test_monitor.py.
+add_executable(monitor_page_demo ${CMAKE_CURRENT_SOURCE_DIR}/tools/monitor_page_demo.cpp)
+target_link_libraries(monitor_page_demo PRIVATE slabfarm_master)
+slabfarm_warnings(monitor_page_demo)
+
 add_test(NAME conformance
          COMMAND ${SLABFARM_VENV_PYTHON} -m pytest -q -p no:cacheprovider
                  ${CMAKE_CURRENT_SOURCE_DIR}/conformance

@@ -70,7 +70,8 @@ std::vector<SlabDelivery> JobAssembler::takeFrame(int32_t frame) {
 
 Result<std::string> JobAssembler::writeFrame(int32_t frame, std::vector<SlabDelivery> slabs,
                                              const std::function<bool()>& cancelled,
-                                             const std::function<void(const std::string&)>& log) {
+                                             const std::function<void(const std::string&)>& log,
+                                             const fs::path& thumbnail) {
   if (slabs.empty()) return Status::invalidArgument("frame " + std::to_string(frame) + ": no slabs kept");
   const std::string path = outputPath(frame);
   const OutputFolder& folder = *output_.folder;
@@ -85,12 +86,17 @@ Result<std::string> JobAssembler::writeFrame(int32_t frame, std::vector<SlabDeli
   Result<std::vector<EncodedLayerChannels>> processed =
       shaders_->processFrame(procFrameFor(frame, path, perspective, cancelled, log));
   if (!processed.ok()) return processed.status().withContext("frame " + std::to_string(frame));
+  FrameThumbnailRequest thumb{thumbnail};
+  std::error_code ec;
+  if (!thumbnail.empty()) fs::create_directories(thumbnail.parent_path(), ec);
   // The rows are read from the spool as they are written: a spool file gone (the job ended
   // meanwhile) fails the write, naming the frame.
   if (Status st = slabfarm::writeFrame(registry(), settings_, frame, std::move(results), std::move(processed).value(),
-                                     OutputTarget(folder, outputName(frame)));
+                                     OutputTarget(folder, outputName(frame)), thumbnail.empty() ? nullptr : &thumb);
       !st.isOk())
     return st.message().rfind("frame ", 0) == 0 ? st : st.withContext("frame " + std::to_string(frame));
+  if (!thumbnail.empty() && !thumb.written.isOk() && log)
+    log("frame " + std::to_string(frame) + ": no thumbnail: " + thumb.written.message());
   return path;
 }
 

@@ -62,9 +62,12 @@ class JobAssembler {
   // empty when none were kept.
   std::vector<SlabDelivery> takeFrame(int32_t frame);
   // Writes frame `frame` from its slabs (takeFrame's): shader files, Proc phase, PSD. Returns
-  // the path. See the thread contract above.
+  // the path. With `thumbnail` not empty, the frame's thumbnail goes there too (its folder is
+  // created; frame_thumbnail_path.h): a thumbnail that fails is logged, the frame stands. See
+  // the thread contract above.
   Result<std::string> writeFrame(int32_t frame, std::vector<SlabDelivery> slabs, const std::function<bool()>& cancelled,
-                                 const std::function<void(const std::string&)>& log);
+                                 const std::function<void(const std::string&)>& log,
+                                 const std::filesystem::path& thumbnail = {});
   void dropFrame(int32_t frame) { frames_.erase(frame); }
   // Cleanup of the job's shaders (the job is over).
   Status finish() { return shaders_->finish(); }

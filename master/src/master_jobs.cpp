@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <filesystem>
 
+#include "frame_thumbnail_path.h"
 #include "master_loop.h"
 #include "submit_limits.h"
 #include "slabfarm/job_settings_wire.h"
@@ -225,7 +226,8 @@ void MasterServer::Impl::writeFrame(const FrameComplete& f) {
     if (cancelled->load())
       return Status::cancelled("frame " + std::to_string(frame) + ": not written: the job was cancelled");
     return assembler->writeFrame(
-        frame, std::move(slabs), [cancelled] { return cancelled->load(); }, [this](const std::string& l) { log(l); });
+        frame, std::move(slabs), [cancelled] { return cancelled->load(); }, [this](const std::string& l) { log(l); },
+        thumbnailPath(options.spool, id, frame));  // the monitor's (docs/monitor.md)
   };
   writer.submit(std::move(w));
 }

@@ -8,6 +8,7 @@
 #include <memory>
 
 #include "atomic_file_proxy.h"
+#include "oiio_message.h"
 #include "slabfarm/atomic_file.h"
 #include "slabfarm/channel_row_reader.h"
 
@@ -56,13 +57,6 @@ OIIO::ImageSpec exrSpec(const PsdDocument& doc, const std::vector<ExrLayerChanne
   return spec;
 }
 
-// OpenImageIO's message as one line (it may hold several).
-std::string oneLine(std::string text) {
-  std::replace(text.begin(), text.end(), '\n', ' ');
-  while (!text.empty() && text.back() == ' ') text.pop_back();
-  return text.empty() ? "unknown error" : text;
-}
-
 }  // namespace
 
 Status writeExr(const PsdDocument& doc, const std::vector<ExrLayerChannels>& layout, const OutputTarget& output) {
@@ -95,7 +89,7 @@ Status writeExr(const PsdDocument& doc, const std::vector<ExrLayerChannels>& lay
   // A failure of the file itself (disk full) is the better reason than the writer's echo of it;
   // commit() of a failed file only removes the temporary and returns that reason.
   auto ioFailure = [&](const std::string& where, const std::string& why) {
-    return target.failed() ? target.commit() : Status::ioError(path + ": " + where + ": " + oneLine(why));
+    return target.failed() ? target.commit() : Status::ioError(path + ": " + where + ": " + oiioOneLine(why));
   };
   const OIIO::ImageSpec spec = exrSpec(doc, layout);
   std::unique_ptr<OIIO::ImageOutput> out = OIIO::ImageOutput::create("exr", &proxy);

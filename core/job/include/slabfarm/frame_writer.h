@@ -8,6 +8,7 @@
 #pragma once
 
 #include <cstdint>
+#include <filesystem>
 #include <functional>
 #include <string>
 #include <vector>
@@ -25,9 +26,16 @@ namespace slabfarm {
 // layers (by registry index; empty when there are none), written to `path` in the settings'
 // format. The rows are moved out. Errors: assembly's with "frame N: " before them; the
 // writer's as it gives them (they name the path).
+// With `thumbnail` set, a written frame also gets its composite's thumbnail (frame_thumbnail.h)
+// at thumbnail->png; how that went is thumbnail->written: a thumbnail that fails does not fail
+// the frame (the master's monitor, docs/monitor.md).
+struct FrameThumbnailRequest {
+  std::filesystem::path png;
+  Status written = Status::cancelled("not written: the frame was not");
+};
 Status writeFrame(const LayerRegistry& layers, const RenderSettings& settings, int32_t frame,
                   std::vector<SlabResult> slabs, std::vector<EncodedLayerChannels> processed,
-                  const OutputTarget& target);
+                  const OutputTarget& target, FrameThumbnailRequest* thumbnail = nullptr);
 
 // The Proc phase's status callback (status, lines written, total), as ShaderSet::processFrame
 // and FrameRenderer::renderProcessedLayers take it.

@@ -1,0 +1,71 @@
+// Thumbnails' paths and URLs (frame_thumbnail_path.h).
+#include "frame_thumbnail_path.h"
+
+#include <limits>
+
+namespace slabfarm::master {
+namespace {
+
+constexpr std::string_view kPrefix = "/thumbs/";
+constexpr std::string_view kSuffix = ".png";
+constexpr size_t kMaxJobDigits = 19;  // the scheduler's counter is 64-bit
+
+bool isDigit(char c) { return c >= '0' && c <= '9'; }
+
+// "j" then digits, the first not 0 (Scheduler::submit's ids).
+bool isJobId(std::string_view s) {
+  if (s.size() < 2 || s.size() > 1 + kMaxJobDigits || s[0] != 'j' || s[1] == '0') return false;
+  for (char c : s.substr(1))
+    if (!isDigit(c)) return false;
+  return true;
+}
+
+// A frame number as std::to_string writes an int32_t; false for anything else.
+bool parseFrame(std::string_view s, int32_t* frame) {
+  const bool negative = !s.empty() && s[0] == '-';
+  const std::string_view digits = negative ? s.substr(1) : s;
+  if (digits.empty() || digits.size() > 10 || (digits[0] == '0' && (digits.size() > 1 || negative))) return false;
+  int64_t value = 0;
+  for (char c : digits) {
+    if (!isDigit(c)) return false;
+    value = value * 10 + (c - '0');
+  }
+  if (negative) value = -value;
+  if (value < std::numeric_limits<int32_t>::min() || value > std::numeric_limits<int32_t>::max()) return false;
+  *frame = int32_t(value);
+  return true;
+}
+
+}  // namespace
+
+std::filesystem::path thumbnailFolder(const std::filesystem::path& spool) { return spool / "thumbs"; }
+
+std::filesystem::path thumbnailPath(const std::filesystem::path& spool, const std::string& job, int32_t frame) {
+  return thumbnailFolder(spool) / job / (std::to_string(frame) + std::string(kSuffix));
+}
+
+std::string thumbnailUrl(const std::string& job, int32_t frame) {
+  if (!isJobId(job)) return "";
+  return std::string(kPrefix.substr(1)) + job + "/" + std::to_string(frame) + std::string(kSuffix);
+}
+
+Result<std::filesystem::path> thumbnailPathForUrl(const std::filesystem::path& spool, std::string_view urlPath) {
+  auto refuse = [&](const std::string& why) {
+    // The path as given, cut short: it is the client's, of any length.
+    const std::string shown(urlPath.substr(0, 80));
+    return Status::invalidArgument("thumbnail '" + shown + (urlPath.size() > 80 ? "...'" : "'") + ": " + why);
+  };
+  if (urlPath.substr(0, kPrefix.size()) != kPrefix) return refuse("not under " + std::string(kPrefix));
+  std::string_view rest = urlPath.substr(kPrefix.size());
+  const size_t slash = rest.find('/');
+  if (slash == std::string_view::npos) return refuse("expected /thumbs/JOB/FRAME.png");
+  const std::string_view job = rest.substr(0, slash), name = rest.substr(slash + 1);
+  if (!isJobId(job)) return refuse("the job id is not j<number>");
+  if (name.size() <= kSuffix.size() || name.substr(name.size() - kSuffix.size()) != kSuffix)
+    return refuse("the file is not FRAME.png");
+  int32_t frame = 0;
+  if (!parseFrame(name.substr(0, name.size() - kSuffix.size()), &frame)) return refuse("the frame is not a number");
+  return thumbnailPath(spool, std::string(job), frame);
+}
+
+}  // namespace slabfarm::master
