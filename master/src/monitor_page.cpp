@@ -72,7 +72,8 @@ constexpr const char* kStyle = R"(
 body{font:14px/1.4 system-ui,sans-serif;margin:0;background:#f6f7f9;color:#1a202c}
 header{background:#1a202c;color:#f7fafc;padding:10px 20px;display:flex;gap:18px;align-items:baseline;flex-wrap:wrap}
 header h1{font-size:18px;margin:0}
-main{padding:12px 20px}
+main{padding:12px 20px;display:grid;grid-template-columns:minmax(0,1fr) 430px;gap:0 20px;align-items:start}
+@media (max-width:1000px){main{grid-template-columns:minmax(0,1fr)}}
 h2{font-size:16px;margin:18px 0 8px}
 .job{background:#fff;border:1px solid #e2e8f0;border-radius:6px;padding:10px 14px;margin:0 0 12px}
 .job h3{font-size:15px;margin:0 0 6px;display:flex;gap:10px;align-items:baseline}
@@ -92,16 +93,17 @@ h2{font-size:16px;margin:18px 0 8px}
 .slabs{display:flex;height:18px;gap:1px}
 .slab{display:block;min-width:2px;border-radius:2px}
 .slab.running{outline:1px solid #b7791f}
-td.thumb{width:140px;padding-left:10px}
-td.thumb img{max-width:128px;max-height:72px;display:block;border:1px solid #cbd5e0}
+td.thumb{width:72px;padding-left:8px}
+td.thumb img{max-width:64px;max-height:36px;display:block;border:1px solid #cbd5e0}
 .legend{display:flex;gap:12px;flex-wrap:wrap;align-items:center;color:#4a5568;font-size:12px;margin:6px 0 0}
 .swatch{display:inline-block;width:12px;height:12px;border-radius:2px;vertical-align:middle;margin-right:4px}
-table.workers{border-collapse:collapse;background:#fff;border:1px solid #e2e8f0}
-table.workers th,table.workers td{padding:4px 12px;border-bottom:1px solid #edf2f7;text-align:left}
+table.workers{border-collapse:collapse;background:#fff;border:1px solid #e2e8f0;width:100%}
+table.workers th,table.workers td{padding:4px 7px;border-bottom:1px solid #edf2f7;text-align:left;vertical-align:top}
+table.workers th{font-weight:600;color:#4a5568;font-size:12px}
 .worker-state{font-weight:600}.worker-state.busy{color:#2b6cb0}.worker-state.idle{color:#2f855a}
 .worker-state.dead{color:#c53030}
 tr.version-mismatch{background:#fff5f5}
-.version-flag{color:#fff;background:#c53030;border-radius:3px;padding:0 6px;margin-left:6px;font-size:12px}
+.version-flag{display:inline-block;white-space:nowrap;color:#fff;background:#c53030;border-radius:3px;padding:0 6px;margin-top:2px;font-size:12px}
 .empty{color:#718096}
 #live{color:#a0aec0;font-size:12px}
 )";
@@ -240,8 +242,8 @@ void appendWorkers(std::string& out, const json& workers, const std::string& mas
            "</td><td>" + htmlEscape(text(w, "isa")) + "</td><td>" + htmlEscape(text(w, "threads")) + "</td><td>" +
            (version.empty() ? "unknown" : htmlEscape(version));
     if (mismatch)
-      out += "<span class=\"version-flag\" title=\"the master runs " + htmlEscape(masterVersion) +
-             "\">differs from the master's " + htmlEscape(masterVersion) + "</span>";
+      out += "<span class=\"version-flag\" title=\"differs from the master's version, " + htmlEscape(masterVersion) +
+             "\">≠ master " + htmlEscape(masterVersion) + "</span>";
     out += "</td></tr>";
   }
   out += "</tbody></table></section>";

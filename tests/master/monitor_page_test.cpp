@@ -157,7 +157,7 @@ TEST(MonitorPage, WorkersShowTheirStateSlabAndAVersionOtherThanTheMastersIsFlagg
   EXPECT_EQ(occurrences(html, "class=\"worker version-mismatch\""), 1u);
   EXPECT_NE(html.find("<tr class=\"worker version-mismatch\" data-worker=\"w2\">"), std::string::npos);
   EXPECT_NE(html.find("0.8.1<span class=\"version-flag\""), std::string::npos);
-  EXPECT_NE(html.find("differs from the master's 0.9.0"), std::string::npos);
+  EXPECT_NE(html.find("title=\"differs from the master's version, 0.9.0\">≠ master 0.9.0</span>"), std::string::npos);
   EXPECT_NE(html.find("<strong>1 on another version</strong>"), std::string::npos);
   EXPECT_NE(html.find("workers: 2 alive"), std::string::npos);
   // A master that says no version flags nobody.
