@@ -63,7 +63,7 @@ class JobAssembler {
   std::vector<SlabDelivery> takeFrame(int32_t frame);
   // Writes frame `frame` from its slabs (takeFrame's): shader files, Proc phase, PSD. Returns
   // the path. With `thumbnail` not empty, the frame's thumbnail goes there too (its folder is
-  // created; frame_thumbnail_path.h): a thumbnail that fails is logged, the frame stands. See
+  // created; thumbnail_spool.h): a thumbnail that fails is logged, the frame stands. See
   // the thread contract above.
   Result<std::string> writeFrame(int32_t frame, std::vector<SlabDelivery> slabs, const std::function<bool()>& cancelled,
                                  const std::function<void(const std::string&)>& log,

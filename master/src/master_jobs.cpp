@@ -4,7 +4,7 @@
 #include <algorithm>
 #include <filesystem>
 
-#include "frame_thumbnail_path.h"
+#include "thumbnail_spool.h"
 #include "master_loop.h"
 #include "submit_limits.h"
 #include "slabfarm/job_settings_wire.h"

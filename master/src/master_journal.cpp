@@ -7,6 +7,7 @@
 
 #include "journal_replay.h"
 #include "master_loop.h"
+#include "thumbnail_spool.h"
 
 namespace slabfarm::master {
 namespace {
@@ -109,6 +110,10 @@ Status MasterServer::Impl::resumeFromJournal() {
   for (const fs::directory_entry& e : fs::directory_iterator(journal->resultsFolder(), ec))
     if (e.is_directory(ec) && !resumed.count(e.path().filename().string())) fs::remove_all(e.path(), ec);
   removeAll(strayTemporariesUnder(journal->resultsFolder()), say);
+  // Thumbnails go with their job's rows (docs/monitor.md).
+  std::set<std::string> journaled;
+  for (const JournalJob& j : contents.value().jobs) journaled.insert(j.id);
+  removeThumbnailsExcept(options.spool, journaled, say);
   return Status::ok();
 }
 

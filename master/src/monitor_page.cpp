@@ -7,7 +7,7 @@
 #include <cstdio>
 #include <map>
 
-#include "frame_thumbnail_path.h"
+#include "thumbnail_spool.h"
 
 namespace slabfarm::master {
 namespace {

@@ -3,7 +3,8 @@ and the monitor's page in headless Chromium.
 
 1. After a job, every frame has `<spool>/thumbs/JOB/FRAME.png`: a PNG whose longest side is
    256 px, whose pixels are a downscale of the PSD's stored composite (psd-tools reads it; means
-   within 1 of 255 per channel, mean absolute difference under 3).
+   within 1 of 255 per channel, mean absolute difference under 3); started again, the master
+   keeps them and removes the thumbnails of jobs its journal does not have.
 2. The page monitor_page_demo writes from the API documents of tests/farm/monitor_fixtures
    (a done, a running, a queued and a failed job; four workers, one on another version), in
    `chromium --headless --dump-dom`: the jobs, their progress, a row per frame with a cell per
@@ -67,6 +68,15 @@ def test_every_written_frame_has_a_thumbnail_of_its_composite(farm, tmp_path):
         assert a.std() > 5, "the thumbnail is flat: the scene should show"
         assert np.all(np.abs(a.mean(axis=(0, 1)) - b.mean(axis=(0, 1))) < 1.0), (a.mean((0, 1)), b.mean((0, 1)))
         assert np.abs(a - b).mean() < 3.0, np.abs(a - b).mean()
+    # Started again on its spool, the master keeps the thumbnails of the jobs its journal has
+    # and removes the rest.
+    stray = tmp_path / "spool" / "thumbs" / "j77"
+    stray.mkdir()
+    (stray / "0.png").write_bytes(b"not ours")
+    assert farm.master.stop() == 0
+    farm.start_master()
+    farm.master.wait_for(lambda l: f"thumbnails: removed {stray}" in l, what="the stray thumbnails' removal")
+    assert not stray.exists() and sorted(p.name for p in thumbs.iterdir()) == ["0.png", "1.png"]
 
 
 def write_demo_page(folder: Path) -> Path:

@@ -1,5 +1,5 @@
-// Thumbnails' paths and URLs (frame_thumbnail_path.h).
-#include "frame_thumbnail_path.h"
+// Thumbnails' paths and URLs (thumbnail_spool.h).
+#include "thumbnail_spool.h"
 
 #include <limits>
 
@@ -66,6 +66,19 @@ Result<std::filesystem::path> thumbnailPathForUrl(const std::filesystem::path& s
   int32_t frame = 0;
   if (!parseFrame(name.substr(0, name.size() - kSuffix.size()), &frame)) return refuse("the frame is not a number");
   return thumbnailPath(spool, std::string(job), frame);
+}
+
+void removeThumbnailsExcept(const std::filesystem::path& spool, const std::set<std::string>& jobs,
+                            const std::function<void(const std::string&)>& log) {
+  std::error_code ec;
+  for (const std::filesystem::directory_entry& e : std::filesystem::directory_iterator(thumbnailFolder(spool), ec)) {
+    const std::string name = e.path().filename().string();
+    if (jobs.count(name) && e.is_directory(ec)) continue;
+    std::error_code removed;
+    std::filesystem::remove_all(e.path(), removed);
+    log(removed ? "thumbnails: cannot remove " + e.path().string() + ": " + removed.message()
+                : "thumbnails: removed " + e.path().string() + " (no such job in the journal)");
+  }
 }
 
 }  // namespace slabfarm::master

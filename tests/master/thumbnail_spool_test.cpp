@@ -1,19 +1,23 @@
-// Thumbnails' paths and the strict parse of their URLs (frame_thumbnail_path.h): what the HTTP
+// Thumbnails' paths and the strict parse of their URLs (thumbnail_spool.h): what the HTTP
 // side serves as /thumbs/JOB/FRAME.png, and every path trick refused.
-#include "frame_thumbnail_path.h"
+#include "thumbnail_spool.h"
 
 #include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <fstream>
+#include <vector>
 
 namespace slabfarm::master {
 namespace {
 
-TEST(FrameThumbnailPath, LivesInTheSpoolByJobAndFrame) {
+TEST(ThumbnailSpool, LivesInTheSpoolByJobAndFrame) {
   EXPECT_EQ(thumbnailPath("/var/spool", "j12", 7), std::filesystem::path("/var/spool/thumbs/j12/7.png"));
   EXPECT_EQ(thumbnailPath("/s", "j1", -3), std::filesystem::path("/s/thumbs/j1/-3.png"));
   EXPECT_EQ(thumbnailFolder("/s"), std::filesystem::path("/s/thumbs"));
 }
 
-TEST(FrameThumbnailPath, TheUrlIsRelativeAndParsesBackToThePath) {
+TEST(ThumbnailSpool, TheUrlIsRelativeAndParsesBackToThePath) {
   EXPECT_EQ(thumbnailUrl("j3", 12), "thumbs/j3/12.png");
   EXPECT_EQ(thumbnailUrl("../x", 1), "");  // never a link the route would refuse
   for (int32_t frame : {0, 1, 12, -5, 2147483647, -2147483647 - 1}) {
@@ -23,7 +27,7 @@ TEST(FrameThumbnailPath, TheUrlIsRelativeAndParsesBackToThePath) {
   }
 }
 
-TEST(FrameThumbnailPath, RefusesEveryOtherPath) {
+TEST(ThumbnailSpool, RefusesEveryOtherPath) {
   for (const char* bad : {"/thumbs/j1/../../journal.sqlite", "/thumbs/../j1/1.png", "/thumbs/j1/1.png/",
                           "/thumbs/j1/01.png", "/thumbs/j1/-0.png", "/thumbs/j1/+1.png", "/thumbs/j1/1.PNG",
                           "/thumbs/j1/1.png.tmp", "/thumbs/j1/.png", "/thumbs/j1/1", "/thumbs/j01/1.png",
@@ -42,11 +46,34 @@ TEST(FrameThumbnailPath, RefusesEveryOtherPath) {
   EXPECT_FALSE(thumbnailPathForUrl("/s", nul).ok());
 }
 
-TEST(FrameThumbnailPath, ALongPathIsCutShortInTheMessage) {
+TEST(ThumbnailSpool, ALongPathIsCutShortInTheMessage) {
   const std::string path = "/thumbs/" + std::string(5000, 'a');
   Result<std::filesystem::path> p = thumbnailPathForUrl("/s", path);
   ASSERT_FALSE(p.ok());
   EXPECT_LT(p.status().message().size(), 200u);
+}
+
+TEST(ThumbnailSpool, OnlyTheJournaledJobsKeepTheirThumbnails) {
+  namespace fs = std::filesystem;
+  const fs::path spool = fs::temp_directory_path() / ("thumbnail_spool_test_" + std::to_string(::getpid()));
+  fs::remove_all(spool);
+  for (const char* job : {"j1", "j2", "j3"}) {
+    fs::create_directories(thumbnailPath(spool, job, 0).parent_path());
+    std::ofstream(thumbnailPath(spool, job, 0)) << "png";
+  }
+  std::ofstream(thumbnailFolder(spool) / "stray.tmp") << "x";
+  std::vector<std::string> lines;
+  removeThumbnailsExcept(spool, {"j2", "j9"}, [&](const std::string& l) { lines.push_back(l); });
+  EXPECT_FALSE(fs::exists(thumbnailFolder(spool) / "j1"));
+  EXPECT_TRUE(fs::exists(thumbnailPath(spool, "j2", 0)));
+  EXPECT_FALSE(fs::exists(thumbnailFolder(spool) / "j3"));
+  EXPECT_FALSE(fs::exists(thumbnailFolder(spool) / "stray.tmp"));
+  EXPECT_EQ(lines.size(), 3u);
+  // No thumbnails folder yet: nothing to do, nothing said.
+  lines.clear();
+  removeThumbnailsExcept(spool / "none", {}, [&](const std::string& l) { lines.push_back(l); });
+  EXPECT_TRUE(lines.empty());
+  fs::remove_all(spool);
 }
 
 }  // namespace

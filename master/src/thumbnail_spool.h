@@ -1,14 +1,18 @@
-// Where the master keeps its frames' thumbnails (docs/monitor.md): `<spool>/thumbs/JOB/FRAME.png`,
+// The thumbnails' part of the master's spool (docs/monitor.md): `<spool>/thumbs/JOB/FRAME.png`,
 // written by the frame writer thread after each frame (JobAssembler::writeFrame), served by the
-// HTTP side as `GET /thumbs/JOB/FRAME.png`. The URL's part is parsed strictly — a job id the
-// scheduler could have made (`j` and digits) and a frame number written the way
-// thumbnailPath writes it (no sign but a leading '-', no leading zeros), nothing else — so no
-// request can name a file outside the thumbnails' folder or two names the same file.
-// Thread contract: pure functions (no file is touched).
+// HTTP side as `GET /thumbs/JOB/FRAME.png`, removed with their job's journal rows (at start, for
+// jobs the journal no longer has). The URL's part is parsed strictly — a job id the scheduler
+// could have made (`j` and digits) and a frame number written the way thumbnailPath writes it
+// (no sign but a leading '-', no leading zeros), nothing else — so no request can name a file
+// outside the thumbnails' folder or two names the same file.
+// Thread contract: the path functions are pure (no file touched); removeThumbnailsExcept runs
+// at start, before the socket is bound (like the journal's resume).
 #pragma once
 
 #include <cstdint>
 #include <filesystem>
+#include <functional>
+#include <set>
 #include <string>
 #include <string_view>
 
@@ -28,5 +32,10 @@ std::string thumbnailUrl(const std::string& job, int32_t frame);
 // kInvalidArgument naming the path and what is wrong with it. Whether the file exists is the
 // caller's question (a frame not written yet has none: 404).
 Result<std::filesystem::path> thumbnailPathForUrl(const std::filesystem::path& spool, std::string_view urlPath);
+
+// Removes the thumbnail folders of every job not in `jobs` (the journal's: active and kept
+// ended ones), and anything else in <spool>/thumbs; logs each removal and each failure.
+void removeThumbnailsExcept(const std::filesystem::path& spool, const std::set<std::string>& jobs,
+                            const std::function<void(const std::string&)>& log);
 
 }  // namespace slabfarm::master
