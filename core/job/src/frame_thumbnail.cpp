@@ -60,38 +60,40 @@ Status writeFrameThumbnail(const PsdDocument& doc, LayerTransfer transfer, const
   spec.attribute("oiio:ColorSpace", "sRGB");
   if (!out->open(path, spec)) return ioFailure("cannot open for writing", out->geterror());
 
-  std::vector<std::array<float, 4>> row(doc.width);  // r, g, b, a of one source row
-  std::vector<float> samples(doc.width);
+  // Thumbnail column tx takes the source columns [firstColumn[tx], firstColumn[tx + 1]).
+  std::vector<uint32_t> firstColumn(size.width + 1, doc.width);
+  for (uint32_t x = doc.width; x-- > 0;) firstColumn[binOf(x, doc.width, size.width)] = x;
+  // Only 32-bit samples can be infinite (a stored NaN is 0: quantize32).
+  const bool checkFinite = doc.depth == 32;
+  std::vector<float> samples(doc.width), alphaRow(doc.width);
   std::vector<double> sums(size_t(size.width) * 3);
-  std::vector<uint32_t> counts(size.width);
   std::vector<uint8_t> thumbRow(size_t(size.width) * 3);
+  auto rowFailed = [&](uint32_t y) {
+    out->close();
+    return Status::corrupt(path + ": the composite's row " + std::to_string(y) + " is missing or does not decode");
+  };
   uint32_t y = 0;
   for (uint32_t ty = 0; ty < size.height; ++ty) {
     std::fill(sums.begin(), sums.end(), 0.0);
-    std::fill(counts.begin(), counts.end(), 0u);
-    for (; y < doc.height && binOf(y, doc.height, size.height) == ty; ++y) {
-      for (size_t c = 0; c < 4; ++c) {
-        ChannelRowReader& reader = c < 3 ? colour[c] : alpha;
-        if (c == 3 && !matte) break;
-        if (!reader.next(samples.data()).isOk()) {
-          out->close();
-          return Status::corrupt(path + ": the composite's row " + std::to_string(y) + " is missing or does not decode");
+    uint32_t rows = 0;
+    for (; y < doc.height && binOf(y, doc.height, size.height) == ty; ++y, ++rows) {
+      if (matte && !alpha.next(alphaRow.data()).isOk()) return rowFailed(y);
+      for (size_t c = 0; c < 3; ++c) {
+        if (!colour[c].next(samples.data()).isOk()) return rowFailed(y);
+        if (matte)
+          for (uint32_t x = 0; x < doc.width; ++x) samples[x] = samples[x] * alphaRow[x] + (1.0f - alphaRow[x]);
+        if (checkFinite)
+          for (float& v : samples) v = std::isfinite(v) ? v : 0.0f;
+        for (uint32_t tx = 0; tx < size.width; ++tx) {
+          float rowSum = 0;  // at most a few thousand samples of 0..1: exact enough in float
+          for (uint32_t x = firstColumn[tx]; x < firstColumn[tx + 1]; ++x) rowSum += samples[x];
+          sums[size_t(tx) * 3 + c] += rowSum;
         }
-        for (uint32_t x = 0; x < doc.width; ++x) row[x][c] = samples[x];
-      }
-      for (uint32_t x = 0; x < doc.width; ++x) {
-        const uint32_t tx = binOf(x, doc.width, size.width);
-        for (size_t c = 0; c < 3; ++c) {
-          float v = row[x][c];
-          if (matte) v = v * row[x][3] + (1.0f - row[x][3]);
-          sums[size_t(tx) * 3 + c] += std::isfinite(v) ? v : 0.0f;
-        }
-        ++counts[tx];
       }
     }
     for (uint32_t tx = 0; tx < size.width; ++tx)
       for (size_t c = 0; c < 3; ++c) {
-        const float mean = float(sums[size_t(tx) * 3 + c] / std::max(1u, counts[tx]));
+        const float mean = float(sums[size_t(tx) * 3 + c] / std::max(1u, (firstColumn[tx + 1] - firstColumn[tx]) * rows));
         thumbRow[size_t(tx) * 3 + c] = quantize8(linear ? srgbEncode(std::clamp(mean, 0.0f, 1.0f)) : mean);
       }
     if (!out->write_scanline(int(ty), 0, OIIO::TypeDesc::UINT8, thumbRow.data())) {
