@@ -4,7 +4,8 @@ and the monitor's page in headless Chromium.
 1. After a job, every frame has `<spool>/thumbs/JOB/FRAME.png`: a PNG whose longest side is
    256 px, whose pixels are a downscale of the PSD's stored composite (psd-tools reads it; means
    within 1 of 255 per channel, mean absolute difference under 3); started again, the master
-   keeps them and removes the thumbnails of jobs its journal does not have.
+   keeps them and removes the thumbnails of jobs its journal does not have. An EXR frame's
+   thumbnail is its linear RGB (the composite) downscaled in light and sRGB-encoded.
 2. The page monitor_page_demo writes from the API documents of tests/farm/monitor_fixtures
    (a done, a running, a queued and a failed job; four workers, one on another version), in
    `chromium --headless --dump-dom`: the jobs, their progress, a row per frame with a cell per
@@ -77,6 +78,39 @@ def test_every_written_frame_has_a_thumbnail_of_its_composite(farm, tmp_path):
     farm.start_master()
     farm.master.wait_for(lambda l: f"thumbnails: removed {stray}" in l, what="the stray thumbnails' removal")
     assert not stray.exists() and sorted(p.name for p in thumbs.iterdir()) == ["0.png", "1.png"]
+
+
+def srgb_encode(linear: np.ndarray) -> np.ndarray:
+    x = np.clip(linear, 0.0, 1.0)
+    return np.where(x <= 0.0031308, 12.92 * x, 1.055 * np.power(x, 1 / 2.4) - 0.055)
+
+
+def test_an_exr_frame_has_a_thumbnail_of_its_linear_composite_in_srgb(farm, tmp_path):
+    """An EXR's RGB is the frame's composite in linear light (docs/exr-output.md): the thumbnail
+    is its box downscale, in light, then sRGB-encoded to 8 bits."""
+    import OpenImageIO as oiio
+
+    scene = rich_scene(tmp_path)
+    job = job_file(tmp_path, "job.toml", scene, str(tmp_path / "out.exr"), size="320x180", slab_rows=45,
+                   subpixels=1, format="exr", depth=32)
+    farm.start_master()
+    farm.start_worker("w1", threads=2)
+    ok(farm.client("submit", job, "--wait", timeout=120))
+    thumb = Image.open(tmp_path / "spool" / "thumbs" / "j1" / "0.png")
+    assert thumb.size == (256, 144) and thumb.mode == "RGB", (thumb.size, thumb.mode)
+    exr = oiio.ImageInput.open(str(tmp_path / "out.exr"))
+    spec = exr.spec()
+    pixels = exr.read_image(0, 0, 0, spec.nchannels, oiio.FLOAT)
+    exr.close()
+    want = []
+    for c in "RGB":
+        plane = Image.fromarray(np.ascontiguousarray(pixels[..., spec.channelnames.index(c)]), "F")
+        want.append(np.asarray(plane.resize(thumb.size, Image.BOX)))
+    want = 255 * srgb_encode(np.stack(want, axis=-1))
+    got = np.asarray(thumb, dtype=float)
+    assert got.std() > 5, "the thumbnail is flat: the scene should show"
+    assert np.all(np.abs(got.mean(axis=(0, 1)) - want.mean(axis=(0, 1))) < 1.0), (got.mean((0, 1)), want.mean((0, 1)))
+    assert np.abs(got - want).mean() < 3.0, np.abs(got - want).mean()
 
 
 def write_demo_page(folder: Path) -> Path:
