@@ -1,6 +1,12 @@
 // Thumbnails' paths and URLs (thumbnail_spool.h).
 #include "thumbnail_spool.h"
 
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
 #include <limits>
 
 namespace slabfarm::master {
@@ -66,6 +72,41 @@ Result<std::filesystem::path> thumbnailPathForUrl(const std::filesystem::path& s
   int32_t frame = 0;
   if (!parseFrame(name.substr(0, name.size() - kSuffix.size()), &frame)) return refuse("the frame is not a number");
   return thumbnailPath(spool, std::string(job), frame);
+}
+
+Result<std::string> readThumbnailForUrl(const std::filesystem::path& spool, std::string_view urlPath) {
+  Result<std::filesystem::path> path = thumbnailPathForUrl(spool, urlPath);
+  if (!path.ok()) return path.status();
+  const std::string name = path.value().string();
+  // O_NOFOLLOW: the thumbnails are the master's own files; a link put in their place is not.
+  const int fd = ::open(name.c_str(), O_RDONLY | O_NOFOLLOW | O_CLOEXEC);
+  if (fd < 0) return Status::ioError(name + ": " + std::strerror(errno));
+  struct stat st {};
+  std::string bytes;
+  Status result;
+  if (::fstat(fd, &st) != 0) {
+    result = Status::ioError(name + ": " + std::strerror(errno));
+  } else if (!S_ISREG(st.st_mode)) {
+    result = Status::ioError(name + ": not a regular file");
+  } else if (uint64_t(st.st_size) > kMaxThumbnailBytes) {
+    result = Status::ioError(name + ": " + std::to_string(st.st_size) + " bytes, over the thumbnails' limit of " +
+                             std::to_string(kMaxThumbnailBytes));
+  } else {
+    bytes.resize(size_t(st.st_size));
+    size_t got = 0;
+    while (got < bytes.size()) {
+      const ssize_t n = ::read(fd, bytes.data() + got, bytes.size() - got);
+      if (n < 0 && errno == EINTR) continue;
+      if (n <= 0) {
+        result = Status::ioError(name + ": " + (n < 0 ? std::strerror(errno) : "shorter than its size"));
+        break;
+      }
+      got += size_t(n);
+    }
+  }
+  ::close(fd);
+  if (!result.isOk()) return result;
+  return bytes;
 }
 
 void removeThumbnailsExcept(const std::filesystem::path& spool, const std::set<std::string>& jobs,

@@ -5,8 +5,9 @@
 // could have made (`j` and digits) and a frame number written the way thumbnailPath writes it
 // (no sign but a leading '-', no leading zeros), nothing else — so no request can name a file
 // outside the thumbnails' folder or two names the same file.
-// Thread contract: the path functions are pure (no file touched); removeThumbnailsExcept runs
-// at start, before the socket is bound (like the journal's resume).
+// Thread contract: the path functions are pure (no file touched); readThumbnailForUrl reads one
+// file, from any thread; removeThumbnailsExcept runs at start, before the socket is bound (like
+// the journal's resume).
 #pragma once
 
 #include <cstdint>
@@ -32,6 +33,13 @@ std::string thumbnailUrl(const std::string& job, int32_t frame);
 // kInvalidArgument naming the path and what is wrong with it. Whether the file exists is the
 // caller's question (a frame not written yet has none: 404).
 Result<std::filesystem::path> thumbnailPathForUrl(const std::filesystem::path& spool, std::string_view urlPath);
+
+// The bytes of the thumbnail a request names, for the HTTP side's `GET /thumbs/...` (one call:
+// 200 `image/png` with them, else 404): thumbnailPathForUrl's refusal, or kIoError naming the
+// file when it is not there (a frame not written yet), not a regular file (a link is not
+// followed) or over kMaxThumbnailBytes (checked before reading). Runs on the HTTP threads.
+inline constexpr uint64_t kMaxThumbnailBytes = 4u << 20;  // a 256x256 RGB PNG is under 200 KiB
+Result<std::string> readThumbnailForUrl(const std::filesystem::path& spool, std::string_view urlPath);
 
 // Removes the thumbnail folders of every job not in `jobs` (the journal's: active and kept
 // ended ones), and anything else in <spool>/thumbs; logs each removal and each failure.

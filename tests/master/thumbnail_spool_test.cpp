@@ -76,5 +76,33 @@ TEST(ThumbnailSpool, OnlyTheJournaledJobsKeepTheirThumbnails) {
   fs::remove_all(spool);
 }
 
+TEST(ThumbnailSpool, ARequestReadsTheFileItNamesAndNothingElse) {
+  namespace fs = std::filesystem;
+  const fs::path spool = fs::temp_directory_path() / ("thumbnail_read_test_" + std::to_string(::getpid()));
+  fs::remove_all(spool);
+  fs::create_directories(thumbnailPath(spool, "j4", 0).parent_path());
+  std::ofstream(thumbnailPath(spool, "j4", 2), std::ios::binary) << std::string("\x89PNG\r\n\x1a\n rest", 13);
+  Result<std::string> png = readThumbnailForUrl(spool, "/thumbs/j4/2.png");
+  ASSERT_TRUE(png.ok()) << png.status().message();
+  EXPECT_EQ(png.value(), std::string("\x89PNG\r\n\x1a\n rest", 13));
+
+  EXPECT_FALSE(readThumbnailForUrl(spool, "/thumbs/j4/../../x.png").ok());
+  Result<std::string> missing = readThumbnailForUrl(spool, "/thumbs/j4/3.png");
+  ASSERT_FALSE(missing.ok());
+  EXPECT_NE(missing.status().message().find("3.png"), std::string::npos) << missing.status().message();
+  // A link in a thumbnail's place is not followed, a folder is not read.
+  std::ofstream(spool / "secret") << "journal";
+  fs::create_symlink(spool / "secret", thumbnailPath(spool, "j4", 5));
+  EXPECT_FALSE(readThumbnailForUrl(spool, "/thumbs/j4/5.png").ok());
+  fs::create_directories(thumbnailPath(spool, "j4", 6));
+  EXPECT_FALSE(readThumbnailForUrl(spool, "/thumbs/j4/6.png").ok());
+  // Over the limit: refused from its size, before reading.
+  fs::resize_file(thumbnailPath(spool, "j4", 2), kMaxThumbnailBytes + 1);
+  Result<std::string> big = readThumbnailForUrl(spool, "/thumbs/j4/2.png");
+  ASSERT_FALSE(big.ok());
+  EXPECT_NE(big.status().message().find("over the thumbnails' limit"), std::string::npos) << big.status().message();
+  fs::remove_all(spool);
+}
+
 }  // namespace
 }  // namespace slabfarm::master
