@@ -60,6 +60,8 @@ std::string duration(double s) {
   if (t < 3600) return std::to_string(t / 60) + " min " + std::to_string(t % 60) + " s";
   return std::to_string(t / 3600) + " h " + std::to_string(t % 3600 / 60) + " min";
 }
+bool isEnded(const std::string& state) { return state == "done" || state == "failed" || state == "cancelled"; }
+
 // A class-name-safe state: the ones the API has, anything else "unknown".
 std::string stateClass(const std::string& state) {
   static const char* known[] = {"queued", "running", "done", "failed", "cancelled", "waiting"};
@@ -313,7 +315,22 @@ std::string renderMonitorPage(const json& status, const json& jobs, const std::v
   out += "<span id=\"live\">as of the page's load</span></header><main id=\"monitor\"><section id=\"jobs\"><h2>Jobs</h2>";
   const json& all = list(jobs, "jobs");
   if (all.empty()) out += "<p class=\"empty\">No job yet.</p>";
-  for (const json& j : all) appendJob(out, j, details);
+  // Every job still queued or running; of the ended, the most recent kEndedJobsShown (the
+  // journal keeps hundreds: the page is re-rendered every 2 s for each viewer).
+  size_t ended = 0;
+  for (const json& j : all) ended += isEnded(text(j, "state"));
+  size_t endedSkipped = ended > kEndedJobsShown ? ended - kEndedJobsShown : 0;
+  const size_t hidden = endedSkipped;
+  for (const json& j : all) {
+    if (isEnded(text(j, "state")) && endedSkipped > 0) {
+      --endedSkipped;
+      continue;
+    }
+    appendJob(out, j, details);
+  }
+  if (hidden > 0)
+    out += "<p class=\"empty\" id=\"older-jobs\">" + std::to_string(hidden) +
+           " older ended jobs are not shown (/api/v1/jobs lists them).</p>";
   out += "</section>";
   appendWorkers(out, workers, text(status, "version"));
   out += "</main><script>";

@@ -12,12 +12,17 @@
 // documents, never the socket loop).
 #pragma once
 
+#include <cstddef>
 #include <string>
 #include <vector>
 
 #include <nlohmann/json.hpp>
 
 namespace slabfarm::master {
+
+// Jobs ended (done, failed, cancelled) shown at most: the most recent, in the documents' order;
+// a line says how many older ones are left out. Queued and running jobs are always shown.
+inline constexpr size_t kEndedJobsShown = 20;
 
 // `jobDetails`: the /api/v1/jobs/ID documents of the jobs whose slab map is shown (matched to
 // `jobs` by "id"); a job without one is shown without its map.

@@ -111,6 +111,26 @@ TEST(MonitorPage, EveryJobStateHasItsClassAndAFailedJobItsError) {
   EXPECT_EQ(occurrences(html, "<table class=\"slab-map\">"), 0u);  // no detail: no map
 }
 
+TEST(MonitorPage, OnlyTheMostRecentEndedJobsAreShownAndEveryActiveOne) {
+  json jobs = json::array();
+  for (size_t i = 1; i <= kEndedJobsShown + 5; ++i) {
+    json j = runningJob();
+    j["id"] = "j" + std::to_string(i);
+    j["state"] = i == 2 ? "running" : i == 3 ? "queued" : i % 2 ? "done" : "failed";
+    jobs.push_back(j);
+  }
+  const std::string html = renderMonitorPage(status(), {{"jobs", jobs}}, {}, workers());
+  EXPECT_EQ(occurrences(html, "<article class=\"job "), kEndedJobsShown + 2);
+  EXPECT_NE(html.find("id=\"job-j2\""), std::string::npos);  // running, among the oldest
+  EXPECT_NE(html.find("id=\"job-j3\""), std::string::npos);  // queued
+  EXPECT_EQ(html.find("id=\"job-j1\""), std::string::npos);  // the oldest ended go first
+  EXPECT_EQ(html.find("id=\"job-j5\""), std::string::npos);
+  EXPECT_NE(html.find("id=\"job-j6\""), std::string::npos);
+  EXPECT_NE(html.find("id=\"job-j" + std::to_string(kEndedJobsShown + 5) + "\""), std::string::npos);
+  EXPECT_NE(html.find(">3 older ended jobs are not shown"), std::string::npos);
+  EXPECT_EQ(page().find("older ended jobs"), std::string::npos);
+}
+
 TEST(MonitorPage, TheSlabMapHasARowPerFrameAndACellPerSlabAsWideAsItsRows) {
   const std::string html = page();
   EXPECT_EQ(occurrences(html, "<tr class=\"frame "), 3u);
