@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdio>
 #include <map>
+#include <string_view>
 
 #include "thumbnail_spool.h"
 
@@ -60,11 +61,21 @@ std::string duration(double s) {
   if (t < 3600) return std::to_string(t / 60) + " min " + std::to_string(t % 60) + " s";
   return std::to_string(t / 3600) + " h " + std::to_string(t % 3600 / 60) + " min";
 }
+// A worker's version is its hello's build id, "slabfarm 0.1.0" (worker_messages.cpp); the
+// master's is "0.1.0": the same version either way.
+bool sameVersion(std::string_view a, std::string_view b) {
+  constexpr std::string_view kPrefix = "slabfarm ";
+  auto bare = [&](std::string_view v) { return v.substr(0, kPrefix.size()) == kPrefix ? v.substr(kPrefix.size()) : v; };
+  return bare(a) == bare(b);
+}
+
 bool isEnded(const std::string& state) { return state == "done" || state == "failed" || state == "cancelled"; }
 
-// A class-name-safe state: the ones the API has, anything else "unknown".
+// A class-name-safe state: the ones the API has, anything else "unknown". Frames are
+// `rendering`, `assembling`, `written` in docs/api.md (`waiting`, `running`, `done` accepted too).
 std::string stateClass(const std::string& state) {
-  static const char* known[] = {"queued", "running", "done", "failed", "cancelled", "waiting"};
+  static const char* known[] = {"queued",    "running",    "done",    "failed", "cancelled",
+                                "waiting",   "rendering",  "assembling", "written"};
   for (const char* k : known)
     if (state == k) return state;
   return "unknown";
@@ -132,6 +143,9 @@ constexpr const char* kScript = R"(
 })();
 )";
 
+// A done slab's render time; 0 (or none) when the master does not know it (kept before a restart).
+bool timeKnown(const json& slab) { return number(slab, "render_seconds") > 0; }
+
 struct TimeRange {
   double fastest = 0, slowest = 0;
   bool any = false;
@@ -141,7 +155,7 @@ TimeRange renderTimes(const json& detail) {
   TimeRange r;
   for (const json& f : list(detail, "frames"))
     for (const json& s : list(f, "slabs")) {
-      if (text(s, "state") != "done" || !has(s, "render_seconds")) continue;
+      if (text(s, "state") != "done" || !timeKnown(s)) continue;
       const double t = number(s, "render_seconds");
       r.fastest = r.any ? std::min(r.fastest, t) : t;
       r.slowest = r.any ? std::max(r.slowest, t) : t;
@@ -154,7 +168,7 @@ TimeRange renderTimes(const json& detail) {
 void appendSlab(std::string& out, const json& slab, const TimeRange& times) {
   const std::string state = stateClass(text(slab, "state"));
   const double rows = std::max(1.0, number(slab, "rows"));
-  const bool timed = state == "done" && has(slab, "render_seconds");
+  const bool timed = state == "done" && timeKnown(slab);
   const std::string colour =
       timed ? renderTimeColour(number(slab, "render_seconds"), times.fastest, times.slowest) : slabStateColour(state);
   const double row0 = number(slab, "row0");
@@ -193,7 +207,7 @@ void appendSlabMap(std::string& out, const std::string& job, const json& detail)
     for (const json& s : list(f, "slabs")) appendSlab(out, s, times);
     out += "</div></td><td class=\"thumb\">";
     // A frame just done may have no thumbnail yet (or none, if it failed): no broken image.
-    if (const std::string url = thumbnailUrl(job, frameNumber); state == "done" && !url.empty()) {
+    if (const std::string url = thumbnailUrl(job, frameNumber); (state == "written" || state == "done") && !url.empty()) {
       out += "<a href=\"" + htmlEscape(url) + "\"><img src=\"" + htmlEscape(url) + "\" alt=\"frame " +
              htmlEscape(text(f, "frame")) + " of " + htmlEscape(job) +
              "\" loading=\"lazy\" onerror=\"this.style.display='none'\"></a>";
@@ -237,7 +251,7 @@ void appendWorkers(std::string& out, const json& workers, const std::string& mas
     const bool alive = flag(w, "alive"), busy = alive && has(w, "slab");
     const std::string state = !alive ? "dead" : busy ? "busy" : "idle";
     const std::string version = text(w, "version");
-    const bool mismatch = !masterVersion.empty() && version != masterVersion;
+    const bool mismatch = !masterVersion.empty() && !sameVersion(version, masterVersion);
     out += std::string("<tr class=\"worker") + (mismatch ? " version-mismatch" : "") + "\" data-worker=\"" +
            htmlEscape(text(w, "id")) + "\"><td>" + htmlEscape(text(w, "id")) + "</td><td class=\"worker-state " +
            state + "\">" + state + "</td><td class=\"worker-slab\">" + (busy ? htmlEscape(text(w, "slab")) : "—") +
@@ -259,7 +273,7 @@ void appendSummary(std::string& out, const json& status, const json& jobs, const
   const std::string version = text(status, "version");
   for (const json& w : list(workers, "workers")) {
     alive += flag(w, "alive");
-    mismatched += !version.empty() && text(w, "version") != version;
+    mismatched += !version.empty() && !sameVersion(text(w, "version"), version);
   }
   out += "<span id=\"summary\">master " + htmlEscape(version.empty() ? "(version unknown)" : version) + " · up " +
          duration(number(status, "uptime_seconds")) + " · jobs: " + std::to_string(byState["running"]) +

@@ -123,7 +123,7 @@ def write_demo_page(folder: Path) -> Path:
         detail = json.loads((FIXTURES / f"job_{job}.json").read_text())
         (folder / "thumbs" / job).mkdir(parents=True)
         for f in detail["frames"]:
-            if f["state"] == "done":  # a gradient per frame, as a thumbnail of a real frame is
+            if f["state"] == "written":  # a gradient per frame, as a thumbnail of a real frame is
                 x = np.linspace(0, 255, 256)[None, :, None]
                 y = np.linspace(0, 255, 144)[:, None, None]
                 rgb = np.concatenate([x + 0 * y, y + 0 * x, np.full((144, 256, 1), 40 * f["frame"])], axis=2)
@@ -175,7 +175,7 @@ def check_fixture_state(state: dict, url: str):
     assert {w: (v["state"], v["slab"]) for w, v in workers.items()} == {
         "w1": ("busy", "j2/3/5"), "w2": ("busy", "j2/3/6"), "w3": ("idle", "—"), "w4": ("dead", "—")}
     assert [w for w, v in workers.items() if v["version_mismatch"]] == ["w3"]
-    assert workers["w3"]["version"] == "0.0.9≠ master 0.1.0", workers["w3"]
+    assert workers["w3"]["version"] == "slabfarm 0.0.9≠ master 0.1.0", workers["w3"]
     assert "1 on another version" in state["summary"] and "workers: 3 alive" in state["summary"]
 
 

@@ -167,6 +167,25 @@ TEST(MonitorPage, FinishedFramesHaveAThumbnailOthersNone) {
   EXPECT_NE(html.find("<img src=\"thumbs/j1/1.png\" alt=\"frame 1 of j1\""), std::string::npos);
 }
 
+// docs/api.md's frame states: rendering, assembling, written (only written has a thumbnail);
+// a render time of 0 is one the master does not know (a slab kept before a restart).
+TEST(MonitorPage, TheApisFrameStatesAndUnknownTimes) {
+  json detail = runningJobDetail();
+  detail["frames"][0]["state"] = "written";
+  detail["frames"][1]["state"] = "assembling";
+  detail["frames"][2]["state"] = "rendering";
+  detail["frames"][0]["slabs"][2]["render_seconds"] = 0;  // was the slowest, 5.0 s
+  const std::string html = renderMonitorPage(status(), {{"jobs", {runningJob()}}}, {detail}, workers());
+  EXPECT_NE(html.find("<tr class=\"frame written\" data-frame=\"1\">"), std::string::npos);
+  EXPECT_NE(html.find("<tr class=\"frame assembling\" data-frame=\"2\">"), std::string::npos);
+  EXPECT_NE(html.find("<tr class=\"frame rendering\" data-frame=\"3\">"), std::string::npos);
+  EXPECT_EQ(occurrences(html, "<img "), 1u);
+  EXPECT_NE(html.find("<img src=\"thumbs/j1/1.png\""), std::string::npos);
+  EXPECT_NE(html.find("data-state=\"done\" style=\"flex:60 1 0;background:#74c476\""), std::string::npos);
+  EXPECT_NE(html.find("done, by render time: 1.00 s"), std::string::npos);
+  EXPECT_NE(html.find("3.00 s</span>"), std::string::npos);  // the slowest known now
+}
+
 TEST(MonitorPage, WorkersShowTheirStateSlabAndAVersionOtherThanTheMastersIsFlagged) {
   const std::string html = page();
   EXPECT_NE(html.find("data-worker=\"w1\"><td>w1</td><td class=\"worker-state busy\">busy</td>"
@@ -180,6 +199,12 @@ TEST(MonitorPage, WorkersShowTheirStateSlabAndAVersionOtherThanTheMastersIsFlagg
   EXPECT_NE(html.find("title=\"differs from the master's version, 0.9.0\">≠ master 0.9.0</span>"), std::string::npos);
   EXPECT_NE(html.find("<strong>1 on another version</strong>"), std::string::npos);
   EXPECT_NE(html.find("workers: 2 alive"), std::string::npos);
+  // A worker's version is its build id, "slabfarm X": the same as the master's "X".
+  json named = workers();
+  for (json& w : named["workers"]) w["version"] = "slabfarm " + w["version"].get<std::string>();
+  const std::string prefixed = renderMonitorPage(status(), {{"jobs", {runningJob()}}}, {}, named);
+  EXPECT_EQ(occurrences(prefixed, "class=\"worker version-mismatch\""), 1u);
+  EXPECT_NE(prefixed.find("<tr class=\"worker version-mismatch\" data-worker=\"w2\">"), std::string::npos);
   // A master that says no version flags nobody.
   EXPECT_EQ(renderMonitorPage({}, {{"jobs", {runningJob()}}}, {}, workers()).find("class=\"version-flag\""), std::string::npos);
 }
