@@ -248,3 +248,63 @@ def serve_pages(first: bytes, later: bytes):
             server.server_close()
 
     return running()
+
+
+def master_serves_http(slabfarm_bin: str) -> bool:
+    help_text = subprocess.run([slabfarm_bin, "master", "--help"], capture_output=True, text=True, timeout=60).stdout
+    return "--http" in help_text
+
+
+@needs_chromium
+def test_the_live_monitor_of_a_real_master_worker_and_job(slabfarm_bin, tmp_path):
+    """The same checks on a real master's `/` (`--http 127.0.0.1:0`, its URL the second stdout
+    line, docs/api.md) after a two-frame job on one worker: the job done at 100 %, its frames
+    written with their thumbnails served as the spool's files, the worker idle and not flagged."""
+    if not master_serves_http(slabfarm_bin):
+        pytest.skip("this build's master has no --http yet (the HTTP side is another branch of issue 15)")
+    from conftest import Daemon, TIMEOUT
+    import time
+    import urllib.request
+
+    master = Daemon(slabfarm_bin, "master", "--bind", "tcp://127.0.0.1:0", "--spool", tmp_path / "spool",
+                    "--output-root", tmp_path, "--http", "127.0.0.1:0")
+    worker = None
+    try:
+        endpoint = master.first_stdout_line()
+        end = time.monotonic() + TIMEOUT
+        while len(master.stdout) < 2:
+            assert time.monotonic() < end and master.proc.poll() is None, f"no URL on stdout; log:\n{master.log()}"
+            time.sleep(0.02)
+        url = master.stdout[1].rstrip("/") + "/"
+        worker = Daemon(slabfarm_bin, "worker", "--master", endpoint, "--id", "w1", "--threads", 2,
+                        "--cache", tmp_path / "cache")
+        master.wait_for(lambda l: "worker w1 joined" in l, what="w1 joining")
+        job = job_file(tmp_path, "job.toml", rich_scene(tmp_path), str(tmp_path / "live_####.psd"), size="320x180",
+                       slab_rows=30, frames="1-2", subpixels=1)
+        ok(subprocess.run([slabfarm_bin, "submit", job, "--wait", "--master", endpoint], capture_output=True,
+                          text=True, timeout=120))
+        with urllib.request.urlopen(url, timeout=TIMEOUT) as r:
+            assert r.status == 200 and r.headers.get_content_type() == "text/html"
+        # The snapshot behind `/` is at most ~200 ms old (docs/api.md): wait for the job's end there.
+        end = time.monotonic() + TIMEOUT
+        while True:
+            state = chromium_page.monitor_state(chromium_page.dump_dom(url))
+            if state["jobs"] and state["jobs"][0]["state"] == "done":
+                break
+            assert time.monotonic() < end, f"the page never showed j1 done: {state}"
+        j1 = state["jobs"][0]
+        assert j1["id"] == "j1" and j1["progress"] == 100.0, j1
+        assert [(f["frame"], f["state"]) for f in j1["frames"]] == [("1", "written"), ("2", "written")], j1
+        assert all(s["state"] == "done" and s["rows"] > 0 for f in j1["frames"] for s in f["slabs"])
+        for f in j1["frames"]:
+            assert f["thumbnail"] == f"thumbs/j1/{f['frame']}.png", f
+            served = chromium_page.fetch(url, f["thumbnail"])
+            assert served == (tmp_path / "spool" / "thumbs" / "j1" / f"{f['frame']}.png").read_bytes()
+        assert [(w["id"], w["state"], w["version_mismatch"]) for w in state["workers"]] == [("w1", "idle", False)]
+        png = chromium_page.screenshot(url, tmp_path / "live.png")
+        assert np.asarray(Image.open(png).convert("RGB")).std() > 20, "the live page's screenshot is blank"
+        assert chromium_page.colour_share(png, (0x2F, 0x85, 0x5A), tolerance=6) > 0.002  # the done job's bar
+    finally:
+        if worker:
+            worker.stop()
+        master.stop()
