@@ -5,7 +5,8 @@ and the monitor's page in headless Chromium.
    256 px, whose pixels are a downscale of the PSD's stored composite (psd-tools reads it; means
    within 1 of 255 per channel, mean absolute difference under 3); started again, the master
    keeps them and removes the thumbnails of jobs its journal does not have. An EXR frame's
-   thumbnail is its linear RGB (the composite) downscaled in light and sRGB-encoded.
+   thumbnail is its linear RGB (the composite) downscaled in light and sRGB-encoded. A
+   thumbnail that cannot be written is logged, naming the file, and the frame stands.
 2. The page monitor_page_demo writes from the API documents of tests/farm/monitor_fixtures
    (a done, a running, a queued and a failed job; four workers, one on another version), in
    `chromium --headless --dump-dom`: the jobs, their progress, a row per frame with a cell per
@@ -78,6 +79,18 @@ def test_every_written_frame_has_a_thumbnail_of_its_composite(farm, tmp_path):
     farm.start_master()
     farm.master.wait_for(lambda l: f"thumbnails: removed {stray}" in l, what="the stray thumbnails' removal")
     assert not stray.exists() and sorted(p.name for p in thumbs.iterdir()) == ["0.png", "1.png"]
+
+
+def test_a_thumbnail_that_cannot_be_written_is_logged_and_the_frame_stands(farm, tmp_path):
+    scene = rich_scene(tmp_path)
+    job = job_file(tmp_path, "job.toml", scene, str(tmp_path / "out.psd"), size="96x54", slab_rows=27, subpixels=1)
+    farm.start_master()
+    farm.start_worker("w1")
+    (tmp_path / "spool" / "thumbs").write_text("a file where the thumbnails' folder goes")
+    ok(farm.client("submit", job, "--wait", timeout=120))
+    assert (tmp_path / "out.psd").is_file()
+    _, line = farm.master.wait_for(lambda l: "frame 0: no thumbnail: " in l, what="the thumbnail's failure")
+    assert "thumbs/j1/0.png" in line, line
 
 
 def srgb_encode(linear: np.ndarray) -> np.ndarray:
