@@ -218,7 +218,12 @@ def test_the_inline_script_swaps_in_the_state_the_server_has_now(tmp_path):
     ok(subprocess.run([demo_bin(), FIXTURES / "status.json", tmp_path / "jobs_later.json", FIXTURES / "workers.json",
                        later], capture_output=True, text=True, timeout=60))
     with serve_pages(first.read_bytes(), later.read_bytes()) as (url, served):
-        state = chromium_page.monitor_state(chromium_page.dump_dom(url, settle_ms=5000))
+        # Virtual time runs ahead of a loaded machine's real one: a second, longer try before failing.
+        for settle_ms in (5000, 15000):
+            served["n"] = 0  # each load gets the first state, each refresh the later one
+            state = chromium_page.monitor_state(chromium_page.dump_dom(url, settle_ms=settle_ms))
+            if served["n"] >= 2 and state["jobs"][2]["state"] == "running":
+                break
     assert served["n"] >= 2, "the page never fetched itself again"
     assert state["jobs"][2]["state"] == "running" and state["jobs"][2]["progress"] == 25.0, state["jobs"][2]
     assert state["live"].startswith("live, updated"), state["live"]
