@@ -4,9 +4,9 @@
 #include <algorithm>
 #include <filesystem>
 
-#include "thumbnail_spool.h"
 #include "master_loop.h"
 #include "submit_limits.h"
+#include "thumbnail_spool.h"
 #include "slabfarm/job_settings_wire.h"
 #include "slabfarm/sha256.h"
 
