@@ -60,6 +60,14 @@ set_tests_properties(render_e2e PROPERTIES
   TIMEOUT 600
   ENVIRONMENT "SLABFARM_BIN=$<TARGET_FILE:slabfarm>")
 
+# The Cycles peer benchmark (bench/peer, docs/benchmarks.md "bench/peer") at 160x90 where
+# Blender is installed (`scripts/setup --test`), and its skip without Blender.
+add_test(NAME bench_peer
+         COMMAND ${SLABFARM_VENV_PYTHON} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/bench)
+set_tests_properties(bench_peer PROPERTIES
+  TIMEOUT 300
+  ENVIRONMENT "BENCH_RENDER_BIN=$<TARGET_FILE:bench_render>")
+
 # The library graph against docs/architecture.md and the CMake links (tests/architecture).
 add_test(NAME architecture_deps
          COMMAND ${SLABFARM_VENV_PYTHON} -m pytest -q -p no:cacheprovider
