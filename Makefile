@@ -8,8 +8,9 @@ all: build
 setup:
 	scripts/setup
 
-# The test-only tools (GIMP, Krita, Xvfb: docs/editors.md; clang for `make fuzz`) on top of
-# setup; only `make test` and `make fuzz` want them.
+# The test-only tools (GIMP, Krita, Xvfb: docs/editors.md; clang for `make fuzz`; Blender for
+# bench/peer) on top of setup; only `make test` and `make fuzz` want them (`make bench` skips
+# the Cycles peer without Blender).
 setup-test:
 	scripts/setup --test
 
@@ -34,6 +35,7 @@ bench: build
 	$(BUILD)/bin/bench_psd_write
 	$(BUILD)/bin/bench_render
 	python3 bench/farm/farm_bench.py --slabfarm $(BUILD)/bin/slabfarm
+	/usr/bin/python3 bench/peer/cycles_peer.py --bench-render $(BUILD)/bin/bench_render
 
 # ThreadSanitizer (docs/testing.md): every target built with SLABFARM_SANITIZE=thread into its own
 # folder, then the gtest binaries, the render determinism and golden tests and the farm end to

@@ -64,6 +64,7 @@ class Sample:
     cpu: float            # the whole process's CPU time (all threads)
     others: float         # cores other processes used meanwhile
     reported: float = 0   # Cycles: the render time Blender printed
+    render_cpu: float = 0  # Cycles: CPU time of the render alone (bench_render does not print ours)
 
 
 def parse_args() -> argparse.Namespace:
@@ -80,6 +81,10 @@ def parse_args() -> argparse.Namespace:
     p.add_argument("--runs", type=int, default=3, help="rounds, one render of each per round (default: %(default)s)")
     p.add_argument("--idle-wait", type=float, default=20,
                    help="seconds to wait before each command for other processes to go quiet (default: %(default)s)")
+    p.add_argument("--ambient", choices=("world", "emission"), default="world",
+                   help="Cycles' ambient 0.1: a world it samples as a light (occluded: the usual Cycles set-up) or "
+                        "an emission of every surface's base colour (unoccluded and free, exactly ours) "
+                        "(default: %(default)s)")
     p.add_argument("--out-dir", type=Path, help="where the images go (default: a new folder in /tmp, kept)")
     a = p.parse_args()
     for name, low, high in (("width", 16, 16384), ("height", 16, 16384), ("subpixels", 1, 8), ("threads", 1, 1024),
@@ -134,7 +139,7 @@ def run_cycles(a: argparse.Namespace, blender: str, out_dir: Path) -> tuple[Samp
            "--python", str(HERE / "cycles_render.py"), "--",
            "--model", a.model, "--width", str(a.width), "--height", str(a.height),
            "--samples", str(a.subpixels ** 2), "--threads", str(a.threads),
-           "--exr", str(out_dir / "cycles.exr"), "--png", str(out_dir / "cycles.png")]
+           "--exr", str(out_dir / "cycles.exr"), "--png", str(out_dir / "cycles.png"), "--ambient", a.ambient]
     proc, wall, cpu, others = run_timed(cmd)
     lines = proc.stdout.splitlines()
     result = [l for l in lines if l.startswith("cycles_render: ")]
@@ -146,7 +151,7 @@ def run_cycles(a: argparse.Namespace, blender: str, out_dir: Path) -> tuple[Samp
     if finished:
         h, m, s = finished[-1].groups()
         reported = int(h or 0) * 3600 + int(m) * 60 + float(s)
-    return Sample(info["render_seconds"], wall, cpu, others, reported), info
+    return Sample(info["render_seconds"], wall, cpu, others, reported, info["render_cpu_seconds"]), info
 
 
 def median(samples: list[Sample], field: str) -> float:
@@ -207,7 +212,7 @@ def main() -> int:
     print(f"\nours:   {scene_line}")
     print(f"cycles: Blender {info['blender_version']}, Embree {'yes' if info['embree'] else 'no'}, "
           f"{info['mesh_objects']} mesh objects, {info['triangles']} triangles after import; + ground plane, "
-          f"1 point light ({info['light_power_w']:.4g} W), world 0.1, fitted camera; "
+          f"1 point light ({info['light_power_w']:.4g} W), ambient 0.1 as {info['ambient']}, fitted camera; "
           f"{len(info['passes'])} passes; direct light only (max bounces 0); import {info['import_seconds']:.2f} s")
     print("\nframes (the last round's; luminance: Rec. 709 Y of linear light over black):")
     print(f"  {'':8} {'mean luminance':>14} {'on the model':>12} {'model covers':>12} {'not background':>14}")
@@ -225,11 +230,13 @@ def main() -> int:
     print(f"\nmedians: ours render {median(ours, 'render'):.3f} s ({spread(ours, 'render')}), process "
           f"{median(ours, 'process'):.3f} s, cpu {median(ours, 'cpu'):.2f} s; cycles render "
           f"{median(cycles, 'render'):.3f} s ({spread(cycles, 'render')}), reported {median(cycles, 'reported'):.2f} s, "
+          f"render cpu {median(cycles, 'render_cpu'):.2f} s, "
           f"process {median(cycles, 'process'):.3f} s, cpu {median(cycles, 'cpu'):.2f} s")
     print(f"paired ratios, round by round: {', '.join(f'{x:.3f}' for x in ratios)} "
           f"(median {statistics.median(ratios):.3f})")
     print(f"ours / cycles (whole process, median of {a.runs}): "
-          f"{median(ours, 'process') / median(cycles, 'process'):.2f}")
+          f"{median(ours, 'process') / median(cycles, 'process'):.2f} wall, "
+          f"{median(ours, 'cpu') / median(cycles, 'cpu'):.2f} CPU time (others' load disturbs CPU time less)")
     print(f"ours / cycles (render, median of {a.runs}): {median(ours, 'render') / median(cycles, 'render'):.2f}")
     return 0
 

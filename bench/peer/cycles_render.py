@@ -50,6 +50,7 @@ def parse_args(argv: list[str]) -> argparse.Namespace:
     p.add_argument("--threads", type=int, required=True)
     p.add_argument("--exr", required=True, help="every pass, multilayer EXR (linear)")
     p.add_argument("--png", required=True, help="the combined pass, 8-bit sRGB RGBA")
+    p.add_argument("--ambient", choices=("world", "emission"), default="world")
     return p.parse_args(argv)
 
 
@@ -174,16 +175,44 @@ def add_ground(scene, centre: Vector, lo: Vector, radius: float):
     scene.collection.objects.link(ground)
 
 
-def add_ambient(scene, level: float):
-    """Ambient 0.1: a uniform world of radiance 0.1. Unoccluded, a Lambert surface then shows
-    rho * 0.1, which is our ambient term (material ambient = diffuse, times 0.1); Cycles
-    occludes it, ours does not. The film is transparent, as our background is."""
+def add_ambient(scene, level: float, how: str):
+    """Ambient 0.1, our term material ambient (= diffuse) times 0.1, unoccluded. "world": a
+    uniform world of radiance 0.1, which Cycles samples as a light, so it is occluded (one more
+    shadow ray per sample) and an unoccluded Lambert surface shows rho * 0.1, as ours. "emission":
+    a black world and every surface emits its base colour times 0.1 (Cycles' Emit pass), which
+    is exactly our term and costs no ray. The film is transparent, as our background is."""
     world = bpy.data.worlds.new("bench ambient")
     world.use_nodes = True
     bg = world.node_tree.nodes["Background"]
     bg.inputs["Color"].default_value = (1.0, 1.0, 1.0, 1.0)
-    bg.inputs["Strength"].default_value = level
+    bg.inputs["Strength"].default_value = level if how == "world" else 0.0
     scene.world = world
+    if how == "emission":
+        for material in bpy.data.materials:
+            if material.use_nodes:
+                add_ambient_emission(material, level)
+
+
+def add_ambient_emission(material, level: float):
+    """Surface = the material's shader + emission of its base colour (the same texture if it
+    has one) at strength `level`."""
+    tree = material.node_tree
+    output = next((n for n in tree.nodes if n.type == "OUTPUT_MATERIAL" and n.is_active_output), None)
+    if output is None or not output.inputs["Surface"].links:
+        return
+    shader_socket = output.inputs["Surface"].links[0].from_socket
+    shader = shader_socket.node
+    colour = shader.inputs.get("Base Color") or shader.inputs.get("Color")
+    emission = tree.nodes.new("ShaderNodeEmission")
+    emission.inputs["Strength"].default_value = level
+    if colour is not None and colour.links:
+        tree.links.new(colour.links[0].from_socket, emission.inputs["Color"])
+    elif colour is not None:
+        emission.inputs["Color"].default_value = colour.default_value
+    add = tree.nodes.new("ShaderNodeAddShader")
+    tree.links.new(shader_socket, add.inputs[0])
+    tree.links.new(emission.outputs["Emission"], add.inputs[1])
+    tree.links.new(add.outputs["Shader"], output.inputs["Surface"])
 
 
 def configure_cycles(scene, args: argparse.Namespace):
@@ -267,7 +296,7 @@ def main():
     camera = add_camera(scene, centre, radius, args.width / args.height)
     power = add_point_light(scene, centre, radius)
     add_ground(scene, centre, lo, radius)
-    add_ambient(scene, 0.1)
+    add_ambient(scene, 0.1, args.ambient)
     configure_cycles(scene, args)
     enable_passes(scene.view_layers[0])
 
@@ -299,6 +328,7 @@ def main():
         "bounds_gltf": [list(lo), list(hi)],
         "camera": camera,
         "light_power_w": power,
+        "ambient": args.ambient,
         "passes": sorted(list(PASSES) + list(CYCLES_PASSES)),
     }), flush=True)
 

@@ -1,7 +1,8 @@
 """bench/peer/cycles_peer.py through its command line (ctest `bench_peer`, docs/benchmarks.md
 "bench/peer"): at 160x90 with one round, where Blender is installed (`scripts/setup --test`),
-it prints the ratio line and both images show the model at the same place; without Blender on
-PATH it says it skipped and exits 0; a missing bench_render is a one-line error.
+it prints the ratio line and both images show the model at the same place (with either form
+of Cycles' ambient); without Blender on PATH it says it skipped and exits 0; a missing
+bench_render is a one-line error.
 
 Environment: BENCH_RENDER_BIN (required: the bench_render binary to measure).
 """
@@ -50,10 +51,12 @@ def alpha_of(png: Path) -> np.ndarray:
 
 
 @pytest.mark.skipif(shutil.which("blender") is None, reason="blender not installed (scripts/setup --test)")
-def test_a_tiny_frame_prints_the_ratio_and_both_images_frame_the_model(bench_render, tmp_path):
+@pytest.mark.parametrize("ambient", ["world", "emission"])
+def test_a_tiny_frame_prints_the_ratio_and_both_images_frame_the_model(bench_render, tmp_path, ambient):
     proc = run_peer("--bench-render", bench_render, "--width", "160", "--height", "90", "--runs", "1",
-                    "--idle-wait", "0", "--out-dir", str(tmp_path))
+                    "--idle-wait", "0", "--ambient", ambient, "--out-dir", str(tmp_path))
     assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-3000:]
+    assert f"ambient 0.1 as {ambient}," in proc.stdout
     ratio = RATIO.search(proc.stdout)
     assert ratio, f"no ratio line in:\n{proc.stdout}"
     assert float(ratio.group(1)) > 0
