@@ -88,7 +88,7 @@ def parse_args() -> argparse.Namespace:
     p.add_argument("--out-dir", type=Path, help="where the images go (default: a new folder in /tmp, kept)")
     a = p.parse_args()
     for name, low, high in (("width", 16, 16384), ("height", 16, 16384), ("subpixels", 1, 8), ("threads", 1, 1024),
-                            ("runs", 1, 100)):
+                            ("runs", 1, 100), ("idle_wait", 0, 3600)):
         if not low <= getattr(a, name) <= high:
             p.error(f"--{name.replace('_', '-')} {getattr(a, name)}: must be in [{low}, {high}]")
     return a
