@@ -163,6 +163,70 @@ def spread(samples: list[Sample], field: str) -> str:
     return f"{min(values):.3f}-{max(values):.3f}"
 
 
+def print_header(a: argparse.Namespace, blender: str, out_dir: Path):
+    spp = a.subpixels ** 2
+    print("cycles_peer: our render (bench_render --render-only) against Blender Cycles, scene B of docs/benchmarks.md")
+    print(f"frame: {a.width}x{a.height}, {spp} samples per pixel (our S = {a.subpixels}; Cycles {spp} spp, box filter "
+          f"1 px, no adaptive sampling, no denoising), {a.threads} threads each, "
+          f"{a.runs} round{'s' if a.runs != 1 else ''} (ours then Cycles)")
+    print(f"ours: {a.bench_render}\ncycles: {blender}\nimages: {out_dir}")
+    print(f"load average at start: {' '.join(open('/proc/loadavg').read().split()[:3])}", flush=True)
+    print(f"\n{'round':<5} | {'ours: render':>12} {'process':>8} {'cpu':>7} {'oth':>5} | "
+          f"{'cycles: render':>14} {'reported':>8} {'process':>8} {'cpu':>7} {'oth':>5} | {'ratio':>6}")
+
+
+def run_rounds(a: argparse.Namespace, blender: str, out_dir: Path) -> tuple[list[Sample], list[Sample], str, dict]:
+    """--runs rounds of ours then Cycles, each printed as it ends; the last round's files stay."""
+    ours: list[Sample] = []
+    cycles: list[Sample] = []
+    for r in range(1, a.runs + 1):
+        wait_for_quiet(a.idle_wait)
+        o, scene_line = run_ours(a, out_dir / "ours.psd")
+        wait_for_quiet(a.idle_wait)
+        c, info = run_cycles(a, blender, out_dir)
+        ours.append(o)
+        cycles.append(c)
+        print(f"{r:<5} | {o.render:12.3f} {o.process:8.3f} {o.cpu:7.2f} {o.others:5.2f} | "
+              f"{c.render:14.3f} {c.reported:8.2f} {c.process:8.3f} {c.cpu:7.2f} {c.others:5.2f} | "
+              f"{o.render / c.render:6.3f}", flush=True)
+    print("(seconds; render: measured inside each process; reported: Blender's own 'Time:'; process: the whole "
+          "command from outside, start-up and import included; cpu: the whole process; oth: cores other processes "
+          "used meanwhile; ratio: ours / cycles render, this round)")
+    return ours, cycles, scene_line, info
+
+
+def compare_frames(ours_frame: frame_compare.Frame, cycles_frame: frame_compare.Frame) -> bool:
+    """Prints what each frame shows; False when they do not show the same view."""
+    print("\nframes (the last round's; luminance: Rec. 709 Y of linear light over black):")
+    print(f"  {'':8} {'mean luminance':>14} {'on the model':>12} {'model covers':>12} {'not background':>14}")
+    for name, f in (("ours", ours_frame), ("cycles", cycles_frame)):
+        print(f"  {name:8} {f.mean_luminance:14.4f} {f.model_luminance:12.4f} {f.model_coverage:12.2%} "
+              f"{f.alpha_coverage:14.2%}")
+    agreement = frame_compare.mask_agreement(ours_frame, cycles_frame)
+    print(f"  the model's pixels coincide: {agreement:.3f} (intersection / union of the two masks)")
+    if ours_frame.size != cycles_frame.size or agreement < MIN_MASK_AGREEMENT:
+        print(f"cycles_peer: error: the two frames do not show the same view (sizes {ours_frame.size} and "
+              f"{cycles_frame.size}, model masks coincide {agreement:.3f} < {MIN_MASK_AGREEMENT})", file=sys.stderr)
+        return False
+    return True
+
+
+def print_ratios(ours: list[Sample], cycles: list[Sample]):
+    n = len(ours)
+    ratios = [o.render / c.render for o, c in zip(ours, cycles)]
+    print(f"\nmedians: ours render {median(ours, 'render'):.3f} s ({spread(ours, 'render')}), process "
+          f"{median(ours, 'process'):.3f} s, cpu {median(ours, 'cpu'):.2f} s; cycles render "
+          f"{median(cycles, 'render'):.3f} s ({spread(cycles, 'render')}), reported {median(cycles, 'reported'):.2f} s, "
+          f"render cpu {median(cycles, 'render_cpu'):.2f} s, "
+          f"process {median(cycles, 'process'):.3f} s, cpu {median(cycles, 'cpu'):.2f} s")
+    print(f"paired ratios, round by round: {', '.join(f'{x:.3f}' for x in ratios)} "
+          f"(median {statistics.median(ratios):.3f})")
+    print(f"ours / cycles (whole process, median of {n}): "
+          f"{median(ours, 'process') / median(cycles, 'process'):.2f} wall, "
+          f"{median(ours, 'cpu') / median(cycles, 'cpu'):.2f} CPU time (others' load disturbs CPU time less)")
+    print(f"ours / cycles (render, median of {n}): {median(ours, 'render') / median(cycles, 'render'):.2f}")
+
+
 def main() -> int:
     a = parse_args()
     blender = a.blender or shutil.which("blender")
@@ -177,67 +241,23 @@ def main() -> int:
     out_dir = a.out_dir or Path(tempfile.mkdtemp(prefix="cycles-peer-"))
     out_dir.mkdir(parents=True, exist_ok=True)
 
-    samples_per_pixel = a.subpixels ** 2
-    print("cycles_peer: our render (bench_render --render-only) against Blender Cycles, scene B of docs/benchmarks.md")
-    print(f"frame: {a.width}x{a.height}, {samples_per_pixel} samples per pixel (our S = {a.subpixels}; Cycles "
-          f"{samples_per_pixel} spp, box filter 1 px, no adaptive sampling, no denoising), {a.threads} threads each, "
-          f"{a.runs} round{'s' if a.runs != 1 else ''} (ours then Cycles)")
-    print(f"ours: {a.bench_render}\ncycles: {blender}\nimages: {out_dir}")
-    print(f"load average at start: {' '.join(open('/proc/loadavg').read().split()[:3])}", flush=True)
-    print(f"\n{'round':<5} | {'ours: render':>12} {'process':>8} {'cpu':>7} {'oth':>5} | "
-          f"{'cycles: render':>14} {'reported':>8} {'process':>8} {'cpu':>7} {'oth':>5} | {'ratio':>6}")
-    ours: list[Sample] = []
-    cycles: list[Sample] = []
+    print_header(a, blender, out_dir)
     try:
-        for r in range(1, a.runs + 1):
-            wait_for_quiet(a.idle_wait)
-            o, scene_line = run_ours(a, out_dir / "ours.psd")
-            wait_for_quiet(a.idle_wait)
-            c, info = run_cycles(a, blender, out_dir)
-            ours.append(o)
-            cycles.append(c)
-            print(f"{r:<5} | {o.render:12.3f} {o.process:8.3f} {o.cpu:7.2f} {o.others:5.2f} | "
-                  f"{c.render:14.3f} {c.reported:8.2f} {c.process:8.3f} {c.cpu:7.2f} {c.others:5.2f} | "
-                  f"{o.render / c.render:6.3f}", flush=True)
+        ours, cycles, scene_line, info = run_rounds(a, blender, out_dir)
         ours_frame = frame_compare.read_ours(out_dir / "ours.psd")
         cycles_frame = frame_compare.read_cycles(out_dir / "cycles.exr")
         frame_compare.write_png(ours_frame, out_dir / "ours.png")
     except (PeerError, frame_compare.FrameError) as e:
         print(f"cycles_peer: error: {e}", file=sys.stderr)
         return 1
-    print("(seconds; render: measured inside each process; reported: Blender's own 'Time:'; process: the whole "
-          "command from outside, start-up and import included; cpu: the whole process; oth: cores other processes "
-          "used meanwhile; ratio: ours / cycles render, this round)")
-
     print(f"\nours:   {scene_line}")
     print(f"cycles: Blender {info['blender_version']}, Embree {'yes' if info['embree'] else 'no'}, "
           f"{info['mesh_objects']} mesh objects, {info['triangles']} triangles after import; + ground plane, "
           f"1 point light ({info['light_power_w']:.4g} W), ambient 0.1 as {info['ambient']}, fitted camera; "
           f"{len(info['passes'])} passes; direct light only (max bounces 0); import {info['import_seconds']:.2f} s")
-    print("\nframes (the last round's; luminance: Rec. 709 Y of linear light over black):")
-    print(f"  {'':8} {'mean luminance':>14} {'on the model':>12} {'model covers':>12} {'not background':>14}")
-    for name, f in (("ours", ours_frame), ("cycles", cycles_frame)):
-        print(f"  {name:8} {f.mean_luminance:14.4f} {f.model_luminance:12.4f} {f.model_coverage:12.2%} "
-              f"{f.alpha_coverage:14.2%}")
-    agreement = frame_compare.mask_agreement(ours_frame, cycles_frame)
-    print(f"  the model's pixels coincide: {agreement:.3f} (intersection / union of the two masks)")
-    if ours_frame.size != cycles_frame.size or agreement < MIN_MASK_AGREEMENT:
-        print(f"cycles_peer: error: the two frames do not show the same view (sizes {ours_frame.size} and "
-              f"{cycles_frame.size}, model masks coincide {agreement:.3f} < {MIN_MASK_AGREEMENT})", file=sys.stderr)
+    if not compare_frames(ours_frame, cycles_frame):
         return 1
-
-    ratios = [o.render / c.render for o, c in zip(ours, cycles)]
-    print(f"\nmedians: ours render {median(ours, 'render'):.3f} s ({spread(ours, 'render')}), process "
-          f"{median(ours, 'process'):.3f} s, cpu {median(ours, 'cpu'):.2f} s; cycles render "
-          f"{median(cycles, 'render'):.3f} s ({spread(cycles, 'render')}), reported {median(cycles, 'reported'):.2f} s, "
-          f"render cpu {median(cycles, 'render_cpu'):.2f} s, "
-          f"process {median(cycles, 'process'):.3f} s, cpu {median(cycles, 'cpu'):.2f} s")
-    print(f"paired ratios, round by round: {', '.join(f'{x:.3f}' for x in ratios)} "
-          f"(median {statistics.median(ratios):.3f})")
-    print(f"ours / cycles (whole process, median of {a.runs}): "
-          f"{median(ours, 'process') / median(cycles, 'process'):.2f} wall, "
-          f"{median(ours, 'cpu') / median(cycles, 'cpu'):.2f} CPU time (others' load disturbs CPU time less)")
-    print(f"ours / cycles (render, median of {a.runs}): {median(ours, 'render') / median(cycles, 'render'):.2f}")
+    print_ratios(ours, cycles)
     return 0
 
 
