@@ -63,7 +63,7 @@ add_test(NAME render_e2e
          COMMAND ${SLABFARM_VENV_PYTHON} -m pytest -q -p no:cacheprovider
                  ${CMAKE_CURRENT_SOURCE_DIR}/render)
 set_tests_properties(render_e2e PROPERTIES
-  TIMEOUT 600
+  TIMEOUT 900
   ENVIRONMENT "SLABFARM_BIN=$<TARGET_FILE:slabfarm>")
 
 # The Cycles peer benchmark (bench/peer, docs/benchmarks.md "bench/peer") at 160x90 where

@@ -116,6 +116,8 @@ Status FrameRenderer::Impl::setFrame(int32_t f) {
   const float aspect = float(rs.width) / float(rs.height);
   c.orthographic = cam.projection == Projection::kOrthographic;
   c.shadeRecords = plan.shaderMode;
+  c.meshOpaque.clear();
+  for (const Mesh& m : scene.meshes) c.meshOpaque.push_back(scene.materials[m.material].alphaMode == AlphaMode::kOpaque);
   c.pixelFootprint = c.orthographic ? 2 * cam.ymag / float(rs.height)
                                     : 2 * std::tan(cam.verticalFov(aspect) / 2) / float(rs.height);
   return Status::ok();

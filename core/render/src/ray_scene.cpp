@@ -204,6 +204,7 @@ Status RayScene::buildTop(const Scene& scene, const RaySceneOptions& options) {
       inst.moves = moves;
       inst.still.world = world[0][n];
       inst.still.normalToWorld = normalMatrix(inst.still.world);
+      inst.stillSign = determinant3(inst.still.world) < 0 ? -1.0f : 1.0f;
       anyTranslucent_ = anyTranslucent_ || inst.opacity < 1;
       instances_.push_back(inst);
       moving_ = moving_ || moves;
@@ -230,7 +231,7 @@ void RayScene::fillHit(std::uint32_t instID, std::uint32_t primID, float u, floa
   hit.time = time;
   InstanceTransform scratch;
   const InstanceTransform& x = instanceTransform(hit, scratch);
-  const float sign = determinant3(x.world) < 0 ? -1.0f : 1.0f;
+  const float sign = !inst.moves ? inst.stillSign : determinant3(x.world) < 0 ? -1.0f : 1.0f;
   hit.normal = normalize(transformVector(x.normalToWorld, ng) * sign);
 }
 

@@ -116,6 +116,7 @@ class RayScene {
     RTCGeometry geometry = nullptr;  // the instance, owned by top_; for its transform at a time
     bool moves = false;
     InstanceTransform still;  // a still instance's transforms, computed once per shutter
+    float stillSign = 1;      // -1 where `still` mirrors (flips which side is counter-clockwise)
   };
   RayScene() = default;
   Status buildTop(const Scene& scene, const RaySceneOptions& options);

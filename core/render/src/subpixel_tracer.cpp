@@ -416,8 +416,7 @@ void SubpixelTracer::groupLanes(uint32_t n, TraceScratch& s) const {
     } else {
       // Only an opaque first surface is shaded once: behind a translucent or cut-out one each
       // lane sees something of its own.
-      const Material& m = scene.materials[scene.meshes[h.mesh].material];
-      if (m.alphaMode != AlphaMode::kOpaque) {
+      if (!f_.meshOpaque[h.mesh]) {
         alone(i);
         continue;
       }

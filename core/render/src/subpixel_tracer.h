@@ -76,6 +76,7 @@ struct FrameContext {
   float pixelFootprint = 0;  // world size of a pixel at distance 1 (perspective) or absolute
   bool orthographic = false;
   bool shadeRecords = false;  // fill PassShade::surface (layer shaders read it; else skipped)
+  std::vector<char> meshOpaque;  // by Scene::meshes: its material is opaque (facet shading groups it)
 };
 
 // Lanes (sub-pixels) of one pixel that share one shading: under ShadingRate::kFacet the lanes
