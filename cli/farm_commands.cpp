@@ -96,6 +96,7 @@ struct MasterCommand {
   std::vector<std::string> outputRoots;  // empty: <spool>/outputs
   uint32_t slabRows = 0;  // 0: cut by cost (docs/slab-planning.md)
   uint32_t probeScale = 8;
+  std::string http, httpToken;  // the HTTP side (docs/api.md)
   std::shared_ptr<master::MasterLimits> limits =
       std::make_shared<master::MasterLimits>(master::defaultMasterLimits(machineMemoryBytes()));
 };
@@ -112,6 +113,8 @@ int runMaster(const MasterCommand& o) {
   mo.keyFile = o.key;
   mo.authorizedFile = o.authorized;
   mo.insecure = o.insecure;
+  mo.http = o.http;
+  mo.httpToken = o.httpToken;
   const HangupSignal hangup;
   mo.reloadKeys = hangup.flag();
   mo.log = logLine;
@@ -123,6 +126,7 @@ int runMaster(const MasterCommand& o) {
   const StopSignal stop;
   // The endpoint on stdout (a port chosen with :0 is known only now) for scripts and tests.
   std::printf("%s\n", server.value()->endpoint().c_str());
+  if (!server.value()->httpUrl().empty()) std::printf("%s\n", server.value()->httpUrl().c_str());  // likewise
   std::fflush(stdout);
   Status st = server.value()->run(stop.flag());
   if (!st.isOk()) return reportError(st);
@@ -255,33 +259,9 @@ int runSubmit(const SubmitCommand& o) {
 
 // --- status, cancel, workers -----------------------------------------------------------------
 
-ordered_json jobJson(const client::FarmJobStatus& s) {
-  return ordered_json{{"id", s.jobId},
-                      {"state", client::jobStateName(s.state)},
-                      {"frames_done", s.framesDone},
-                      {"frames_total", s.framesTotal},
-                      {"slabs_done", s.slabsDone},
-                      {"slabs_total", s.slabsTotal},
-                      {"error", s.error},
-                      {"outputs", s.outputs},
-                      {"owner", s.owner}};
-}
-
-ordered_json workerJson(const client::FarmWorkerStatus& w) {
-  ordered_json shaders = ordered_json::array();
-  for (const client::FarmShader& s : w.shaders) shaders.push_back({{"name", s.name}, {"sha256", s.sha256Hex}});
-  return ordered_json{{"id", w.workerId},
-                      {"hostname", w.hostname},
-                      {"alive", w.alive},
-                      {"threads", w.threads},
-                      {"slabs_in_flight", w.slabsInFlight},
-                      {"milliseconds_since_heartbeat", w.millisecondsSinceHeartbeat},
-                      {"memory_bytes", w.memoryBytes},
-                      {"isa", w.isa},
-                      {"build_id", w.buildId},
-                      {"max_slabs_in_flight", w.maxSlabsInFlight},
-                      {"shaders", shaders}};
-}
+// The objects the client library made with slabfarm/status_json.h: the API's schema (docs/api.md).
+ordered_json jobJson(const client::FarmJobStatus& s) { return ordered_json::parse(s.json); }
+ordered_json workerJson(const client::FarmWorkerStatus& w) { return ordered_json::parse(w.json); }
 
 // Left-aligned columns wide enough for every cell.
 void printTable(const std::vector<std::vector<std::string>>& rows) {
@@ -415,7 +395,11 @@ void addFarmCommands(CLI::App& app, CommandRun& run) {
         ->type_name("FILE.key");
     cmd->add_option("--authorized", o->authorized, "the keys let in, one 'ROLE Z85KEY NAME' line each (worker, client, admin); read again on SIGHUP")
         ->type_name("FILE");
-    cmd->add_flag("--insecure", o->insecure, "serve a non-loopback address without keys (anyone who reaches it is an admin)");
+    cmd->add_flag("--insecure", o->insecure, "serve a non-loopback address without keys (anyone who reaches it is an admin), or --http without a token");
+    cmd->add_option("--http", o->http, "serve /metrics and the JSON API /api/v1/... (read-only) on ADDR:PORT; port 0 picks one (its URL printed on stdout after the endpoint)")
+        ->type_name("ADDR:PORT");
+    cmd->add_option("--http-token", o->httpToken, "file holding the bearer token HTTP requests must send (Authorization: Bearer TOKEN); needed off loopback")
+        ->type_name("FILE");
     cmd->footer("Stops on SIGINT or SIGTERM; SIGHUP re-reads --authorized. Without --key it binds only loopback "
                 "(docs/keys.md). Exit codes: 0 stopped, 1 could not bind or serve, 2 bad usage.");
     cmd->callback([o, &run] { run = [o] { return runMaster(*o); }; });

@@ -46,3 +46,7 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(SODIUM REQUIRED IMPORTED_TARGET libsodium)
 pkg_check_modules(LCMS2 REQUIRED IMPORTED_TARGET lcms2)  # the PSDs' ICC profiles (psd)
 pkg_check_modules(SQLITE3 REQUIRED IMPORTED_TARGET sqlite3)  # the master's journal (master)
+# The master's HTTP side (master/src/http_server.cpp, docs/api.md): Debian 12's libcpp-httplib-dev
+# 0.11.4 is a compiled library whose pkg-config file carries the defines its header's layout
+# depends on (OpenSSL, zlib, brotli support), so it is used through pkg-config only.
+pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)

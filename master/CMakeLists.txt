@@ -1,7 +1,7 @@
 # slabfarm_master: the master daemon's parts: the scheduler (pure logic: jobs, slabs, workers'
 # liveness and credits; docs/master.md), the bundle store, the job assembler (results -> frames
 # -> Proc -> PSD), the journal (SQLite in the spool: jobs resumed after a restart) and the socket
-# loop (master_server.h).
+# loop (master_server.h), and its HTTP side (http_server.h: /metrics and the JSON API, docs/api.md).
 # Headers are included by file name ("scheduler.h"): the folder is the target's PUBLIC include
 # directory, for the socket loop, the CLI and tests/master.
 # May use: base, settings, shaderhost, render, job, farm, proto.
@@ -10,5 +10,7 @@ add_library(slabfarm_master STATIC ${MASTER_SOURCES})
 target_include_directories(slabfarm_master PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(slabfarm_master PUBLIC slabfarm_base slabfarm_settings slabfarm_shaderhost
                                              slabfarm_render slabfarm_job slabfarm_farm slabfarm_proto)
-target_link_libraries(slabfarm_master PRIVATE PkgConfig::SQLITE3)
+target_link_libraries(slabfarm_master PRIVATE PkgConfig::SQLITE3 PkgConfig::HTTPLIB)
+# /api/v1/status's "version" (master_version.h) until core/base has slabfarm/version.h.
+set_source_files_properties(src/master_version.cpp PROPERTIES COMPILE_DEFINITIONS "SLABFARM_PROJECT_VERSION=\"${PROJECT_VERSION}\"")
 slabfarm_warnings(slabfarm_master)

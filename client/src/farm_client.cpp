@@ -17,6 +17,7 @@
 #include "slabfarm/curve_keys.h"
 #include "slabfarm/proto/wire_codec.h"
 #include "slabfarm/sha256.h"
+#include "slabfarm/status_json.h"
 #include "slabfarm/v1/farm.pb.h"
 
 namespace slabfarm::client {
@@ -56,6 +57,7 @@ FarmJobStatus jobStatusOf(const v1::JobStatus& m) {
   s.error = m.error();
   s.outputs.assign(m.outputs().begin(), m.outputs().end());
   s.owner = m.owner();
+  s.json = jobJson(m).dump();
   return s;
 }
 
@@ -76,6 +78,8 @@ FarmWorkerStatus workerStatusOf(const v1::WorkerStatus& m) {
   w.alive = m.alive();
   w.slabsInFlight = m.slabs_in_flight();
   w.millisecondsSinceHeartbeat = m.milliseconds_since_heartbeat();
+  w.slabs.assign(m.slabs().begin(), m.slabs().end());
+  w.json = workerJson(m).dump();
   return w;
 }
 

@@ -27,6 +27,9 @@ struct FarmJobStatus {
   std::string error;                 // one line, when failed (or why a queued job waits)
   std::vector<std::string> outputs;  // the PSDs written so far, on the master's disk
   std::string owner;                 // the key name that submitted it ("" without keys)
+  // The job as its JSON object (slabfarm/status_json.h, docs/api.md): what `status --json`
+  // prints, the same object as the master's /api/v1/jobs.
+  std::string json;
 };
 
 struct FarmShader {
@@ -46,6 +49,8 @@ struct FarmWorkerStatus {
   bool alive = false;
   uint32_t slabsInFlight = 0;
   uint64_t millisecondsSinceHeartbeat = 0;
+  std::vector<std::string> slabs;  // in flight, each "JOB/FRAME/INDEX"
+  std::string json;  // the worker as its JSON object (slabfarm/status_json.h), as /api/v1/workers shows it
 };
 
 // One update while waiting for a job (FarmClient::wait): the job's latest status, and the text

@@ -36,4 +36,16 @@ Status checkBindSafety(const std::string& endpoint, bool haveKey, bool insecure,
   return Status::ok();
 }
 
+Status checkHttpBindSafety(const std::string& address, bool haveToken, bool insecure, std::string& warning) {
+  warning.clear();
+  if (haveToken || isLocalEndpoint("tcp://" + address)) return Status::ok();
+  if (!insecure)
+    return Status::invalidArgument("master: refusing to serve HTTP on " + address +
+                                   " without --http-token: anyone who reaches it could read every job and "
+                                   "worker (give --http-token FILE, see docs/api.md, or --insecure)");
+  warning = "WARNING: --insecure: http://" + address + " is served WITHOUT a token: anyone who reaches it may read "
+            "every job, its outputs' paths and the workers";
+  return Status::ok();
+}
+
 }  // namespace slabfarm::master

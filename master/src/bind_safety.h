@@ -17,4 +17,8 @@ bool isLocalEndpoint(const std::string& endpoint);
 // line to log when --insecure lets it through (empty otherwise).
 Status checkBindSafety(const std::string& endpoint, bool haveKey, bool insecure, std::string& warning);
 
+// The same rule for the HTTP side's `--http HOST:PORT` (docs/api.md, "Access"): off loopback it
+// needs a bearer token (--http-token) unless `insecure`.
+Status checkHttpBindSafety(const std::string& address, bool haveToken, bool insecure, std::string& warning);
+
 }  // namespace slabfarm::master

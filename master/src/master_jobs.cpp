@@ -127,6 +127,7 @@ void MasterServer::Impl::book(const std::string& route, const v1::JobSubmit& s, 
   // of unfinished frames' kept slabs after a restart).
   std::vector<SlabSpec> cut = p.cutByCost ? p.spec.frames[0].slabs : std::vector<SlabSpec>{};
   jobs[id.value()] = std::move(p.record);
+  jobs[id.value()].progress.lay(p.spec);
   const std::string what = std::to_string(p.spec.frames.size()) + " frames of " +
                            std::to_string(p.spec.frames.empty() ? 0 : p.spec.frames[0].slabs.size()) + " slabs" + how;
   // Journaled before the client hears the id: a job a client was told of survives a crash. The
@@ -196,8 +197,10 @@ void MasterServer::Impl::processEvents() {
       finishJob(k->job);
     } else if (auto* w = std::get_if<WorkerDied>(&event)) {
       log("worker " + w->worker + " is silent: dead, " + std::to_string(w->requeued.size()) + " slabs re-queued");
+      metrics.slabRequeues += w->requeued.size();
     } else if (auto* r = std::get_if<SlabRequeued>(&event)) {
       log(describe(r->slab) + " re-queued: " + r->reason);
+      ++metrics.slabRequeues;
     }
   }
 }
@@ -241,6 +244,7 @@ void MasterServer::Impl::onFrameWritten(FrameWritten&& w) {
   if (it == jobs.end()) return;
   counters.assemblySeconds += w.seconds;
   if (w.path.ok()) {
+    observeFrameWritten(w);
     // The frame's row commits before the log line and the scheduler: once "wrote" is said, a
     // restart never writes the frame again. The write counts as pending until then.
     journalWriter->submit([job = w.job, frame = w.frame, path = w.path.value()](JobJournal& j) {

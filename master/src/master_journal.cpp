@@ -99,6 +99,9 @@ Status MasterServer::Impl::resumeFromJournal() {
       continue;
     }
     jobs[r.id] = std::move(p.record);
+    jobs[r.id].progress.lay(p.spec);  // what it kept: done, render times not known (docs/api.md)
+    for (const SlabKey& k : done) jobs[r.id].progress.slabDone(k.frame, k.slab, "", 0);
+    for (int32_t frame : written) jobs[r.id].progress.frameWritten(frame, 0);
     resumed.insert(r.id);
     log("journal: job " + r.id + " resumed: " + std::to_string(written.size()) + " frames written, " +
         std::to_string(done.size()) + " slabs kept");

@@ -46,9 +46,13 @@
 #include "content_store.h"
 #include "frame_tail.h"
 #include "frame_writer_queue.h"
+#include "http_routes.h"
+#include "http_server.h"
 #include "job_assembler.h"
 #include "job_journal.h"
+#include "job_progress.h"
 #include "journal_writer.h"
+#include "master_metrics.h"
 #include "master_server.h"
 #include "off_loop_lane.h"
 #include "output_root.h"
@@ -59,6 +63,7 @@
 #include "slab_result_file.h"
 #include "slabfarm/proto/wire_codec.h"
 #include "slabfarm/text.h"
+#include "snapshot_board.h"
 #include "wire_traffic.h"
 #include "zap_handler.h"
 
@@ -80,6 +85,7 @@ struct JobRecord {
   std::shared_ptr<std::atomic<bool>> cancelled = std::make_shared<std::atomic<bool>>(false);
   std::map<int32_t, FrameTail> tails;  // frames being rendered: their slabs' end times
   std::string owner;  // the key name that submitted it (docs/keys.md); "" without keys
+  JobProgress progress;  // its slabs' render times and frames' assembly times (the HTTP side)
 };
 
 // What the result intake (result_intake.h) made of one worker's result, for the loop to book.
@@ -94,6 +100,7 @@ struct IntakeDone {
   std::filesystem::path file;  // its spool file
   SlabResultFileInfo info;
   uint64_t payloadBytes = 0, wireBytes = 0;  // for wire_traffic.h, counted when it is booked
+  double renderSeconds = 0;  // the worker's trace + resolve + encode time (master_metrics.h)
 };
 
 // A submit checked: the job's record and what the scheduler gets (MasterServer::Impl::prepareJob).
@@ -175,6 +182,17 @@ struct MasterServer::Impl {
     uint64_t requestId = 0;
   };
   std::map<Sha256, std::vector<ArchiveRequest>> archivesPacking;
+  // The HTTP side (master_http.cpp; docs/api.md): metrics counted where events happen, the
+  // snapshots the loop publishes to the board, ended jobs' messages built once, the server.
+  // `http` is last: destroyed (its threads joined) before what its routes read.
+  MasterMetrics metrics;
+  const std::chrono::steady_clock::time_point started = std::chrono::steady_clock::now();
+  SnapshotBoard board;
+  std::map<std::string, std::shared_ptr<const v1::JobStatus>> frozenJobs;
+  std::chrono::steady_clock::time_point lastSnapshot{};
+  std::string httpToken;  // read at bind(); empty: none asked for
+  std::unique_ptr<HttpRoutes> httpRoutes;
+  std::unique_ptr<HttpServer> http;
 
   explicit Impl(MasterOptions o) : options(std::move(o)), scheduler(clock, SchedulerConfig{options.deadAfter}) {}
 
@@ -183,7 +201,9 @@ struct MasterServer::Impl {
     if (options.log) options.log(line);
   }
   void send(const std::string& route, proto::WireMessage&& m) {
-    counters.wire += messageBytes(m) + route.size();
+    const uint64_t bytes = messageBytes(m) + route.size();
+    counters.wire += bytes;
+    counters.sent += bytes;
     if (proto::WireStatus st = proto::sendTo(socket, route, std::move(m)); !st.ok()) log(st.error().message);
   }
   void sendError(const std::string& route, v1::ErrorReply::Code code, const std::string& text, uint64_t request) {
@@ -273,7 +293,19 @@ struct MasterServer::Impl {
   // does not exist (no one learns which ids others have): true when refused (answered).
   bool refuseUnlessMine(const std::string& route, const std::string& job, uint64_t request);
 
-  // Queries (master_queries.cpp).
+  // The HTTP side (master_http.cpp): --http checked before the spool is touched, the server
+  // started at the end of bind(); a snapshot published at most every options.snapshotEvery
+  // (now: at once); what slabs and frames took, recorded as they are booked.
+  Status checkHttp();
+  Status startHttp();
+  void publishSnapshot(bool now = false);
+  void observeSlabDone(const IntakeDone& d);
+  void observeFrameWritten(const FrameWritten& w);
+
+  // Queries (master_queries.cpp): every job's status (this run's and the journal's, in id
+  // order) and every worker's, for `status` / `workers` replies and the HTTP snapshot.
+  std::vector<v1::JobStatus> allJobStatuses() const;
+  v1::WorkerList workerList() const;
   void replyStatus(const std::string& route, const std::string& job, uint64_t request);
   void replyWorkers(const std::string& route, uint64_t request);
   v1::JobStatus statusMessage(const JobStatus& s) const;

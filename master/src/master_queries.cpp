@@ -50,29 +50,32 @@ v1::JobStatus MasterServer::Impl::statusMessage(const JobStatus& s) const {
   return out;
 }
 
+std::vector<v1::JobStatus> MasterServer::Impl::allJobStatuses() const {
+  std::vector<v1::JobStatus> all;
+  for (const auto& [id, kept] : endedBefore) {
+    all.push_back(kept);
+    all.back().set_master_run(runId);
+  }
+  for (const JobStatus& s : scheduler.jobs()) all.push_back(statusMessage(s));
+  std::stable_sort(all.begin(), all.end(), [](const v1::JobStatus& a, const v1::JobStatus& b) {
+    return jobNumber(a.job_id()) < jobNumber(b.job_id());
+  });
+  return all;
+}
+
 void MasterServer::Impl::replyStatus(const std::string& route, const std::string& job, uint64_t request) {
   proto::WireMessage m;
   m.envelope.set_request_id(request);
   v1::JobStatusList* list = m.envelope.mutable_status();
-  auto ended = [this](const v1::JobStatus& kept) {
-    v1::JobStatus out = kept;
-    out.set_master_run(runId);
-    return out;
-  };
   if (!job.empty() && refuseUnlessMine(route, job, request)) return;
   if (job.empty()) {
-    std::vector<v1::JobStatus> all;
-    for (const auto& [id, kept] : endedBefore) all.push_back(ended(kept));
-    for (const JobStatus& s : scheduler.jobs()) all.push_back(statusMessage(s));
-    std::stable_sort(all.begin(), all.end(), [](const v1::JobStatus& a, const v1::JobStatus& b) {
-      return jobNumber(a.job_id()) < jobNumber(b.job_id());
-    });
-    for (v1::JobStatus& s : all)
+    for (v1::JobStatus& s : allJobStatuses())
       if (mayTouch(s.owner())) *list->add_jobs() = std::move(s);  // a client sees its own jobs
   } else if (std::optional<JobStatus> s = scheduler.jobStatus(job)) {
     *list->add_jobs() = statusMessage(*s);
   } else if (auto kept = endedBefore.find(job); kept != endedBefore.end()) {
-    *list->add_jobs() = ended(kept->second);
+    *list->add_jobs() = kept->second;
+    list->mutable_jobs(0)->set_master_run(runId);
   } else {
     sendError(route, v1::ErrorReply::UNKNOWN_JOB, "job " + job + ": unknown", request);
     return;
@@ -80,19 +83,26 @@ void MasterServer::Impl::replyStatus(const std::string& route, const std::string
   send(route, std::move(m));
 }
 
-void MasterServer::Impl::replyWorkers(const std::string& route, uint64_t request) {
-  proto::WireMessage m;
-  m.envelope.set_request_id(request);
-  v1::WorkerList* list = m.envelope.mutable_workers();
+v1::WorkerList MasterServer::Impl::workerList() const {
+  v1::WorkerList list;
   for (const WorkerStatus& w : scheduler.workers()) {
-    v1::WorkerStatus* out = list->add_workers();
+    v1::WorkerStatus* out = list.add_workers();
     if (auto h = helloOf.find(w.id); h != helloOf.end()) *out->mutable_hello() = h->second;
     out->mutable_hello()->set_worker_id(w.id);
     out->mutable_hello()->set_threads(w.threads);
     out->set_alive(w.alive);
     out->set_slabs_in_flight(w.slabsInFlight);
     out->set_milliseconds_since_heartbeat(uint64_t(std::max<int64_t>(w.millisecondsSinceHeard, 0)));
+    for (const SlabKey& k : w.inFlight)
+      out->add_slabs(k.job + "/" + std::to_string(k.frame) + "/" + std::to_string(k.slab));
   }
+  return list;
+}
+
+void MasterServer::Impl::replyWorkers(const std::string& route, uint64_t request) {
+  proto::WireMessage m;
+  m.envelope.set_request_id(request);
+  *m.envelope.mutable_workers() = workerList();
   send(route, std::move(m));
 }
 

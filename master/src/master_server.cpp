@@ -16,6 +16,7 @@ Result<std::unique_ptr<MasterServer>> MasterServer::bind(MasterOptions options) 
   auto impl = std::make_unique<Impl>(std::move(options));
   // Keys first: a master refused on the network (bind_safety.h) touches nothing in its spool.
   if (Status st = impl->setUpKeys(); !st.isOk()) return st;
+  if (Status st = impl->checkHttp(); !st.isOk()) return st;  // likewise for --http
   Result<ContentStore> store = ContentStore::open(impl->options.spool / "bundles", impl->options.limits.maxBundleBytes, ".bundle", "bundle");
   if (!store.ok()) return store.status();
   impl->bundles = std::move(store).value();
@@ -45,10 +46,12 @@ Result<std::unique_ptr<MasterServer>> MasterServer::bind(MasterOptions options) 
   } catch (const zmq::error_t& e) {
     return Status::ioError("master: cannot bind " + impl->options.bind + ": " + e.what());
   }
+  if (Status st = impl->startHttp(); !st.isOk()) return st;
   return std::unique_ptr<MasterServer>(new MasterServer(std::move(impl)));
 }
 
 std::string MasterServer::endpoint() const { return impl_->endpoint; }
+std::string MasterServer::httpUrl() const { return impl_->http ? impl_->http->url() : std::string(); }
 
 Status MasterServer::run(const std::atomic<bool>& stop) {
   Impl& m = *impl_;
@@ -87,6 +90,7 @@ Status MasterServer::run(const std::atomic<bool>& stop) {
     for (int round = 0; round < 4; ++round) m.processEvents();
     m.sendAssignments();
     m.heartbeats();
+    m.publishSnapshot();  // for the HTTP side, at most every options.snapshotEvery
   }
   m.stopAll();
   return Status::ok();
@@ -115,7 +119,9 @@ Status MasterServer::Impl::drainMessages() {
       log("dropped a message from " + proto::routingIdText(r->routingId) + ": " + r->message.error().message);
       continue;
     }
-    counters.wire += messageBytes(r->message.value()) + r->routingId.size();
+    const uint64_t bytes = messageBytes(r->message.value()) + r->routingId.size();
+    counters.wire += bytes;
+    counters.received += bytes;
     if (!admit(r->routingId, r->userId, r->message.value().envelope)) continue;  // refused: answered
     handle(r->routingId, std::move(r->message).value());
   }

@@ -86,6 +86,12 @@ struct MasterOptions {
   bool insecure = false;
   // Set (e.g. by a SIGHUP handler) to re-read authorizedFile; the ZAP thread clears it.
   std::atomic<bool>* reloadKeys = nullptr;
+  // The HTTP side (docs/api.md): "HOST:PORT" to serve /metrics and /api/v1/* on (port 0 picks
+  // one; empty: none). Off loopback it needs httpToken (a file holding the bearer token) unless
+  // `insecure`. The loop publishes what it serves at most every snapshotEvery.
+  std::string http;
+  std::filesystem::path httpToken;
+  std::chrono::milliseconds snapshotEvery{200};
 };
 
 class MasterServer {
@@ -96,6 +102,7 @@ class MasterServer {
   MasterServer& operator=(const MasterServer&) = delete;
 
   std::string endpoint() const;  // the bound endpoint, port resolved (tcp://127.0.0.1:40123)
+  std::string httpUrl() const;   // "http://127.0.0.1:8080", the port resolved; "" without --http
   // Serves until `stop` is set (checked at least every 100 ms), then waits for the frame
   // being written; frames queued behind it are not written (logged).
   Status run(const std::atomic<bool>& stop);

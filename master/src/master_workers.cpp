@@ -102,6 +102,7 @@ void MasterServer::Impl::onResult(const std::string& worker, proto::WireMessage&
   d.file = journal->resultPath(key, spec->y0, h.attempt());
   d.wireBytes = messageBytes(m) + worker.size();
   for (const zmq::message_t& f : m.payload) d.payloadBytes += f.size();
+  d.renderSeconds = h.statistics().trace_seconds() + h.statistics().resolve_seconds() + h.statistics().encode_seconds();
   // std::function needs a copyable closure: the frames (move-only) travel behind a pointer.
   auto payload = std::make_shared<std::vector<zmq::message_t>>(std::move(m.payload));
   std::function<IntakeDone()> task = [this, d = std::move(d), assembler = job->second.assembler.get(), header = h,
@@ -160,6 +161,7 @@ void MasterServer::Impl::onIntakeDone(IntakeDone&& d) {
       keepFile = true;
       job->second.assembler->keep(std::move(d.slab));
       job->second.tails[d.key.frame].slabEnded(clock.now());
+      observeSlabDone(d);
       notifyWatchers(d.key.job, "");
       // The worker's next assignment waits for the row's commit on the journal's thread.
       journalWriter->submit([key = d.key, y0 = d.y0, y1 = d.y1, file = d.file, info = d.info](JobJournal& j) {

@@ -140,6 +140,9 @@ class Scheduler {
   std::optional<JobStatus> jobStatus(const std::string& job) const;
   std::vector<JobStatus> jobs() const;  // in submission order
   std::vector<WorkerStatus> workers() const;
+  // A job's book (frames, slabs, attempts), read-only, for the HTTP side's snapshot
+  // (master_snapshot.h); null for an unknown job. An ended job's book has no frames left.
+  const JobState* book(const std::string& job) const { return findJob(job); }
   // The rows and cost of a slab of a job that has not ended.
   std::optional<SlabSpec> slab(const SlabKey& key) const;
   // Every event since the last call, oldest first.

@@ -14,6 +14,7 @@ namespace slabfarm::master {
 
 struct WireCounters {
   uint64_t wire = 0, payload = 0;
+  uint64_t received = 0, sent = 0;  // `wire` split by direction (the HTTP side's /metrics)
   uint64_t resultWire = 0;     // the result messages alone (header + frames + routing id)
   double assemblySeconds = 0;  // writing frames: shader files, Proc, stitching, PSD
 };

@@ -101,8 +101,10 @@ void WorkerRegistry::release(const std::string& id, const InFlightSlab& s) {
 std::vector<WorkerStatus> WorkerRegistry::status(time_point now) const {
   std::vector<WorkerStatus> out;
   for (const auto& [id, w] : workers_) {
+    std::vector<SlabKey> slabs;
+    for (const InFlightSlab& s : w.inFlight) slabs.push_back(s.slab);
     out.push_back({id, w.alive, w.info.threads, uint32_t(w.inFlight.size()), w.alive ? w.credits : 0,
-                   std::chrono::duration_cast<std::chrono::milliseconds>(now - w.lastHeard).count()});
+                   std::chrono::duration_cast<std::chrono::milliseconds>(now - w.lastHeard).count(), std::move(slabs)});
   }
   return out;
 }

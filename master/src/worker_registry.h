@@ -51,6 +51,7 @@ struct WorkerStatus {
   uint32_t slabsInFlight = 0;
   uint32_t credits = 0;               // open credits (usable only while alive)
   int64_t millisecondsSinceHeard = 0;
+  std::vector<SlabKey> inFlight;      // its attempts' slabs, in key order (the HTTP side shows them)
 };
 
 class WorkerRegistry {

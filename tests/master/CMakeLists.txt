@@ -11,6 +11,7 @@ slabfarm_warnings(slabfarm_master_load)
 file(GLOB MASTER_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 add_executable(slabfarm_master_tests ${MASTER_TEST_SOURCES})
 target_link_libraries(slabfarm_master_tests PRIVATE slabfarm_master slabfarm_master_load slabfarm_client GTest::gtest_main
-                                            PkgConfig::SQLITE3)  # job_owner_journal_test writes an older journal
+                                            PkgConfig::SQLITE3  # job_owner_journal_test writes an older journal
+                                            PkgConfig::HTTPLIB)  # master_http_test's HTTP clients
 slabfarm_warnings(slabfarm_master_tests)
 gtest_discover_tests(slabfarm_master_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120)

@@ -52,6 +52,7 @@ class RunningMaster {
     thread_.join();
   }
   std::string endpoint() const { return server_->endpoint(); }
+  std::string httpUrl() const { return server_->httpUrl(); }
   Status status() const { return status_; }
 
  private:
