@@ -3,6 +3,7 @@
 
 #include <httplib.h>
 
+#include <chrono>
 #include <thread>
 
 namespace slabfarm::master {
@@ -74,6 +75,14 @@ Result<std::unique_ptr<HttpServer>> HttpServer::start(const HttpAddress& address
                            ": cannot listen there (in use, or not an address of this machine)");
   impl->url = "http://" + shown + ":" + std::to_string(port);
   impl->thread = std::thread([server = &impl->server] { server->listen_after_bind(); });
+  // httplib's stop() does nothing before its accept loop runs: wait for it, so that a server
+  // destroyed at once still stops (the socket already queues connections meanwhile).
+  for (int i = 0; i < 5000 && !impl->server.is_running(); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  if (!impl->server.is_running()) {
+    impl->server.stop();
+    impl->thread.detach();  // never started in 5 s: not waited for
+    return Status::ioError("--http " + shown + ":" + std::to_string(port) + ": the HTTP server did not start");
+  }
   return std::unique_ptr<HttpServer>(new HttpServer(std::move(impl)));
 }
 

@@ -22,6 +22,11 @@ Status MasterServer::Impl::checkHttp() {
   if (Status st = checkHttpBindSafety(options.http, !options.httpToken.empty(), options.insecure, warning); !st.isOk())
     return st;
   if (!warning.empty()) log(warning);
+  // With keys a client sees only its own jobs; the HTTP side shows every job, so it is an
+  // admin's and needs the token even on loopback (other local users).
+  if (keyed && options.httpToken.empty() && !options.insecure)
+    return Status::invalidArgument("master: --http on a master with --key needs --http-token FILE: it shows every "
+                                   "job, while keys show a client only its own (docs/api.md), or --insecure");
   if (!options.httpToken.empty()) {
     Result<std::string> token = readBearerToken(options.httpToken);
     if (!token.ok()) return token.status().withContext("master");
@@ -66,22 +71,34 @@ void MasterServer::Impl::publishSnapshot(bool now) {
   s->endpoint = endpoint;
   s->keyed = keyed;
   s->masterRun = runId;
-  for (v1::JobStatus& status : allJobStatuses()) {
-    const std::string id = status.job_id();
-    if (auto frozen = frozenJobs.find(id); frozen != frozenJobs.end()) {
+  // Ended jobs are frozen: neither their status (outputs and all) nor their frames are built again.
+  for (const auto& [id, kept] : endedBefore) {
+    std::shared_ptr<const v1::JobStatus>& frozen = frozenJobs[id];
+    if (!frozen) {
+      auto status = std::make_shared<v1::JobStatus>(kept);
+      status->set_master_run(runId);
+      frozen = std::move(status);
+    }
+    s->jobs.push_back(frozen);
+  }
+  for (const JobStatus& js : scheduler.jobs()) {
+    if (auto frozen = frozenJobs.find(js.id); frozen != frozenJobs.end()) {
       s->jobs.push_back(frozen->second);
       continue;
     }
-    const JobState* book = scheduler.book(id);
-    auto record = jobs.find(id);
-    if (record != jobs.end()) record->second.progress.fill(status, book);
+    auto status = std::make_shared<v1::JobStatus>(statusMessage(js));
+    const JobState* book = scheduler.book(js.id);
+    auto record = jobs.find(js.id);
+    if (record != jobs.end()) record->second.progress.fill(*status, book);
     if (book && !book->finished())
       for (const FrameState& f : book->frames) s->queueDepth += f.queue.size();
-    auto shared = std::make_shared<const v1::JobStatus>(std::move(status));
-    // Ended for good: the journal's jobs, and this run's once their end ran (outputs all in).
-    if (record == jobs.end() || (book && book->finished() && record->second.finished)) frozenJobs[id] = shared;
-    s->jobs.push_back(std::move(shared));
+    // Ended for good once its end ran (its outputs all in).
+    if (book && book->finished() && record != jobs.end() && record->second.finished) frozenJobs[js.id] = status;
+    s->jobs.push_back(std::move(status));
   }
+  std::stable_sort(s->jobs.begin(), s->jobs.end(), [](const auto& a, const auto& b) {
+    return jobNumber(a->job_id()) < jobNumber(b->job_id());
+  });
   v1::WorkerList workers = workerList();
   s->workers.assign(std::make_move_iterator(workers.mutable_workers()->begin()),
                     std::make_move_iterator(workers.mutable_workers()->end()));

@@ -303,13 +303,15 @@ struct MasterServer::Impl {
   void observeFrameWritten(const FrameWritten& w);
 
   // Queries (master_queries.cpp): every job's status (this run's and the journal's, in id
-  // order) and every worker's, for `status` / `workers` replies and the HTTP snapshot.
+  // order) for `status` replies; every worker's for `workers` replies and the HTTP snapshot.
   std::vector<v1::JobStatus> allJobStatuses() const;
   v1::WorkerList workerList() const;
   void replyStatus(const std::string& route, const std::string& job, uint64_t request);
   void replyWorkers(const std::string& route, uint64_t request);
   v1::JobStatus statusMessage(const JobStatus& s) const;
   static uint64_t drawRunId();  // random, never 0
+  // The N of "jN" (submission order), for listing jobs of both runs in order.
+  static uint64_t jobNumber(const std::string& id);
 };
 
 }  // namespace slabfarm::master

@@ -21,10 +21,11 @@ v1::JobStatus::State stateOf(JobPhase p) {
   return v1::JobStatus::STATE_UNSPECIFIED;
 }
 
-// The N of "jN" (submission order), for listing jobs of both runs in order.
-uint64_t jobNumber(const std::string& id) { return id.size() > 1 ? std::strtoull(id.c_str() + 1, nullptr, 10) : 0; }
-
 }  // namespace
+
+uint64_t MasterServer::Impl::jobNumber(const std::string& id) {
+  return id.size() > 1 ? std::strtoull(id.c_str() + 1, nullptr, 10) : 0;
+}
 
 uint64_t MasterServer::Impl::drawRunId() {
   std::random_device rd;

@@ -212,6 +212,24 @@ def test_off_loopback_needs_a_token(slabfarm_bin, tmp_path):
     assert bad.returncode == 1 and "--http localhost: expected HOST:PORT" in bad.stderr, bad.stderr
 
 
+def test_a_keyed_master_needs_a_token_even_on_loopback(slabfarm_bin, tmp_path):
+    ok(run(slabfarm_bin, "keygen", tmp_path / "m"))
+    pub = [l for l in (tmp_path / "m.pub").read_text().splitlines() if l and not l.startswith("#")][0]
+    (tmp_path / "auth").write_text(f"admin {pub} root\n")
+    keyed = ["--key", tmp_path / "m.key", "--authorized", tmp_path / "auth", "--http", "127.0.0.1:0"]
+    proc = run(slabfarm_bin, "master", "--bind", "tcp://127.0.0.1:0", "--spool", tmp_path / "spool",
+               "--output-root", tmp_path, *keyed, timeout=20)
+    assert proc.returncode == 1 and proc.stdout == "", proc
+    assert "slabfarm: error: master: --http on a master with --key needs --http-token FILE" in proc.stderr
+    (tmp_path / "token").write_text("t0ken\n")
+    master, _, url = start_master(slabfarm_bin, tmp_path, *keyed, "--http-token", tmp_path / "token")
+    try:
+        assert get(url + "/api/v1/status")[0] == 401
+        assert get_json(url + "/api/v1/status", token="t0ken")["keyed"] is True
+    finally:
+        assert master.stop() == 0
+
+
 def test_with_a_token_every_request_needs_it(slabfarm_bin, tmp_path):
     token_file = tmp_path / "http.token"
     token_file.write_text("k3y-for-the-monitor\n")
@@ -226,3 +244,25 @@ def test_with_a_token_every_request_needs_it(slabfarm_bin, tmp_path):
         assert get(url + "/api/v1/jobs", method="POST", token="k3y-for-the-monitor")[0] == 405
     finally:
         assert master.stop() == 0
+
+
+def test_a_restarted_master_lists_the_jobs_of_its_journal(slabfarm_bin, tmp_path):
+    master, endpoint, url = start_master(slabfarm_bin, tmp_path, "--http", "127.0.0.1:0")
+    worker = Daemon(slabfarm_bin, "worker", "--master", endpoint, "--id", "w1", "--threads", 1, "--cache", tmp_path / "c")
+    try:
+        master.wait_for(lambda l: "worker w1 joined" in l, what="w1 joining")
+        job = job_file(tmp_path, "job.toml", rich_scene(tmp_path), str(tmp_path / "r.psd"), size="32x18", slab_rows=9)
+        ok(run(slabfarm_bin, "submit", job, "--wait", "--master", endpoint))
+    finally:
+        worker.stop()
+        assert master.stop() == 0
+    again, endpoint, url = start_master(slabfarm_bin, tmp_path, "--http", "127.0.0.1:0")
+    try:
+        (j,) = get_json(url + "/api/v1/jobs")["jobs"]  # published before the first request
+        assert (j["id"], j["state"], j["outputs"]) == ("j1", "done", [str(tmp_path / "r.psd")]), j
+        (cli,) = json.loads(ok(run(slabfarm_bin, "status", "--json", "--master", endpoint)).stdout)["jobs"]
+        assert cli == j
+        assert get_json(url + "/api/v1/jobs/j1")["frames"] == []  # its progress was not journaled
+        assert get_json(url + "/api/v1/status")["jobs_by_state"]["done"] == 1
+    finally:
+        assert again.stop() == 0

@@ -6,6 +6,7 @@
 #include <httplib.h>
 
 #include <atomic>
+#include <cstdio>
 #include <nlohmann/json.hpp>
 #include <thread>
 
@@ -98,6 +99,8 @@ TEST(MasterHttp, TheLoopKeepsAnsweringWhileHttpClientsHammerIt) {
   // The loop never waits for an HTTP thread; on a busy 2-core machine the threads only compete
   // for the CPU, so the bound is loose (a deaf loop would not answer at all).
   EXPECT_LE(longest, 1000ms);
+  std::printf("status round trips while hammered: longest %lld ms of 40; HTTP answers %d\n",
+              static_cast<long long>(longest.count()), answered.load());
 }
 
 TEST(MasterHttp, AnHttpAddressOffLoopbackNeedsAToken) {
