@@ -10,7 +10,9 @@
    metrics` (skipped, saying so, where promtool is absent: scripts/setup --test installs it);
 5. a running job shows a running slab on the worker that has it, and the worker shows it;
 6. access: a non-loopback --http without --http-token is refused at start; with a token every
-   request needs `Authorization: Bearer TOKEN` (401 otherwise).
+   request needs `Authorization: Bearer TOKEN` (401 otherwise), also from another host (two
+   network namespaces, test_netns.py's fixture; skipped where `ip netns` is not permitted); a
+   master with keys needs the token even on loopback.
 """
 
 from __future__ import annotations
@@ -25,6 +27,7 @@ import urllib.request
 import pytest
 
 from conftest import TIMEOUT, Daemon, job_file, ok, rich_scene, run
+from test_netns import CLIENT_IP, MASTER_IP, two_hosts  # noqa: F401  (the fixture, imported for use)
 
 FRAMES = 2
 SLABS = 3  # 27 rows in slabs of 9
@@ -266,3 +269,30 @@ def test_a_restarted_master_lists_the_jobs_of_its_journal(slabfarm_bin, tmp_path
         assert get_json(url + "/api/v1/status")["jobs_by_state"]["done"] == 1
     finally:
         assert again.stop() == 0
+
+
+def test_from_another_host_only_the_token_reads(slabfarm_bin, tmp_path, two_hosts):
+    m, c = two_hosts
+    url = f"http://{MASTER_IP}:8089"
+    in_m = ["ip", "netns", "exec", m, slabfarm_bin]
+    refused = subprocess.run(in_m + ["master", "--bind", "tcp://127.0.0.1:0", "--spool", str(tmp_path / "s"),
+                                     "--http", f"{MASTER_IP}:8089"], capture_output=True, text=True, timeout=20)
+    assert refused.returncode == 1 and "without --http-token" in refused.stderr, refused.stderr
+    (tmp_path / "token").write_text("from-afar\n")
+    master = Daemon(*in_m, "master", "--bind", "tcp://127.0.0.1:0", "--spool", tmp_path / "spool",
+                    "--output-root", tmp_path, "--http", f"{MASTER_IP}:8089", "--http-token", tmp_path / "token")
+    try:
+        master.first_stdout_line()
+        master.wait_for(lambda l: f"HTTP on {url}" in l, what="the HTTP side")
+        probe = ("import sys, urllib.request, urllib.error\n"
+                 "req = urllib.request.Request(sys.argv[1])\n"
+                 "if len(sys.argv) > 2: req.add_header('Authorization', 'Bearer ' + sys.argv[2])\n"
+                 "try: print(urllib.request.urlopen(req, timeout=10).status)\n"
+                 "except urllib.error.HTTPError as e: print(e.code)\n")
+        in_c = ["ip", "netns", "exec", c, "python3", "-c", probe, url + "/api/v1/jobs"]
+        answer = lambda *token: subprocess.run(in_c + list(token), capture_output=True, text=True, timeout=30)
+        assert answer().stdout.strip() == "401", answer().stderr
+        assert answer("wrong").stdout.strip() == "401"
+        assert answer("from-afar").stdout.strip() == "200"
+    finally:
+        assert master.stop() == 0
