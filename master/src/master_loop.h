@@ -4,7 +4,8 @@
 // served and uploaded, as archives or manifests and blobs (master_bundles.cpp); jobs: submit, cancel, watch, the scheduler's
 // events, writing frames, the end of a job (master_jobs.cpp); cuts by cost, probed on the
 // thread pool before a job is booked (master_planning.cpp); the journal's resume at start
-// (master_journal.cpp); status and workers replies (master_queries.cpp). Private to master/src.
+// (master_journal.cpp); status and workers replies (master_queries.cpp); the HTTP side's
+// checks, metrics and snapshots (master_http.cpp). Private to master/src.
 //
 // Ownership: Impl owns the ZeroMQ context and socket, the scheduler, the bundle store, the
 // journal (job_journal.h; its jobs resumed at bind(), master_journal.cpp), the jobs (each with
@@ -27,6 +28,8 @@
 // Uploads' chunks, manifests offered, submits' checks and archives packed run on the off-loop
 // lane (off_loop_lane.h) in arrival order, on copies and on the stores' thread-safe readers;
 // their outcomes come back to the loop as continuations (docs/master.md, "What runs where").
+// The HTTP server's threads (http_server.h) read only `board`'s published snapshots and the
+// routes (immutable): never the loop's state.
 #pragma once
 
 #include <atomic>

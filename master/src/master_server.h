@@ -10,7 +10,9 @@
 // Thread contract: bind() and run() on one thread, run() once; `stop` may be set from any
 // thread. run() returns once the frame write in flight (if any) finished; options.log is
 // called from the loop's, the writer's and the off-loop lane's threads, never from two at once;
-// the before* hooks on the thread each names.
+// the before* hooks on the thread each names. With options.http, the HTTP side answers on
+// threads of its own from snapshots the loop publishes (docs/api.md), from bind() until the
+// MasterServer is destroyed.
 #pragma once
 
 #include <atomic>
