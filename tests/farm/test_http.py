@@ -8,7 +8,9 @@
 3. read-only and errors: POST/PUT/DELETE 405 with Allow, an unknown job 404 JSON, HEAD;
 4. /metrics names every metric, counts the job's slabs and frames, and passes `promtool check
    metrics` (skipped, saying so, where promtool is absent: scripts/setup --test installs it);
-5. a running job shows a running slab on the worker that has it, and the worker shows it;
+5. a running job shows a running slab on the worker that has it, and the worker shows it; a
+   failing job (two workers) shows its error and counts its re-queues; a restarted master lists
+   its journal's jobs;
 6. access: a non-loopback --http without --http-token is refused at start; with a token every
    request needs `Authorization: Bearer TOKEN` (401 otherwise), also from another host (two
    network namespaces, test_netns.py's fixture; skipped where `ip netns` is not permitted); a
@@ -296,3 +298,29 @@ def test_from_another_host_only_the_token_reads(slabfarm_bin, tmp_path, two_host
         assert answer("from-afar").stdout.strip() == "200"
     finally:
         assert master.stop() == 0
+
+
+def test_a_failing_job_counts_its_requeues_and_shows_its_error(slabfarm_bin, tmp_path):
+    master, endpoint, url = start_master(slabfarm_bin, tmp_path, "--http", "127.0.0.1:0")
+    workers = [Daemon(slabfarm_bin, "worker", "--master", endpoint, "--id", w, "--threads", 1,
+                      "--cache", tmp_path / f"cache-{w}") for w in ("w1", "w2")]
+    try:
+        for w in ("w1", "w2"):
+            master.wait_for(lambda l, w=w: f"worker {w} joined" in l, what=f"{w} joining")
+        # Its camera is not in its scene: every slab fails on a worker, goes back to the queue for
+        # the other one, and fails there too (docs/master.md, "Failures and refusals").
+        bad = job_file(tmp_path, "bad.toml", rich_scene(tmp_path), str(tmp_path / "bad.psd"), size="64x36",
+                       slab_rows=12, camera="Camera 2")
+        assert run(slabfarm_bin, "submit", bad, "--wait", "--master", endpoint).returncode == 1
+        # The snapshot may not hold j1 yet (404) right after so short a job.
+        job = until("j1 failed in the snapshot", lambda: json.loads(get(url + "/api/v1/jobs/j1")[2]),
+                    lambda j: j.get("state") == "failed")
+        assert "Camera 2" in job["error"] and job["frames_done"] == 0, job
+        text = get(url + "/metrics")[2].decode()
+        assert metric(text, 'slabfarm_jobs{state="failed"}') == 1
+        assert metric(text, "slabfarm_slab_requeues_total") >= 1
+        assert metric(text, "slabfarm_slabs_completed_total") == 0
+    finally:
+        for w in workers:
+            w.stop()
+        master.stop()
