@@ -10,7 +10,9 @@
 // Thread contract: bind() and run() on one thread, run() once; `stop` may be set from any
 // thread. run() returns once the frame write in flight (if any) finished; options.log is
 // called from the loop's, the writer's and the off-loop lane's threads, never from two at once;
-// the before* hooks on the thread each names.
+// the before* hooks on the thread each names. With options.http, the HTTP side answers on
+// threads of its own from snapshots the loop publishes (docs/api.md), from bind() until the
+// MasterServer is destroyed.
 #pragma once
 
 #include <atomic>
@@ -86,6 +88,12 @@ struct MasterOptions {
   bool insecure = false;
   // Set (e.g. by a SIGHUP handler) to re-read authorizedFile; the ZAP thread clears it.
   std::atomic<bool>* reloadKeys = nullptr;
+  // The HTTP side (docs/api.md): "HOST:PORT" to serve /metrics and /api/v1/* on (port 0 picks
+  // one; empty: none). Off loopback it needs httpToken (a file holding the bearer token) unless
+  // `insecure`. The loop publishes what it serves at most every snapshotEvery.
+  std::string http;
+  std::filesystem::path httpToken;
+  std::chrono::milliseconds snapshotEvery{200};
 };
 
 class MasterServer {
@@ -96,6 +104,7 @@ class MasterServer {
   MasterServer& operator=(const MasterServer&) = delete;
 
   std::string endpoint() const;  // the bound endpoint, port resolved (tcp://127.0.0.1:40123)
+  std::string httpUrl() const;   // "http://127.0.0.1:8080", the port resolved; "" without --http
   // Serves until `stop` is set (checked at least every 100 ms), then waits for the frame
   // being written; frames queued behind it are not written (logged).
   Status run(const std::atomic<bool>& stop);
