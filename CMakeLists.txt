@@ -33,6 +33,12 @@ include(SlabfarmFuzz)
 include(SlabfarmDependencies)
 include(SlabfarmLibrary)
 
+# Where an installed binary's bundled shaders are, relative to the install prefix (and so to
+# the binary's folder's parent): core/shaderhost looks there first, cmake/SlabfarmInstall.cmake
+# puts them there. Not GNUInstallDirs' multiarch libdir: the binary must find them from any
+# prefix given to `cmake --install --prefix`.
+set(SLABFARM_INSTALL_SHADER_DIR lib/slabfarm/shaders)
+
 enable_testing()
 add_subdirectory(core)
 add_subdirectory(proto)
@@ -44,3 +50,6 @@ add_subdirectory(client)
 add_subdirectory(cli)
 add_subdirectory(tests)
 add_subdirectory(bench)
+
+include(SlabfarmInstall)
+include(SlabfarmPackage)

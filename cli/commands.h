@@ -22,6 +22,9 @@ void addRenderCommand(CLI::App& app, CommandRun& run);
 void addFarmCommands(CLI::App& app, CommandRun& run);
 // keygen (keygen_command.cpp; docs/keys.md).
 void addKeygenCommand(CLI::App& app, CommandRun& run);
+// --version [--json] on the app itself (version_command.cpp); it makes the subcommand optional
+// when --version is given and required otherwise. `app` must outlive the parse.
+void addVersionOption(CLI::App& app, CommandRun& run);
 
 // Prints "slabfarm: error: <message>" on stderr and returns exit code 1.
 int reportError(const Status& status);

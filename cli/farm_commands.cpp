@@ -279,6 +279,8 @@ ordered_json workerJson(const client::FarmWorkerStatus& w) {
                       {"memory_bytes", w.memoryBytes},
                       {"isa", w.isa},
                       {"build_id", w.buildId},
+                      {"version", w.version},
+                      {"commit", w.gitCommit},
                       {"max_slabs_in_flight", w.maxSlabsInFlight},
                       {"shaders", shaders}};
 }
@@ -369,12 +371,12 @@ int runWorkers(const WorkersCommand& o) {
     std::printf("%s\n", ordered_json{{"workers", list}}.dump(2).c_str());
     return 0;
   }
-  std::vector<std::vector<std::string>> rows = {{"WORKER", "ALIVE", "THREADS", "SLABS", "HEARD"}};
+  std::vector<std::vector<std::string>> rows = {{"WORKER", "ALIVE", "THREADS", "SLABS", "HEARD", "VERSION"}};
   for (const client::FarmWorkerStatus& w : workers.value()) {
     char heard[32];
     std::snprintf(heard, sizeof heard, "%.1f s ago", double(w.millisecondsSinceHeartbeat) / 1000.0);
     rows.push_back({w.workerId, w.alive ? "yes" : "no", std::to_string(w.threads),
-                    std::to_string(w.slabsInFlight), heard});
+                    std::to_string(w.slabsInFlight), heard, w.version.empty() ? "?" : w.version + " (" + w.gitCommit + ")"});
   }
   printTable(rows);
   return 0;

@@ -23,8 +23,8 @@ int main(int argc, char** argv) {
   if (argc == 2 && std::string_view(argv[1]) == slabfarm::worker::kSlabProcessCommand)
     return slabfarm::worker::runSlabProcess();
   CLI::App app{"slabfarm: distributed slab renderer implementing the EIAS Multi-Layers API"};
-  app.require_subcommand(1);
   CommandRun run;
+  addVersionOption(app, run);
   addInspectCommand(app, run);
   addSampleCommand(app, run);
   addRenderCommand(app, run);

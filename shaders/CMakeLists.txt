@@ -12,6 +12,7 @@ add_library(slabfarm_ei_api INTERFACE)
 target_include_directories(slabfarm_ei_api INTERFACE ${SLABFARM_EI_INCLUDE_DIR})
 
 set(SLABFARM_BUNDLED_SHADERS standard depth glow idfile)
+set(SLABFARM_BUNDLED_SHADERS ${SLABFARM_BUNDLED_SHADERS} PARENT_SCOPE)  # the install rules'
 add_custom_target(slabfarm_shaders)
 foreach(name IN LISTS SLABFARM_BUNDLED_SHADERS)
   add_library(shader_${name} MODULE ${name}.c)

@@ -9,6 +9,4 @@ add_library(slabfarm_worker STATIC ${WORKER_SOURCES})
 target_include_directories(slabfarm_worker PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(slabfarm_worker PUBLIC slabfarm_base slabfarm_scene slabfarm_settings slabfarm_shaderhost
                                              slabfarm_render slabfarm_farm slabfarm_proto)
-# The hello's build id ("slabfarm 0.1.0").
-target_compile_definitions(slabfarm_worker PRIVATE SLABFARM_VERSION="${PROJECT_VERSION}")
 slabfarm_warnings(slabfarm_worker)

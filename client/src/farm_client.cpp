@@ -68,6 +68,8 @@ FarmWorkerStatus workerStatusOf(const v1::WorkerStatus& m) {
   w.memoryBytes = h.memory_bytes();
   w.isa = h.isa();
   w.buildId = h.build_id();
+  w.version = h.version();
+  w.gitCommit = h.git_commit();
   for (const v1::ShaderIdentity& s : h.shaders()) {
     const std::optional<Sha256> hash = sha256FromBytes(s.sha256());
     w.shaders.push_back(FarmShader{s.name(), hash ? toHex(*hash) : std::string()});

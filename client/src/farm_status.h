@@ -41,6 +41,8 @@ struct FarmWorkerStatus {
   uint64_t memoryBytes = 0;
   std::string isa;
   std::string buildId;
+  std::string version;    // slabfarm's ("0.1.0"); empty from a worker older than the field
+  std::string gitCommit;  // its build's commit, or "unknown"
   std::vector<FarmShader> shaders;
   uint32_t maxSlabsInFlight = 0;
   bool alive = false;

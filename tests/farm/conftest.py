@@ -57,10 +57,10 @@ def ok(proc: subprocess.CompletedProcess) -> subprocess.CompletedProcess:
 class Daemon:
     """A `slabfarm master` or `slabfarm worker` child; its stderr lines with arrival times."""
 
-    def __init__(self, slabfarm_bin: str, *args):
+    def __init__(self, slabfarm_bin: str, *args, env: dict | None = None):
         self.args = [slabfarm_bin, *map(str, args)]
         self.proc = subprocess.Popen(self.args, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-                                     text=True, env=env_without_shader_path())
+                                     text=True, env=env_without_shader_path() if env is None else env)
         self.lines: list[tuple[float, str]] = []
         self.stdout: list[str] = []
         self._cv = threading.Condition()

@@ -77,7 +77,7 @@ def test_submit_wait_with_two_workers_matches_in_process(slabfarm_bin, farm, tmp
     assert sorted(w["id"] for w in workers) == ["w1", "w2"]
     assert all(w["alive"] and w["threads"] == 1 and w["slabs_in_flight"] == 0 for w in workers), workers
     wtable = ok(farm.client("workers")).stdout.splitlines()
-    assert wtable[0].split() == ["WORKER", "ALIVE", "THREADS", "SLABS", "HEARD"] and len(wtable) == 3
+    assert wtable[0].split() == ["WORKER", "ALIVE", "THREADS", "SLABS", "HEARD", "VERSION"] and len(wtable) == 3
 
     # SIGTERM stops every daemon cleanly.
     assert farm.stop() == {"w1": 0, "w2": 0, "master": 0}

@@ -2,8 +2,10 @@
 with the example configuration files' settings — start a master and a worker that find each
 other and stop cleanly on SIGTERM (the unit's KillSignal).
 
-The units name /usr/local/bin/slabfarm (where `cmake --install` puts it); verify checks that
-the binary exists, so the copies verified here point at SLABFARM_BIN instead. Paths the
+The units are templates (deploy/*.service.in) whose ExecStart names @SLABFARM_BINARY@, which
+`cmake --install` replaces by PREFIX/bin/slabfarm (cmake/SlabfarmInstallUnits.cmake; the
+installed units are verified by test_install.py); verify checks that the binary exists, so the
+copies verified here point at SLABFARM_BIN. Paths the
 daemons write (/var/lib, /var/cache) are moved into the test's folder when they are run.
 systemd-analyze is required (Debian's `systemd` package, in scripts/setup): the test fails
 without it rather than skipping.
@@ -24,13 +26,13 @@ from conftest import Daemon
 
 DEPLOY = Path(os.environ.get("SLABFARM_DEPLOY_DIR", Path(__file__).resolve().parents[2] / "deploy"))
 UNITS = ["slabfarm-master.service", "slabfarm-worker.service"]
-INSTALLED = "/usr/local/bin/slabfarm"
+INSTALLED = "@SLABFARM_BINARY@"
 
 
 def unit_copies(tmp_path: Path, slabfarm_bin: str) -> list[Path]:
     out = []
     for name in UNITS:
-        text = (DEPLOY / name).read_text()
+        text = (DEPLOY / f"{name}.in").read_text()
         assert f"ExecStart={INSTALLED} " in text, f"{name}: ExecStart does not run {INSTALLED}"
         (tmp_path / name).write_text(text.replace(INSTALLED, os.path.abspath(slabfarm_bin)))
         out.append(tmp_path / name)
@@ -52,7 +54,7 @@ def unit_command(name: str, conf: str, overrides: dict[str, str]) -> list[str]:
     """ExecStart's words with the unit's Environment= defaults, then the example conf's
     commented assignments (uncommented), then `overrides`, expanded as systemd does: ${VAR}
     as one word, $VAR split at spaces."""
-    text = (DEPLOY / name).read_text()
+    text = (DEPLOY / f"{name}.in").read_text()
     env: dict[str, str] = {}
     for m in re.finditer(r"^Environment=(\w+)=(.*)$", text, re.M):
         env[m.group(1)] = m.group(2)

@@ -25,6 +25,7 @@
 #include "slabfarm/proto/wire_codec.h"
 #include "slabfarm/render_settings.h"
 #include "slabfarm/scene.h"
+#include "slabfarm/version.h"
 #include "worker_test_support.h"
 
 namespace slabfarm::worker {
@@ -388,7 +389,10 @@ TEST_F(WorkerDaemonTest, FetchesTheBundleRendersAndReturnsTheDirectRendersBytes)
   EXPECT_EQ(h.threads(), 2u);
   EXPECT_GT(h.memory_bytes(), 0u);
   EXPECT_FALSE(h.isa().empty()) << "Embree's kernels (avx2, sse4.2, ...)";
-  EXPECT_EQ(h.build_id(), "slabfarm 0.1.0");
+  EXPECT_EQ(h.version(), slabfarmVersion());
+  EXPECT_EQ(h.git_commit(), slabfarmGitCommit());
+  EXPECT_FALSE(h.git_commit().empty()) << "a commit or \"unknown\"";
+  EXPECT_EQ(h.build_id(), "slabfarm " + slabfarmVersion() + " (" + slabfarmGitCommit() + ")");
   EXPECT_EQ(h.max_slabs_in_flight(), 1u);
   bool idfile = false;
   for (const v1::ShaderIdentity& s : h.shaders())

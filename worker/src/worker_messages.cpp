@@ -5,11 +5,8 @@
 #include "slabfarm/frame_renderer.h"
 #include "slabfarm/slab_result_wire.h"
 #include "slabfarm/text.h"
+#include "slabfarm/version.h"
 #include "this_host.h"
-
-#ifndef SLABFARM_VERSION
-#define SLABFARM_VERSION "unknown"
-#endif
 
 namespace slabfarm::worker {
 
@@ -30,7 +27,9 @@ void WorkerLoop::sendHello() {
   if (isa_.empty())
     if (Result<std::string> isa = rayTracingIsa(o_.threads); isa.ok()) isa_ = isa.value();
   h->set_isa(isa_);
-  h->set_build_id(std::string("slabfarm ") + SLABFARM_VERSION);
+  h->set_build_id(slabfarmBuildId());
+  h->set_version(slabfarmVersion());
+  h->set_git_commit(slabfarmGitCommit());
   for (const ShaderIdentity& s : runner_->shaders()) {
     v1::ShaderIdentity* id = h->add_shaders();
     id->set_name(s.name);

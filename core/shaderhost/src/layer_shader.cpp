@@ -19,8 +19,8 @@
 
 #include "layer_info_record.h"
 
-#ifndef SLABFARM_BUILTIN_SHADER_DIR
-#error "SLABFARM_BUILTIN_SHADER_DIR must be defined (core/CMakeLists.txt)"
+#if !defined(SLABFARM_BUILTIN_SHADER_DIR) || !defined(SLABFARM_INSTALLED_SHADER_DIR)
+#error "SLABFARM_BUILTIN_SHADER_DIR and SLABFARM_INSTALLED_SHADER_DIR must be defined (core/shaderhost/CMakeLists.txt)"
 #endif
 
 namespace slabfarm {
@@ -127,7 +127,21 @@ bool callShader(const std::string& name, F&& f, SInt32& rc) {
 
 }  // namespace
 
-std::string ShaderSearchPath::defaultBuiltInDirectory() { return SLABFARM_BUILTIN_SHADER_DIR; }
+// An installed binary (cmake --install, the .deb) finds the shaders installed beside it, from
+// wherever it was put (docs/packaging.md "Where the shaders are"); a binary of the build tree,
+// with no such folder next to it, finds the build's. Decided once per process.
+std::string ShaderSearchPath::defaultBuiltInDirectory() {
+  static const std::string dir = [] {
+    std::error_code ec;
+    const fs::path self = fs::read_symlink("/proc/self/exe", ec);
+    if (!ec) {
+      const fs::path installed = self.parent_path().parent_path() / SLABFARM_INSTALLED_SHADER_DIR;
+      if (fs::is_directory(installed, ec)) return installed.lexically_normal().string();
+    }
+    return std::string(SLABFARM_BUILTIN_SHADER_DIR);
+  }();
+  return dir;
+}
 
 std::vector<std::string> shaderSearchDirectories(const ShaderSearchPath& searchPath) {
   std::vector<std::string> dirs;

@@ -32,7 +32,8 @@ namespace slabfarm {
 struct ShaderSearchPath {
   std::vector<std::string> directories;
   std::string builtInDirectory = defaultBuiltInDirectory();
-  // The bundled shaders' folder of this build (${CMAKE_BINARY_DIR}/lib/shaders).
+  // The bundled shaders' folder: BINARY/../lib/slabfarm/shaders when it exists (an installed
+  // binary, docs/packaging.md), else this build's ${CMAKE_BINARY_DIR}/lib/shaders.
   static std::string defaultBuiltInDirectory();
 };
 // The folders a name is looked up in, in order (empty entries dropped).
