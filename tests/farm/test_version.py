@@ -7,8 +7,9 @@ from __future__ import annotations
 
 import json
 import re
+import subprocess
 
-from build_tree import build_dir, cache_value, commit_hash, git_head, project_version
+from build_tree import SOURCE, build_dir, cache_value, commit_hash, git_head, project_version
 from conftest import ok, run
 
 FIELDS = ["version", "commit", "build_type", "embree_isa", "libzmq", "protobuf"]
@@ -70,3 +71,34 @@ def test_workers_show_each_workers_version_and_commit(farm):
     table = ok(farm.client("workers")).stdout.splitlines()
     assert table[0].split()[-1] == "VERSION", table
     assert table[1].endswith(f"{mine['version']} ({mine['commit']})"), table
+
+
+def commit_script(tmp_path, source, commit: str | None = None) -> tuple[int, str]:
+    """cmake -P cmake/SlabfarmGitCommit.cmake for `source`: its exit code, and the commit the
+    generated file returns (or its error)."""
+    out = tmp_path / "git_commit.cpp"
+    args = ["cmake", f"-DSOURCE_DIR={source}", f"-DOUTPUT={out}"]
+    if commit is not None:
+        args.append(f"-DCOMMIT={commit}")
+    proc = subprocess.run([*args, "-P", str(SOURCE / "cmake/SlabfarmGitCommit.cmake")], capture_output=True,
+                          text=True, timeout=60)
+    if proc.returncode != 0:
+        return proc.returncode, proc.stderr
+    m = re.search(r'return "([^"]*)";', out.read_text())
+    assert m, out.read_text()
+    return 0, m.group(1)
+
+
+def test_the_commit_step_outside_a_checkout_says_unknown(tmp_path):
+    """A tarball (no git), a folder inside someone else's repository, a packager's commit, and
+    a packager's commit that would break the generated C++."""
+    tarball = tmp_path / "tarball"
+    tarball.mkdir()
+    assert commit_script(tmp_path, tarball) == (0, "unknown")
+    outer = tmp_path / "outer"
+    (outer / "slabfarm").mkdir(parents=True)
+    subprocess.run(["git", "init", "-q", str(outer)], check=True, timeout=30)
+    assert commit_script(tmp_path, outer / "slabfarm") == (0, "unknown")
+    assert commit_script(tmp_path, tarball, "v0.1.0-3-gabc1234") == (0, "v0.1.0-3-gabc1234")
+    rc, err = commit_script(tmp_path, tarball, 'x";evil();"')
+    assert rc != 0 and "SLABFARM_GIT_COMMIT" in err, err
