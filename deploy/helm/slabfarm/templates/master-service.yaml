@@ -8,8 +8,10 @@ metadata:
   labels:
     {{- include "slabfarm.labels" . | nindent 4 }}
     app.kubernetes.io/component: master
+  {{- with include "slabfarm.scrapeAnnotations" . }}
   annotations:
-    {{- include "slabfarm.scrapeAnnotations" . | indent 4 }}
+    {{- . | trim | nindent 4 }}
+  {{- end }}
 spec:
   type: ClusterIP
   selector:

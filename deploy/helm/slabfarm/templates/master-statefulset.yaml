@@ -21,8 +21,10 @@ spec:
       labels:
         {{- include "slabfarm.selector" . | nindent 8 }}
         app.kubernetes.io/component: master
+      {{- with include "slabfarm.scrapeAnnotations" . }}
       annotations:
-        {{- include "slabfarm.scrapeAnnotations" . | indent 8 }}
+        {{- . | trim | nindent 8 }}
+      {{- end }}
     spec:
       securityContext:
         {{- toYaml .Values.podSecurityContext | nindent 8 }}
