@@ -11,8 +11,6 @@ target_include_directories(slabfarm_master PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/sr
 target_link_libraries(slabfarm_master PUBLIC slabfarm_base slabfarm_settings slabfarm_shaderhost
                                              slabfarm_render slabfarm_job slabfarm_farm slabfarm_proto)
 target_link_libraries(slabfarm_master PRIVATE PkgConfig::SQLITE3 PkgConfig::HTTPLIB)
-# /api/v1/status's "version" (master_version.h) until core/base has slabfarm/version.h.
-set_source_files_properties(src/master_version.cpp PROPERTIES COMPILE_DEFINITIONS "SLABFARM_PROJECT_VERSION=\"${PROJECT_VERSION}\"")
 slabfarm_warnings(slabfarm_master)
 # The web monitor's page (monitor_page.h) takes the JSON API's documents.
 target_link_libraries(slabfarm_master PUBLIC nlohmann_json::nlohmann_json)

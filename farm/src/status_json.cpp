@@ -96,8 +96,9 @@ ordered_json workerJson(const v1::WorkerStatus& worker) {
                       {"milliseconds_since_heartbeat", worker.milliseconds_since_heartbeat()},
                       {"memory_bytes", h.memory_bytes()},
                       {"isa", h.isa()},
-                      // The worker's hello carries "slabfarm VERSION+COMMIT" as its build id.
-                      {"version", h.build_id()},
+                      // An older worker's hello has no version: its build id stands in.
+                      {"version", h.version().empty() ? h.build_id() : h.version()},
+                      {"commit", h.git_commit()},
                       {"build_id", h.build_id()},
                       {"max_slabs_in_flight", h.max_slabs_in_flight()},
                       {"shaders", std::move(shaders)}};

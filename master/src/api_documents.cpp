@@ -16,6 +16,7 @@ ordered_json statusDocument(const MasterSnapshot& s) {
   uint64_t alive = 0;
   for (const v1::WorkerStatus& w : s.workers) alive += w.alive() ? 1 : 0;
   return ordered_json{{"version", s.version},
+                      {"commit", s.gitCommit},
                       {"uptime_seconds", s.uptimeSeconds},
                       {"endpoint", s.endpoint},
                       {"keyed", s.keyed},

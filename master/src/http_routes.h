@@ -6,10 +6,13 @@
 //     else is looked at).
 //   - /metrics (text/plain; version=0.0.4), /api/v1/status, /api/v1/jobs, /api/v1/jobs/ID,
 //     /api/v1/workers (application/json); an unknown job or path: 404 {"error": "..."}.
-//   - `/` is the web monitor's (another module's); until it is wired, 404 like any other path.
+//   - `/` the web monitor's page (monitor_page.h, text/html), `/thumbs/JOB/FRAME.png` a finished
+//     frame's thumbnail from the spool (thumbnail_spool.h; 404 for anything else there).
 // Every answer comes from the board's latest snapshot: a request never waits for the loop.
 // Ownership: borrows the board (must outlive it). Thread contract: answer() from any thread.
 #pragma once
+
+#include <filesystem>
 
 #include <string>
 #include <utility>
@@ -34,14 +37,17 @@ struct HttpReply {
 
 class HttpRoutes {
  public:
-  // `token` empty: no token asked for (a loopback bind, or --insecure).
-  HttpRoutes(const SnapshotBoard& board, std::string token) : board_(board), token_(std::move(token)) {}
+  // `token` empty: no token asked for (a loopback bind, or --insecure). `spool`: the master's,
+  // where the thumbnails are.
+  HttpRoutes(const SnapshotBoard& board, std::string token, std::filesystem::path spool = {})
+      : board_(board), token_(std::move(token)), spool_(std::move(spool)) {}
 
   HttpReply answer(const HttpRequest& request) const;
 
  private:
   const SnapshotBoard& board_;
   const std::string token_;
+  const std::filesystem::path spool_;
 };
 
 }  // namespace slabfarm::master

@@ -6,7 +6,7 @@
 #include "master_loop.h"
 #include "bearer_token.h"
 #include "bind_safety.h"
-#include "master_version.h"
+#include "slabfarm/version.h"
 
 namespace slabfarm::master {
 
@@ -38,7 +38,7 @@ Status MasterServer::Impl::checkHttp() {
 Status MasterServer::Impl::startHttp() {
   if (options.http.empty()) return Status::ok();
   publishSnapshot(true);  // the first requests see the resumed jobs
-  httpRoutes = std::make_unique<HttpRoutes>(board, httpToken);
+  httpRoutes = std::make_unique<HttpRoutes>(board, httpToken, options.spool);
   Result<std::unique_ptr<HttpServer>> server = HttpServer::start(parseHttpAddress(options.http).value(), *httpRoutes);
   if (!server.ok()) return server.status().withContext("master");
   http = std::move(server).value();
@@ -66,7 +66,8 @@ void MasterServer::Impl::publishSnapshot(bool now) {
   if (!now && at - lastSnapshot < options.snapshotEvery) return;
   lastSnapshot = at;
   auto s = std::make_shared<MasterSnapshot>();
-  s->version = masterVersion();
+  s->version = slabfarmVersion();
+  s->gitCommit = slabfarmGitCommit();
   s->uptimeSeconds = std::chrono::duration<double>(at - started).count();
   s->endpoint = endpoint;
   s->keyed = keyed;

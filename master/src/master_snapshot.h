@@ -19,7 +19,8 @@
 namespace slabfarm::master {
 
 struct MasterSnapshot {
-  std::string version;     // master_version.h
+  std::string version;     // slabfarm/version.h
+  std::string gitCommit;   // its build's commit ("unknown" outside git)
   double uptimeSeconds = 0;
   std::string endpoint;    // the ZeroMQ endpoint, port resolved
   bool keyed = false;      // CURVE keys in force (docs/keys.md)

@@ -126,13 +126,22 @@ TEST(HttpRoutes, TheDocumentsComeFromTheSnapshot) {
   EXPECT_NE(metrics.body.find("slabfarm_slab_render_seconds_bucket{le=\"0.5\"} 1\n"), std::string::npos);
 }
 
+TEST(HttpRoutes, TheRootIsTheMonitorPageOfTheSnapshot) {
+  Routes r;
+  const HttpReply page = r.get("/");
+  EXPECT_EQ(page.status, 200);
+  EXPECT_EQ(page.contentType, "text/html; charset=utf-8");
+  EXPECT_NE(page.body.find("<html"), std::string::npos);
+  EXPECT_EQ(r.routes.answer({"GET", "/", "", }).body, page.body);  // the same snapshot, the same page
+}
+
 TEST(HttpRoutes, AnUnknownJobOrPathIs404Json) {
   Routes r;
   const HttpReply job = r.get("/api/v1/jobs/j99");
   EXPECT_EQ(job.status, 404);
   EXPECT_EQ(json::parse(job.body)["error"], "job j99: unknown");
-  EXPECT_EQ(r.get("/").status, 404);
   EXPECT_EQ(r.get("/api/v2/jobs").status, 404);
+  EXPECT_EQ(r.get("/thumbs/../journal.db").status, 404);  // thumbnail_spool refuses the path
   const HttpReply bad = r.get("/api/v1/jobs/\xff\xfe");  // not UTF-8: still one JSON answer
   EXPECT_EQ(bad.status, 404);
   EXPECT_TRUE(json::parse(bad.body).contains("error"));
