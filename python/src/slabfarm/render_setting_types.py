@@ -26,6 +26,7 @@ RENDER_SETTING_TYPES: dict[str, str] = {
     "shutter": NUMBER,
     "passes": INTEGER,
     "ray_depth": INTEGER,
+    "shading": STRING,
     "depth": INTEGER,
     "format": STRING,
     "transfer": STRING,

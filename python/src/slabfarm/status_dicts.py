@@ -1,8 +1,7 @@
 """Status dicts: a job's status and a worker's as plain dicts with the keys of
-`slabfarm status --json` and `slabfarm workers --json` (cli/farm_commands.cpp, jobJson and
-workerJson), in the same order, so a script can switch between the CLI and this package.
-(Issue 15 moves those keys into one schema shared with the master's HTTP API, docs/api.md;
-this module follows the CLI's keys of today.) Pure functions; thread-safe.
+`slabfarm status --json` and `slabfarm workers --json`, in the same order: the one schema the
+CLI and the master's HTTP API share (farm/src/status_json.cpp, docs/api.md), so a script can
+switch between the CLI, the API and this package. Pure functions; thread-safe.
 """
 
 from __future__ import annotations
@@ -29,14 +28,20 @@ def job_status_dict(s: pb.JobStatus) -> dict:
 
 def worker_dict(w: pb.WorkerStatus) -> dict:
     h = w.hello
+    slabs = list(w.slabs)
     return {"id": h.worker_id,
             "hostname": h.hostname,
             "alive": w.alive,
             "threads": h.threads,
             "slabs_in_flight": w.slabs_in_flight,
+            "slab": slabs[0] if slabs else None,
+            "slabs": slabs,
             "milliseconds_since_heartbeat": w.milliseconds_since_heartbeat,
             "memory_bytes": h.memory_bytes,
             "isa": h.isa,
+            # An older worker's hello has no version: its build id stands in.
+            "version": h.version or h.build_id,
+            "commit": h.git_commit,
             "build_id": h.build_id,
             "max_slabs_in_flight": h.max_slabs_in_flight,
             # A hash that is not 32 bytes shows as "", as the CLI shows it.
