@@ -45,7 +45,7 @@ struct SubpixelTracer::Surface {
   bool cutOut = false;  // alpha mask says: not there
   Vec2 uv{0, 0};
   bool naturalUv = false;
-  bool textured = false;  // a texture was sampled (the tints depend on the point)
+  bool textured = false;  // it has a texture at its uv (the tints depend on the point)
 };
 
 RayHit SubpixelTracer::intersect(const Ray& ray, RayKind kind, TraceScratch& s) const {
@@ -65,7 +65,7 @@ Vec3 SubpixelTracer::environment(Vec3 direction) const {
   return c;
 }
 
-SubpixelTracer::Surface SubpixelTracer::surfaceAt(const RayHit& hit, const Ray& ray) const {
+SubpixelTracer::Surface SubpixelTracer::surfaceAt(const RayHit& hit, const Ray& ray, bool sampleTextures) const {
   const Mesh& mesh = f_.scene->meshes[hit.mesh];
   const uint32_t i0 = mesh.indices[3 * hit.triangle], i1 = mesh.indices[3 * hit.triangle + 1],
                  i2 = mesh.indices[3 * hit.triangle + 2];
@@ -87,7 +87,8 @@ SubpixelTracer::Surface SubpixelTracer::surfaceAt(const RayHit& hit, const Ray& 
     s.naturalUv = true;
   }
   float alpha = m.opacity;
-  if (s.naturalUv && (m.diffuseTexture.valid() || m.luminanceTexture.valid())) {
+  s.textured = s.naturalUv && (m.diffuseTexture.valid() || m.luminanceTexture.valid());
+  if (s.textured && sampleTextures) {
     // Isotropic footprint: the pixel's world size at this distance over the triangle's
     // world-per-uv scale (texture_sampler filters with it).
     const Vec3 pa = transformPoint(x.world, mesh.positions[i0]);
@@ -100,7 +101,6 @@ SubpixelTracer::Surface SubpixelTracer::surfaceAt(const RayHit& hit, const Ray& 
     const float footprint = f_.orthographic ? f_.pixelFootprint : f_.pixelFootprint * hit.t;
     const float d = uvPerMetre * footprint / static_cast<float>(f_.settings->subpixels);
     const Vec2 dx{d, 0}, dy{0, d};
-    s.textured = true;
     if (m.diffuseTexture.valid()) {
       const Vec4 t = f_.textures->sample(m.diffuseTexture.texture, s.uv, dx, dy);
       s.diffuseTint = {t.x, t.y, t.z};
@@ -271,11 +271,12 @@ void SubpixelTracer::walkPasses(Ray ray, RayHit hit, RayKind kind, uint32_t dept
       onPass(p);
       return;
     }
-    Surface sf = surfaceAt(hit, ray);
-    if (group && group->count > 1 && sf.textured) {
+    const bool sharedShading = group && group->count > 1;
+    Surface sf = surfaceAt(hit, ray, !sharedShading);
+    if (sharedShading && sf.textured) {
       // A facet shaded once still shows its texture as every lane sees it: the tints are the
       // mean of the lanes' own samples (each filtered as one sub-pixel), which the shading is
-      // linear in.
+      // linear in; the centroid samples none.
       Vec3 diffuseTint{0, 0, 0}, luminanceTint{0, 0, 0};
       for (uint64_t bits = group->lanes; bits; bits &= bits - 1) {
         const uint32_t i = uint32_t(std::countr_zero(bits));

@@ -130,7 +130,8 @@ class SubpixelTracer {
   struct Surface;
   RayHit intersect(const Ray& ray, RayKind kind, TraceScratch& s) const;
   float shadowTransmittance(const Ray& ray, TraceScratch& s) const;
-  Surface surfaceAt(const RayHit& hit, const Ray& ray) const;
+  // `sampleTextures` false: the tints stay 1 (a facet group samples its lanes instead).
+  Surface surfaceAt(const RayHit& hit, const Ray& ray, bool sampleTextures = true) const;
   Vec3 environment(Vec3 direction) const;
   // Shades a surface: fills the colour properties of `out` (unattenuated, unweighted). With a
   // group of several lanes (a facet shaded once at their centroid), the secondary rays are
